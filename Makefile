@@ -1,0 +1,35 @@
+# Two entry points for a fresh machine with only Python 3.11 and make:
+#   make demo   creates .venv, installs fracapprox, runs the main job on the paper's Example 1
+#   make test   creates .venv, installs with dev extras, runs ruff and the whole test suite
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+
+.PHONY: demo test lint bench clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --upgrade pip
+
+$(VENV)/.installed: $(BIN)/python pyproject.toml
+	$(BIN)/python -m pip install -e .
+	touch $@
+
+$(VENV)/.installed-dev: $(BIN)/python pyproject.toml
+	$(BIN)/python -m pip install -e ".[dev]"
+	touch $@ $(VENV)/.installed
+
+demo: $(VENV)/.installed
+	$(BIN)/fracapprox demo --out fracapprox-out
+
+lint: $(VENV)/.installed-dev
+	$(BIN)/ruff check fracapprox tests benchmarks
+
+test: $(VENV)/.installed-dev lint
+	MPLBACKEND=Agg $(BIN)/python -m pytest -n 2 -q
+
+bench: $(VENV)/.installed-dev
+	MPLBACKEND=Agg $(BIN)/python benchmarks/run_all.py
+
+clean:
+	rm -rf $(VENV) fracapprox-out .pytest_cache
