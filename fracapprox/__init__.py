@@ -1,0 +1,30 @@
+"""fracapprox: exact fractional-order control, made usable with ordinary tools.
+
+Exact fractional transfer functions (:class:`FracTF`, the Laplace variable
+:data:`s`), the partial cancellation of non-minimum-phase zeros of
+Merrikh-Bayat and Bayat (:func:`canceller`, :func:`partial_cancel`), exact
+stability and margins, exact time responses, integer-order approximations
+and their realisation in python-control.
+"""
+
+from . import plants
+from ._exponent import exponent
+from .canceller import canceller, nmp_zeros, partial_cancel, q_factor
+from .controllers import fopid, pid
+from .exceptions import (
+    AccuracyWarning,
+    ExponentError,
+    FracApproxError,
+    ImproperSystemError,
+    NotIntegerOrderError,
+    UnstableFitWarning,
+    UnstableSystemError,
+    UnsupportedZeroError,
+)
+from .fracpoly import FracPoly
+from .fractf import FracTF, FrequencyResponse, frac, s
+from .interconnect import feedback, series
+
+# --- modules added by later work register here (one import line each) ---
+
+__version__ = "0.1.0"

@@ -1,0 +1,60 @@
+"""Exceptions and warnings of fracapprox.
+
+Every error subclasses a builtin (``ValueError`` or ``TypeError``) so that
+callers can catch either the specific class or the builtin one.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "FracApproxError",
+    "ExponentError",
+    "UnsupportedZeroError",
+    "UnstableSystemError",
+    "ImproperSystemError",
+    "NotIntegerOrderError",
+    "UnstableFitWarning",
+    "AccuracyWarning",
+]
+
+
+class FracApproxError(ValueError):
+    """Base class of fracapprox's value errors."""
+
+
+class ExponentError(FracApproxError):
+    """An exponent that cannot be represented exactly as a rational number."""
+
+
+class UnsupportedZeroError(FracApproxError):
+    """A right-half-plane zero that partial cancellation does not support (complex)."""
+
+
+class UnstableSystemError(FracApproxError):
+    """A time response or other operation was asked of an unstable system.
+
+    Attributes
+    ----------
+    poles : numpy.ndarray
+        The right-half-plane (or imaginary-axis) poles that make it unstable.
+    """
+
+    def __init__(self, message: str, poles=None):
+        super().__init__(message)
+        self.poles = poles
+
+
+class ImproperSystemError(FracApproxError):
+    """An improper model was asked for something that needs a proper one."""
+
+
+class NotIntegerOrderError(FracApproxError):
+    """A fractional model was asked for an integer-order representation."""
+
+
+class UnstableFitWarning(UserWarning):
+    """An approximation (or realisation) with poles in the closed right half-plane."""
+
+
+class AccuracyWarning(UserWarning):
+    """A numerical result whose estimated error exceeds its tolerance."""
