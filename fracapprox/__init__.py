@@ -26,5 +26,6 @@ from .fractf import FracTF, FrequencyResponse, frac, s
 from .interconnect import feedback, series
 
 # --- modules added by later work register here (one import line each) ---
+from .margins import Crossing, Margins, margins
 
 __version__ = "0.1.0"
