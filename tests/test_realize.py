@@ -1,0 +1,163 @@
+"""Tests of fracapprox.realize: state-space forms, reduction, controller realisation.
+
+References: the pole-residue sum evaluated directly (independent of any
+state-space matrix), python-control's own frequency response of an
+integer-order transfer function built from numpy polynomial products, and
+the balanced-truncation error bound 2 * sum(dropped HSV) (Glover 1984).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import control
+import numpy as np
+import pytest
+
+from fracapprox.exceptions import UnstableFitWarning
+from fracapprox.realize import (
+    ConditioningWarning,
+    pole_residue_response,
+    reduce,
+    ss_from_pole_residue,
+)
+
+W = np.logspace(-4, 5, 600)
+
+
+def _freq(sys, w=W):
+    return np.asarray(sys(1j * w)).ravel()
+
+
+def _six_decade_set():
+    """Real poles over 8 decades, two lightly damped pairs, mixed-sign residues."""
+    rng = np.random.default_rng(3)
+    real = -np.logspace(-3, 5, 9)
+    pairs = np.array([-0.2 + 11.8j, -50 + 2e3j])
+    p = np.concatenate([real, pairs, pairs.conj()])
+    rr = rng.normal(size=real.size) * np.abs(real) ** 0.7
+    rc = np.array([0.3 - 2j, 40 + 7j])
+    r = np.concatenate([rr, rc, rc.conj()])
+    return p, r, 0.4
+
+
+def _ls_canceller_fit(n):
+    """Least-squares fit of C1 (Example 1, v = 20) on fixed log-spaced poles (test data only)."""
+    import fracapprox as fa
+
+    C1 = fa.canceller(8.2057, 20)
+    w = np.logspace(-3, 4, 400)
+    p = -np.logspace(-3.5, 4.5, n)
+    M = np.hstack([1 / (1j * w[:, None] - p[None, :]), np.ones((w.size, 1))])
+    h = C1(1j * w)
+    Mw = M / np.abs(h)[:, None]
+    X = np.vstack([Mw.real, Mw.imag])
+    y = np.concatenate([(h / np.abs(h)).real, (h / np.abs(h)).imag])
+    c = np.linalg.lstsq(X, y, rcond=None)[0]
+    return p, c[:-1], c[-1]
+
+
+@pytest.mark.parametrize("form", ["modal", "balanced"])
+@pytest.mark.parametrize("case", ["mixed", "fit10", "fit16"])
+def test_forms_reproduce_pole_residue_sum(form, case):
+    p, r, d = _six_decade_set() if case == "mixed" else _ls_canceller_fit(int(case[3:]))
+    sys = ss_from_pole_residue(p, r, d, form=form)
+    assert sys.nstates == p.size
+    ref = pole_residue_response(p, r, d, 1j * W)
+    rel = np.max(np.abs(_freq(sys) - ref) / np.abs(ref))
+    # modal: a handful of roundings per block; balanced: SLICOT square-root balancing
+    assert rel <= (1e-13 if form == "modal" else 1e-10)
+    np.testing.assert_allclose(np.sort_complex(sys.poles()), np.sort_complex(p), rtol=1e-9)
+
+
+def test_pole_residue_reference_matches_python_control_tf():
+    # independent reference: the same function built as a rational polynomial ratio
+    p = np.array([-1.0, -3.0 + 4.0j, -3.0 - 4.0j])
+    r = np.array([2.0, 1.0 - 0.5j, 1.0 + 0.5j])
+    d = 0.5
+    den = np.real(np.poly(p))
+    num = d * den
+    for k in range(p.size):
+        num = num + np.concatenate([[0.0], np.real(r[k] * np.poly(np.delete(p, k)))])
+    tf = control.tf(num, den)
+    ref = np.asarray(tf(1j * W)).ravel()
+    np.testing.assert_allclose(pole_residue_response(p, r, d, 1j * W), ref, rtol=1e-12)
+    sys = ss_from_pole_residue(p, r, d, form="modal")
+    np.testing.assert_allclose(_freq(sys), ref, rtol=1e-12)
+
+
+def test_modal_is_block_diagonal():
+    p, r, d = _six_decade_set()
+    A = ss_from_pole_residue(p, r, d, form="modal").A
+    off = A.copy()
+    i = 0
+    n = A.shape[0]
+    while i < n:
+        size = 2 if i + 1 < n and A[i, i + 1] != 0 else 1
+        off[i:i + size, i:i + size] = 0
+        i += size
+    assert np.all(off == 0)
+
+
+def test_balanced_gramians_equal_and_diagonal():
+    p, r, d = _ls_canceller_fit(10)
+    sys = ss_from_pole_residue(p, r, d, form="balanced")
+    Wc = control.gram(sys, "c")
+    Wo = control.gram(sys, "o")
+    np.testing.assert_allclose(Wc, Wo, atol=1e-9 * np.max(np.abs(Wc)))
+    np.testing.assert_allclose(Wc, np.diag(np.diag(Wc)), atol=1e-9 * np.max(np.abs(Wc)))
+
+
+def test_controllable_warns_and_matches_on_small_system():
+    p = np.array([-1.0, -10.0, -2.0 + 3.0j, -2.0 - 3.0j])
+    r = np.array([1.0, -4.0, 0.5j, -0.5j])
+    with pytest.warns(ConditioningWarning, match="badly"):
+        sys = ss_from_pole_residue(p, r, 1.0, form="controllable")
+    ref = pole_residue_response(p, r, 1.0, 1j * W)
+    np.testing.assert_allclose(_freq(sys), ref, rtol=1e-9)
+    # companion structure: ones on the subdiagonal
+    np.testing.assert_array_equal(np.diag(sys.A, -1), np.ones(3))
+
+
+def test_unstable_pole_warns():
+    with pytest.warns(UnstableFitWarning, match="right half-plane"):
+        sys = ss_from_pole_residue([-1.0, 0.5], [1.0, 1.0], 0.0, form="balanced")
+    assert np.max(sys.poles().real) == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"poles": [-1.0], "residues": [1.0], "form": "jordan"}, "form must be one of"),
+        ({"poles": [-1.0 + 1j], "residues": [1.0]}, "conjugate pairs"),
+        ({"poles": [-1 + 1j, -1 - 1j], "residues": [1 + 1j, 2 - 1j]}, "must be conjugate"),
+        ({"poles": [-1.0, -2.0], "residues": [1.0]}, "same length"),
+        ({"poles": [-1.0], "residues": [1j]}, "real residue"),
+    ],
+)
+def test_bad_input(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ss_from_pole_residue(**kwargs)
+
+
+def test_reduce_reports_dropped_hsv_and_respects_bound():
+    p, r, d = _ls_canceller_fit(16)
+    sys = ss_from_pole_residue(p, r, d, form="modal")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        red = reduce(sys, 8)
+    rsys, dropped = red
+    assert rsys.nstates == 8
+    assert dropped.size == 8
+    hsv = control.hsvd(sys)
+    np.testing.assert_allclose(red.hsv, hsv, rtol=1e-8)
+    np.testing.assert_allclose(dropped, np.sort(hsv)[::-1][8:], rtol=1e-8)
+    err = np.max(np.abs(_freq(rsys) - _freq(sys)))
+    assert err <= red.error_bound * (1 + 1e-6)
+
+
+@pytest.mark.parametrize(("order", "exc"), [(0, ValueError), (99, ValueError), (2.5, TypeError)])
+def test_reduce_bad_order(order, exc):
+    sys = ss_from_pole_residue([-1.0, -2.0, -3.0], [1.0, 1.0, 1.0])
+    with pytest.raises(exc, match="order"):
+        reduce(sys, order)
