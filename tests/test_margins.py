@@ -1,0 +1,153 @@
+"""margins(L) against python-control's stability_margins and closed forms."""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import control
+import mpmath as mp
+import mpref
+import numpy as np
+import pytest
+
+from fracapprox import FracTF, frac, margins, partial_cancel, pid, plants, s
+
+# Integer-order loops; the reference is python-control's polynomial method.
+INTEGER_LOOPS = {
+    # k/(s (s+1)^2): one crossing of each kind
+    "k_s_s1sq": control.tf([0.5], [1, 2, 1, 0]),
+    # lightly damped resonance (Example 1 plant with PD, damping 0.015): several crossings
+    "example1_pd": control.tf([-4.906, -0.5884, 335.17], [1, 0.55437, 139.6, 27.91, 0])
+    * control.tf([0.05, 0.05], [1]),
+    "example1_pd_unstable": control.tf([-4.906, -0.5884, 335.17], [1, 0.55437, 139.6, 27.91, 0])
+    * control.tf([0.5, 0.1], [1]),
+    # Example 2 plant (coefficients to 1e15) with C2 = 5 + 2 s, several phase crossings
+    "example2_pd": control.tf(
+        [-14340.4953, 0.4446e7, 0.5697e9, -0.1908e11, -0.9354e12, 0.6919e13, 0.2839e15],
+        [1.0, 486.7, 69317.7, 0.1616e8, 0.1062e10, 0.6167e11, 0.2624e13, 0.3595e14,
+         0.142e15, 0.0]) * control.tf([2, 5], [1]),
+    # resonant loop with 3 gain crossings
+    "resonant": control.tf([100], [1, 0.2, 100]) * control.tf([1], [1, 1]) * 2,
+    "third_order": control.tf([10], [1, 3, 3, 1]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(INTEGER_LOOPS))
+def test_against_python_control(name):
+    L = INTEGER_LOOPS[name]
+    gm, pm, _, wpc, wgc, _ = control.stability_margins(L, method="poly")
+    m = margins(frac(L))
+    gm_db = 20 * np.log10(gm) if np.isfinite(gm) else math.inf
+    assert m.gm_db == pytest.approx(gm_db, rel=1e-7, abs=1e-7)
+    assert m.pm_deg == pytest.approx(pm, rel=1e-7, abs=1e-7)
+    if np.isfinite(wpc):
+        assert m.w_pc == pytest.approx(wpc, rel=1e-8)
+    if np.isfinite(wgc):
+        assert m.w_gc == pytest.approx(wgc, rel=1e-8)
+    # every crossing: compare with returnall
+    GM, PM, _, W180, WC, _ = control.stability_margins(L, returnall=True, method="poly")
+    mine_p = sorted(c.omega for c in m.crossings if c.kind == "phase")
+    mine_g = sorted(c.omega for c in m.crossings if c.kind == "gain")
+    np.testing.assert_allclose(mine_p, np.sort(W180[W180 > 0]), rtol=1e-8)
+    np.testing.assert_allclose(mine_g, np.sort(WC), rtol=1e-8)
+    for c in m.crossings:
+        assert c.residual < 1e-10
+
+
+def test_accepts_control_tf_directly():
+    L = INTEGER_LOOPS["third_order"]
+    assert margins(L).pm_deg == pytest.approx(margins(frac(L)).pm_deg, rel=1e-12)
+
+
+@pytest.mark.parametrize("k", [0.3, 1.0, 7.5])
+@pytest.mark.parametrize("alpha", [Fraction(1, 2), Fraction(3, 4), Fraction(3, 2), Fraction(7, 5)])
+def test_fractional_integrator_closed_form(k, alpha):
+    # L = k / s^alpha: |L(jw)| = k w^-alpha -> w_gc = k^(1/alpha); arg = -90 alpha deg,
+    # pm = 180 - 90 alpha exactly; phase never reaches -180 for alpha < 2 -> gm = inf.
+    m = margins(k / s**alpha)
+    assert m.w_gc == pytest.approx(k ** (1 / float(alpha)), rel=1e-12)
+    assert m.pm_deg == pytest.approx(180 - 90 * float(alpha), abs=1e-9)
+    assert m.gm_db == math.inf and math.isnan(m.w_pc)
+
+
+@pytest.mark.parametrize("k", [0.5, 1.0, 1.9])
+def test_k_over_s_s_plus_1_squared_closed_form(k):
+    # L = k/(s (s+1)^2): arg = -90 - 2 atan w = -180 at w = 1, |L(j1)| = k/2 -> gm = 2/k.
+    m = margins(k / (s * (s + 1) ** 2))
+    assert m.w_pc == pytest.approx(1.0, rel=1e-12)
+    assert m.gm_db == pytest.approx(20 * math.log10(2 / k), rel=1e-10, abs=1e-12)
+    # gain crossover: k = w (1 + w^2)
+    wgc = m.w_gc
+    assert k == pytest.approx(wgc * (1 + wgc**2), rel=1e-12)
+    assert m.pm_deg == pytest.approx(90 - 2 * math.degrees(math.atan(wgc)), abs=1e-9)
+
+
+def test_fractional_loop_with_phase_crossover_closed_form():
+    # L = k / (s^(1/2) (s + 1)^2): phase -45 - 2 atan w = -180 at w = tan(67.5 deg)
+    k = 0.8
+    m = margins(k / (s ** Fraction(1, 2) * (s + 1) ** 2))
+    w180 = math.tan(math.radians(67.5))
+    assert m.w_pc == pytest.approx(w180, rel=1e-11)
+    mag = k / (math.sqrt(w180) * (1 + w180**2))
+    assert m.gm_db == pytest.approx(-20 * math.log10(mag), rel=1e-10)
+
+
+def test_no_crossing_gives_inf():
+    m = margins(FracTF(0.5, [1, 1]))  # |L| < 1 everywhere, phase > -90
+    assert m.gm_db == math.inf and m.pm_deg == math.inf
+    assert math.isnan(m.w_pc) and math.isnan(m.w_gc)
+    assert m.crossings == ()
+    gm_db, pm_deg, w_pc, w_gc = m  # unpacks
+    assert gm_db == math.inf
+
+
+def test_paper_loop_margins_match_high_precision_response():
+    # Example 1, v = 20, C2 = 0.1 + 0.5 s: at the reported crossings the loop
+    # C2 * C1 * G, evaluated independently with mpmath (z from mpmath.polyroots),
+    # satisfies |L| = 1 and arg L = -180 deg.
+    mp.mp.dps = mpref.DPS
+    _, P = partial_cancel(plants.example1(), 20)
+    m = margins(pid(0.1, kd=0.5) * P)
+    bn, an = mpref.mpf_list(mpref.EX1_NUM), mpref.mpf_list(mpref.EX1_DEN)
+    z = mpref.positive_real_zeros(bn)[0]
+
+    def L(w):
+        x = mp.mpc(0, w)
+        q = mpref.q_factor(x, z, 20)
+        return (mp.mpf("0.1") + mp.mpf("0.5") * x) / q * mpref.polyval(bn, x) / mpref.polyval(an, x)
+
+    assert float(abs(L(m.w_gc))) == pytest.approx(1.0, rel=1e-10)
+    assert float(mp.re(L(m.w_pc))) < 0
+    assert abs(float(mp.im(L(m.w_pc)) / abs(L(m.w_pc)))) < 1e-10
+    assert m.gm_db == pytest.approx(-20 * float(mp.log10(abs(L(m.w_pc)))), abs=1e-9)
+    assert m.pm_deg == pytest.approx(float(mp.degrees(mp.arg(L(m.w_gc)))) + 180, abs=1e-8)
+
+
+def test_partial_cancellation_margin_reports_every_crossing():
+    _, P = partial_cancel(plants.example2(), (3, 2, 4))
+    m = margins(pid(5, kd=2) * P)
+    kinds = {c.kind for c in m.crossings}
+    assert kinds == {"gain", "phase"}
+    assert m.gm_db == min((c.margin for c in m.crossings if c.kind == "phase"), key=abs)
+
+
+@pytest.mark.parametrize("bad", [(0, 10), (10, 1), (1, math.inf), (math.nan, 1)])
+def test_bad_omega_range(bad):
+    with pytest.raises(ValueError, match="omega_range"):
+        margins(1 / s, omega_range=bad)
+
+
+def test_bad_omega_range_type():
+    with pytest.raises(TypeError, match="omega_range"):
+        margins(1 / s, omega_range=5)
+
+
+def test_bad_points_per_decade():
+    with pytest.raises(ValueError, match="points_per_decade"):
+        margins(1 / s, points_per_decade=1)
+
+
+def test_bad_system():
+    with pytest.raises(TypeError, match="sys"):
+        margins("not a system")
