@@ -1,0 +1,439 @@
+"""Numerical inverse Laplace transforms, vectorised over time points.
+
+Three methods, all pure functions of a vectorised callable ``F(s)`` and an
+array of times ``t > 0``:
+
+:func:`invert_subtracted` (the default of :func:`fracapprox.step`)
+    Pole subtraction plus the Weideman-Trefethen parabolic contour. The
+    poles ``p_k`` of ``F`` off the origin (given by the caller, e.g. from
+    :func:`fracapprox.stability`) are removed with their principal parts,
+
+        R(s) = F(s) - sum_k sum_j a_{k,j} / (s - p_k)**j ,
+
+    so that ``R`` is analytic except on the branch cut ``(-inf, 0]``; ``R`` is
+    inverted on the parabola ``s(u) = mu (1 + i u)**2`` with the trapezoidal
+    rule (``N = 16`` nodes, ``mu = pi N / (12 t)``, ``h = 3 / N``; error about
+    ``exp(-2 pi N / 3)`` = 3e-15 relative to the size of the integrand) and the
+    principal parts are added back in closed form,
+    ``sum_j a_{k,j} t**(j-1) exp(p_k t) / (j-1)!``. A singularity at ``s = 0``
+    (the step's ``1/s``, an integrator, a branch point) needs no subtraction:
+    the contour encloses the origin.
+
+:func:`dehoog`
+    The de Hoog-Knight-Stokes algorithm exactly as in ``invlap.m`` (the
+    paper's tool): Fourier series on ``Re s = gamma`` accelerated by the
+    quotient-difference algorithm and a continued fraction, ``M = 20``
+    (``2M + 1 = 41`` evaluations), ``T = 2 max(t)`` per decade of ``t``,
+    ``gamma = alpha - log(tol) / (2 T)``.
+
+:func:`talbot`
+    Fixed Talbot (Abate-Valko): ``s(theta) = r theta (cot theta + i)``,
+    ``r = 2 M / (5 t)``, ``M`` evaluations per point.
+
+Known failure of ``dehoog`` and ``talbot`` (measured, see
+``benchmarks/bench_invlap.py``): on lightly damped loops such as the paper's
+(poles near ``-0.18 +- 11.8j``) both silently lose the oscillating part of
+the response as ``t`` grows (relative errors 1e-2 to 0.3 at ``t >= 5``,
+de Hoog also at small ``t`` inside a decade block) because their contours do
+not enclose poles with ``|Im p| t`` large. Use them only to reproduce other
+tools; the default method does not have this failure.
+
+References
+----------
+J. A. C. Weideman and L. N. Trefethen, "Parabolic and hyperbolic contours for
+computing the Bromwich integral", Math. Comp. 76 (2007) 1341-1356.
+F. R. de Hoog, J. H. Knight and A. N. Stokes, "An improved method for
+numerical inversion of Laplace transforms", SIAM J. Sci. Stat. Comput. 3
+(1982) 357-366; K. J. Hollenbeck, "INVLAP.M: A matlab function for numerical
+inversion of Laplace transforms by the de Hoog algorithm" (1998).
+J. Abate and P. P. Valko, "Multi-precision Laplace transform inversion",
+Int. J. Numer. Meth. Engng. 60 (2004) 979-993.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "Inversion",
+    "PrincipalParts",
+    "parabola_contour",
+    "principal_parts",
+    "invert_contour",
+    "invert_subtracted",
+    "dehoog",
+    "talbot",
+    "PARABOLA_NODES",
+]
+
+#: Nodes of the parabolic contour: error about exp(-2 pi N / 3) = 3e-15 at N = 16.
+PARABOLA_NODES = 16
+#: Poles closer than this (relative to max(1, |p|)) are treated as one cluster.
+CLUSTER_TOL = 1e-3
+#: Trapezoidal nodes on the circle used for Laurent coefficients of clusters.
+CIRCLE_NODES = 64
+_EPS = np.finfo(float).eps
+
+
+@dataclass(frozen=True)
+class Inversion:
+    """Result of a numerical inversion.
+
+    Attributes
+    ----------
+    y : ndarray
+        ``f(t)`` at the requested times.
+    error_estimate : ndarray
+        Estimated absolute error per time point (``nan`` when the method has
+        no estimate: ``dehoog``, ``talbot``).
+    evaluations : int
+        Evaluations of ``F`` per time point (contour nodes).
+    """
+
+    y: np.ndarray
+    error_estimate: np.ndarray
+    evaluations: int
+
+
+@dataclass(frozen=True)
+class PrincipalParts:
+    """Principal parts ``sum_j coef[k][j-1] / (s - center[k])**j`` of ``F``.
+
+    Attributes
+    ----------
+    centers : ndarray
+        Pole (or pole-cluster) locations.
+    coefs : tuple of ndarray
+        ``coefs[k][j - 1]`` is the Laurent coefficient of ``(s - centers[k])**-j``.
+    error : ndarray
+        Estimated relative error of each centre's coefficients.
+    """
+
+    centers: np.ndarray
+    coefs: tuple
+    error: np.ndarray
+
+    def __call__(self, s: np.ndarray) -> np.ndarray:
+        s = np.asarray(s, dtype=complex)
+        out = np.zeros(s.shape, dtype=complex)
+        for c, a in zip(self.centers, self.coefs):
+            z = 1.0 / (s - c)
+            zj = np.ones_like(z)
+            for aj in a:
+                zj = zj * z
+                out = out + aj * zj
+        return out
+
+    def time_terms(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Inverse transform ``sum_j a_j t**(j-1) e^(p t)/(j-1)!`` and its error estimate."""
+        t = np.asarray(t, dtype=float)
+        y = np.zeros(t.shape, dtype=complex)
+        err = np.zeros(t.shape)
+        for c, a, e in zip(self.centers, self.coefs, self.error):
+            ept = np.exp(c * t)
+            term = np.zeros(t.shape, dtype=complex)
+            tj = np.ones(t.shape)
+            for j, aj in enumerate(a):
+                term = term + aj * tj * ept
+                tj = tj * t / (j + 1)
+            y = y + term
+            # coefficient error plus the effect of a pole error ~ eps |p| on exp(p t)
+            err = err + np.abs(term) * (e + 8 * _EPS * (1 + abs(c) * t))
+        return y, err
+
+
+def parabola_contour(t: np.ndarray, n: int = PARABOLA_NODES) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights of the Weideman-Trefethen parabola, one contour per time.
+
+    ``s_k = mu (1 + i u_k)**2``, ``u_k = k h`` (``k = 0..n``), ``mu = pi n / (12 t)``,
+    ``h = 3 / n``. For real ``f``, using the symmetry ``F(conj s) = conj F(s)``,
+
+        f(t) ~= Im( sum_k w_k exp(s_k t) F(s_k) ),   w_k = c_k (h / pi) s'(u_k),
+
+    with ``c_0 = 1/2``, ``c_k = 1`` and ``s'(u) = 2 i mu (1 + i u)``.
+
+    Parameters
+    ----------
+    t : ndarray
+        Times, ``t > 0`` (1-D, shape ``(m,)``).
+    n : int
+        Number of nodes on the half contour (``n + 1`` evaluations per time).
+
+    Returns
+    -------
+    s, w : ndarray
+        Shape ``(m, n + 1)``.
+    """
+    t = np.asarray(t, dtype=float)[:, None]
+    h = 3.0 / n
+    u = h * np.arange(n + 1)[None, :]
+    mu = math.pi * n / (12.0 * t)
+    s = mu * (1 + 1j * u) ** 2
+    w = (h / math.pi) * 2j * mu * (1 + 1j * u) * np.ones_like(t)
+    w[:, 0] *= 0.5
+    return s, w
+
+
+def invert_contour(F: Callable, t: np.ndarray, n: int = PARABOLA_NODES) -> Inversion:
+    """Invert ``F`` (analytic off ``(-inf, 0]``) on the parabola, with an error estimate.
+
+    The error estimate per point is a model estimate (no extra evaluations):
+    ``S (exp(-2 pi n / 3) + 8 eps) + |last term|``, with
+    ``S = sum_k |w_k exp(s_k t) F(s_k)|`` the size of the integrand. The first
+    part is the parabola's proven convergence rate for functions analytic off
+    the negative real axis (Weideman-Trefethen 2007, Table 1) plus round-off,
+    the second the truncation of the contour at ``|u| = 3``. It is validated
+    against high-precision references in ``benchmarks/bench_invlap.py``; it
+    does not see a pole that was not subtracted (that is the caller's job).
+    """
+    t = np.asarray(t, dtype=float)
+    s, w = parabola_contour(t, n)
+    terms = w * np.exp(s * t[:, None]) * F(s)
+    y = np.imag(terms.sum(axis=1))
+    scale = np.abs(terms).sum(axis=1)
+    err = scale * (math.exp(-2 * math.pi * n / 3) + 8 * _EPS) + np.abs(terms[:, -1])
+    return Inversion(y=y, error_estimate=err, evaluations=n + 1)
+
+
+def _circle_radius(center: complex, others: np.ndarray, spread: float, cut: bool) -> float:
+    """Radius of the circle for Laurent coefficients: half the distance to other singularities."""
+    dist = [abs(center)]  # the origin (branch point or pole)
+    if cut and center.real < 0:
+        dist.append(abs(center.imag))  # the branch cut (-inf, 0]
+    if others.size:
+        dist.append(float(np.min(np.abs(others - center))))
+    return max(0.5 * min(dist), 4 * spread) if spread > 0 else 0.5 * min(dist)
+
+
+def principal_parts(
+    F: Callable,
+    poles,
+    residues=None,
+    *,
+    cluster_tol: float = CLUSTER_TOL,
+    circle_nodes: int = CIRCLE_NODES,
+    cut: bool = True,
+) -> PrincipalParts:
+    """Principal parts of ``F`` at the given poles (the origin is skipped).
+
+    Parameters
+    ----------
+    F : callable
+        Vectorised ``F(s)``.
+    poles : array_like
+        Poles of ``F`` (complex; conjugate pairs both listed; repeated values
+        for multiple poles). Poles at ``s = 0`` are ignored (the contour
+        encloses the origin).
+    residues : array_like, optional
+        Residues of simple poles, aligned with ``poles`` (e.g. ``N(p)/D'(p)``
+        computed analytically by the caller). Used for poles that are not in a
+        cluster; otherwise, and when not given, coefficients come from
+        quadrature.
+    cluster_tol : float
+        Poles within ``cluster_tol * max(1, |p|)`` of each other form a cluster
+        (double poles, near-double poles).
+    circle_nodes : int
+        Nodes of the trapezoidal rule on the circle around a cluster.
+    cut : bool
+        Whether ``F`` has a branch cut on ``(-inf, 0]`` (fractional powers);
+        ``False`` for rational ``F``, whose poles may lie on the negative axis.
+
+    Returns
+    -------
+    PrincipalParts
+
+    Notes
+    -----
+    Simple poles use ``residues`` when given (error ``~ 8 eps``). A cluster of
+    ``m`` poles around its centroid ``c`` gets the Laurent coefficients
+    ``a_j = (1 / 2 pi i) oint F(s) (s - c)**(j-1) ds``, ``j = 1..J``
+    (``J = 2m + 10``, dropping negligible ones), by the trapezoidal rule on a
+    circle of radius ``rho`` = half the distance to the nearest other
+    singularity (other poles, the origin, the cut), which converges
+    geometrically like ``(rho / d)**M``. Truncating at ``J`` leaves terms of
+    size ``(spread / rho)**J``; a true double pole is exact.
+    """
+    p = np.atleast_1d(np.asarray(poles, dtype=complex))
+    if p.ndim != 1 or not np.all(np.isfinite(p)):
+        raise ValueError("poles: expected a 1-D array of finite complex numbers")
+    r = None
+    if residues is not None:
+        r = np.atleast_1d(np.asarray(residues, dtype=complex))
+        if r.shape != p.shape:
+            raise ValueError(
+                f"residues: expected one residue per pole ({p.size}), got shape {r.shape}"
+            )
+    keep = p != 0
+    p = p[keep]
+    r = r[keep] if r is not None else None
+    # group into clusters (single linkage)
+    label = -np.ones(p.size, dtype=int)
+    nlab = 0
+    for i in range(p.size):
+        if label[i] >= 0:
+            continue
+        label[i] = nlab
+        stack = [i]
+        while stack:
+            k = stack.pop()
+            near = np.abs(p - p[k]) <= cluster_tol * max(1.0, abs(p[k]))
+            for j in np.nonzero(near & (label < 0))[0]:
+                label[j] = nlab
+                stack.append(j)
+        nlab += 1
+    centers, coefs, errs = [], [], []
+    for lab in range(nlab):
+        idx = np.nonzero(label == lab)[0]
+        if idx.size == 1 and r is not None:
+            centers.append(p[idx[0]])
+            coefs.append(np.array([r[idx[0]]]))
+            errs.append(8 * _EPS)
+            continue
+        c = complex(np.mean(p[idx]))
+        spread = float(np.max(np.abs(p[idx] - c)))
+        others = p[label != lab]
+        rho = _circle_radius(c, others, spread, cut)
+        if not rho > 0:
+            raise ValueError(
+                f"poles: cannot isolate the pole (cluster) at {c} from the branch cut or the "
+                f"origin; pass its residue (simple pole) or use method='talbot'"
+            )
+        m = idx.size
+        jmax = 2 * m + 10 if m > 1 else 1
+        theta = 2 * math.pi * np.arange(circle_nodes) / circle_nodes
+        z = rho * np.exp(1j * theta)
+        vals = F(c + z)
+        # a_j = mean(F z^j) over the circle (ds = i z dtheta)
+        a = np.array([np.mean(vals * z**j) for j in range(1, jmax + 1)])
+        # keep a_j above the quadrature's round-off level eps max|F| rho**j
+        noise = 1e3 * _EPS * np.max(np.abs(vals)) * rho ** np.arange(1, jmax + 1)
+        last = np.nonzero(np.abs(a) > noise)[0]
+        a = a[: last[-1] + 1] if last.size else a[:1]
+        centers.append(c)
+        coefs.append(a)
+        errs.append(1e3 * _EPS + (spread / rho) ** jmax if m > 1 else 1e3 * _EPS)
+    return PrincipalParts(
+        centers=np.array(centers, dtype=complex), coefs=tuple(coefs), error=np.array(errs)
+    )
+
+
+def invert_subtracted(
+    F: Callable, t: np.ndarray, parts: PrincipalParts, n: int = PARABOLA_NODES
+) -> Inversion:
+    """Default method: subtract the principal parts, invert the rest on the parabola.
+
+    ``f(t) = L^-1[F - P](t) + sum_k Re-part terms of P``, where ``P`` is
+    ``parts`` (see :func:`principal_parts`); the error estimate adds the
+    contour's estimate (:func:`invert_contour`) and the residue-term error.
+
+    Parameters
+    ----------
+    F : callable
+        Vectorised ``F(s)`` with ``F(conj s) = conj F(s)`` (real ``f``).
+    t : ndarray
+        Times ``> 0``.
+    parts : PrincipalParts
+        All poles of ``F`` off the origin and off the cut.
+    n : int
+        Parabola nodes (``n + 1`` evaluations of ``F`` per time).
+    """
+    t = np.asarray(t, dtype=float)
+
+    def remainder(s):
+        return F(s) - parts(s)
+
+    inv = invert_contour(remainder, t, n)
+    yp, ep = parts.time_terms(t)
+    return Inversion(
+        y=inv.y + yp.real, error_estimate=inv.error_estimate + ep, evaluations=inv.evaluations
+    )
+
+
+def talbot(F: Callable, t: np.ndarray, m: int = 24) -> Inversion:
+    """Fixed Talbot method (Abate-Valko 2004).
+
+    ``f(t) ~= (r/M) [ F(r) e^(r t)/2 + sum_{k=1}^{M-1} Re( e^(t s_k) F(s_k) (1 + i sigma_k) ) ]``
+    with ``theta_k = k pi / M``, ``s_k = r theta_k (cot theta_k + i)``,
+    ``sigma_k = theta_k + (theta_k cot theta_k - 1) cot theta_k``,
+    ``r = 2 M / (5 t)``; ``M`` evaluations per point (default 24).
+
+    Fails silently on lightly damped poles (``|Im p| t`` large): the contour
+    does not enclose them. No error estimate (``nan``).
+    """
+    t = np.asarray(t, dtype=float)[:, None]
+    r = 2.0 * m / (5.0 * t)
+    theta = (math.pi * np.arange(1, m) / m)[None, :]
+    cot = 1.0 / np.tan(theta)
+    sk = r * theta * (cot + 1j)
+    sigma = theta + (theta * cot - 1) * cot
+    body = np.real(np.exp(t * sk) * F(sk) * (1 + 1j * sigma)).sum(axis=1)
+    f0 = 0.5 * np.real(F(r[:, 0] + 0j)) * np.exp(r[:, 0] * t[:, 0])
+    y = (r[:, 0] / m) * (f0 + body)
+    return Inversion(y=y, error_estimate=np.full(y.shape, np.nan), evaluations=m)
+
+
+def dehoog(F: Callable, t: np.ndarray, *, alpha: float = 0.0, tol: float = 1e-9,
+           m: int = 20) -> Inversion:
+    """de Hoog-Knight-Stokes inversion as implemented in ``invlap.m`` (Hollenbeck 1998).
+
+    For each decade ``[10**k, 10**(k+1))`` of ``t``: ``T = 2 max(t)``,
+    ``gamma = alpha - log(tol) / (2 T)``, ``a_n = F(gamma + i n pi / T)``
+    (``n = 0..2M``, ``a_0`` halved); the quotient-difference algorithm gives
+    the continued-fraction coefficients ``d_n``; the recurrences
+    ``A_n = A_{n-1} + d_{n-1} z A_{n-2}``, ``B_n`` likewise, with
+    ``z = exp(i pi t / T)`` and the accelerated remainder
+    ``R_2M = -h (1 - sqrt(1 + d_2M z / h**2))``,
+    ``h = (1 + (d_{2M-1} - d_2M) z) / 2``, give
+    ``f(t) = exp(gamma t) Re(A_2M+1 / B_2M+1) / T``.
+
+    Faithful to invlap.m (defaults ``alpha = 0``, ``tol = 1e-9``, ``M = 20``:
+    41 evaluations per block), except that ``z / h**2`` is elementwise (in
+    invlap.m ``z/h2M.^2`` with row vectors is a least-squares matrix division
+    when a block has several times). Fails silently on lightly damped loops
+    (module docstring). No error estimate (``nan``).
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.empty(t.shape)
+    logt = np.log10(t)
+    for k in range(int(math.floor(logt.min())), int(math.ceil(logt.max())) + 1):
+        sel = (logt >= k) & (logt < k + 1)
+        if not np.any(sel):
+            continue
+        tb = t[sel]
+        T = 2.0 * tb.max()
+        gamma = alpha - math.log(tol) / (2 * T)
+        run = np.arange(2 * m + 1)
+        a = np.asarray(F(gamma + 1j * math.pi * run / T), dtype=complex).copy()
+        a[0] /= 2
+        e = np.zeros((2 * m + 1, m + 1), dtype=complex)
+        q = np.zeros((2 * m, m + 1), dtype=complex)
+        q[:, 1] = a[1:] / a[:-1]
+        for r in range(1, m + 1):  # MATLAB r = 2..M+1
+            n_e = 2 * (m - r) + 1
+            e[:n_e, r] = q[1:n_e + 1, r] - q[:n_e, r] + e[1:n_e + 1, r - 1]
+            if r < m:
+                rq = r + 1
+                n_q = 2 * (m - rq) + 2
+                q[:n_q, rq] = q[1:n_q + 1, rq - 1] * e[1:n_q + 1, rq - 1] / e[:n_q, rq - 1]
+        d = np.zeros(2 * m + 1, dtype=complex)
+        d[0] = a[0]
+        d[1:2 * m:2] = -q[0, 1:m + 1]
+        d[2:2 * m + 1:2] = -e[0, 1:m + 1]
+        z = np.exp(1j * math.pi * tb / T)
+        A = np.zeros((2 * m + 2, tb.size), dtype=complex)
+        B = np.zeros((2 * m + 2, tb.size), dtype=complex)
+        A[1] = d[0]
+        B[0] = B[1] = 1.0
+        for n in range(2, 2 * m + 2):
+            A[n] = A[n - 1] + d[n - 1] * z * A[n - 2]
+            B[n] = B[n - 1] + d[n - 1] * z * B[n - 2]
+        h2m = 0.5 * (1 + (d[2 * m - 1] - d[2 * m]) * z)
+        r2mz = -h2m * (1 - np.sqrt(1 + d[2 * m] * z / h2m**2))
+        A[2 * m + 1] = A[2 * m] + r2mz * A[2 * m - 1]
+        B[2 * m + 1] = B[2 * m] + r2mz * B[2 * m - 1]
+        y[sel] = np.exp(gamma * tb) * np.real(A[2 * m + 1] / B[2 * m + 1]) / T
+    return Inversion(y=y, error_estimate=np.full(y.shape, np.nan), evaluations=2 * m + 1)
