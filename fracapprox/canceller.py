@@ -219,7 +219,24 @@ def _deflate(coefs: np.ndarray, z: float) -> np.ndarray:
             f"zeros: {z} is not a zero of G (relative residual {resid:.2e}); use "
             f"fracapprox.nmp_zeros(G) to find them"
         )
-    return -z * q
+    # Composite deflation (Peters & Wilkinson 1971): synthetic division from the top
+    # for the high powers and from the constant term for the low ones, meeting at the
+    # dominant term |a_j z^j|. The rounding remainder then lands where it is relatively
+    # smallest, so N~ keeps N's exact constant and leading coefficients and
+    # (1 - s/z) N~ matches N to rounding at low and high |s| alike (plain polydiv left
+    # a 3e-14 relative error at low frequency on Example 2).
+    a = np.asarray(coefs, dtype=float)[::-1]
+    n = a.size - 1
+    j = int(np.argmax(np.abs(a) * abs(z) ** np.arange(n + 1)))
+    q = np.zeros(n)
+    q[n - 1] = a[n]
+    for k in range(n - 1, j, -1):
+        q[k - 1] = a[k] + z * q[k]
+    if j >= 1:
+        q[0] = -a[0] / z
+        for k in range(1, j):
+            q[k] = (q[k - 1] - a[k]) / z
+    return (-z * q)[::-1]
 
 
 def partial_cancel(G, v, zeros=None) -> tuple[FracTF, FracTF]:
