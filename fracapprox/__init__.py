@@ -27,5 +27,8 @@ from .interconnect import feedback, series
 
 # --- modules added by later work register here (one import line each) ---
 from .margins import Crossing, Margins, margins
+from .timeresp import TimeResponse, impulse, response, step
+from .stepinfo import peak_effort, step_info
+from .closedloop import ClosedLoop, ClosedLoopResponse, closed_loop
 
 __version__ = "0.1.0"

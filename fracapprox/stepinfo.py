@@ -1,0 +1,150 @@
+"""Step-response characteristics (undershoot, overshoot, rise and settling time, peak).
+
+In the spirit of ``control.step_info``, with two differences: every
+relative quantity is a **fraction** of the final value (``control.step_info``
+reports ``Overshoot`` and ``Undershoot`` in **percent**), and keys are
+lower-case (``undershoot``, ``overshoot``, ``rise_time``, ``settling_time``,
+``peak``, ``peak_time``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["step_info", "peak_effort", "PEAK_T_MIN"]
+
+#: Default start of the window for the peak control effort (s): with an ideal PD and a
+#: canceller, u(t) ~ t**(-1/v) is unbounded at t = 0+, so its peak is taken over t >= 0.01 s.
+PEAK_T_MIN = 0.01
+
+
+def _as_ty(resp, y=None) -> tuple[np.ndarray, np.ndarray]:
+    if y is None:
+        try:
+            t, y = resp
+        except (TypeError, ValueError):
+            raise TypeError(
+                "resp: expected a TimeResponse or a pair (t, y) of 1-D arrays"
+            ) from None
+    else:
+        t = resp
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if t.ndim != 1 or y.shape != t.shape or t.size < 2:
+        raise ValueError(
+            f"resp: t and y must be 1-D arrays of the same length >= 2, got shapes "
+            f"{t.shape} and {y.shape}"
+        )
+    if np.any(np.diff(t) <= 0) or not np.all(np.isfinite(t)):
+        raise ValueError("resp: t must be finite and strictly increasing")
+    return t, y
+
+
+def _first_crossing(t: np.ndarray, y: np.ndarray, level: float) -> float:
+    """First time ``y`` reaches ``level`` (from below), linearly interpolated; nan if never."""
+    idx = np.nonzero(y >= level)[0]
+    if idx.size == 0:
+        return float("nan")
+    i = idx[0]
+    if i == 0 or not np.isfinite(y[i - 1]):
+        return float(t[i])
+    return float(t[i - 1] + (level - y[i - 1]) * (t[i] - t[i - 1]) / (y[i] - y[i - 1]))
+
+
+def step_info(resp, y=None, *, final_value: float | None = None,
+              settling: float = 0.02) -> dict[str, float]:
+    """Characteristics of a step response.
+
+    Parameters
+    ----------
+    resp : TimeResponse, (t, y) pair, or t
+        The response; or the times, with ``y`` given as second argument.
+    y : array_like, optional
+        Values when ``resp`` is the time vector.
+    final_value : float, optional
+        Steady-state value ``y_f`` (default: the last sample; pass
+        ``T(0)``, e.g. 1 for a loop with integral action, when the window is
+        too short to settle).
+    settling : float
+        Settling band as a fraction of ``|y_f|`` (default 0.02, the 2% band).
+
+    Returns
+    -------
+    dict
+        ``undershoot``: largest excursion opposite to the final value,
+        ``max(0, -min(y sign(y_f))) / |y_f|`` (fraction, not percent);
+        ``overshoot``: ``max(0, max(y sign(y_f)) - |y_f|) / |y_f|`` (fraction);
+        ``rise_time``: time from 10% to 90% of ``y_f`` (first crossings,
+        linear interpolation); ``settling_time``: the time after which
+        ``|y - y_f| <= settling |y_f|`` for good (interpolated; ``nan`` if the
+        last sample is outside the band); ``peak``: ``max |y|``; ``peak_time``.
+        Non-finite samples (e.g. ``u(0+) = inf``) are ignored.
+    """
+    t, yy = _as_ty(resp, y)
+    if not 0 < settling < 1:
+        raise ValueError(f"settling must be a fraction in (0, 1), e.g. 0.02; got {settling!r}")
+    ok = np.isfinite(yy)
+    t, yy = t[ok], yy[ok]
+    if t.size < 2:
+        raise ValueError("resp: fewer than two finite samples")
+    yf = float(yy[-1]) if final_value is None else float(final_value)
+    if not np.isfinite(yf) or yf == 0:
+        raise ValueError(f"final_value must be finite and non-zero, got {yf!r}")
+    sgn = np.sign(yf)
+    a = abs(yf)
+    z = yy * sgn
+    undershoot = max(0.0, -float(z.min())) / a
+    overshoot = max(0.0, float(z.max()) - a) / a
+    rise = _first_crossing(t, z, 0.9 * a) - _first_crossing(t, z, 0.1 * a)
+    out = np.abs(yy - yf) > settling * a
+    if not out.any():
+        settle = float(t[0])
+    elif out[-1]:
+        settle = float("nan")
+    else:
+        i = np.nonzero(out)[0][-1]
+        d0 = abs(yy[i] - yf) - settling * a
+        d1 = abs(yy[i + 1] - yf) - settling * a
+        settle = float(t[i] + d0 * (t[i + 1] - t[i]) / (d0 - d1))
+    k = int(np.argmax(np.abs(yy)))
+    return {
+        "undershoot": undershoot,
+        "overshoot": overshoot,
+        "rise_time": float(rise),
+        "settling_time": settle,
+        "peak": float(abs(yy[k])),
+        "peak_time": float(t[k]),
+    }
+
+
+def peak_effort(resp, u=None, *, t_min: float = PEAK_T_MIN) -> tuple[float, float]:
+    """Peak control effort ``max |u(t)|`` over ``t >= t_min`` and the time it occurs.
+
+    Parameters
+    ----------
+    resp : response with ``.t`` and ``.u``, (t, u) pair, or t
+        The control effort.
+    u : array_like, optional
+        Values when ``resp`` is the time vector.
+    t_min : float
+        Start of the window (default ``PEAK_T_MIN`` = 0.01 s). With an ideal
+        PD and the canceller ``U(s) ~ s**(1/v)`` at infinity, so
+        ``u(t) ~ t**(-1/v)`` is unbounded at ``0+`` and ``max |u|`` over
+        ``t >= 0`` is infinite; over ``t >= t_min`` it is finite and compares
+        loops fairly (the realisation work compares ``u`` after 0.01 s).
+
+    Returns
+    -------
+    (peak, time) : tuple of float
+    """
+    if u is None and hasattr(resp, "u"):
+        t, uu = _as_ty(resp.t, resp.u)
+    else:
+        t, uu = _as_ty(resp, u)
+    if not t_min >= 0:
+        raise ValueError(f"t_min must be >= 0, got {t_min!r}")
+    sel = (t >= t_min) & np.isfinite(uu)
+    if not sel.any():
+        raise ValueError(f"t_min: no finite samples at t >= {t_min}")
+    k = int(np.argmax(np.abs(uu[sel])))
+    return float(abs(uu[sel][k])), float(t[sel][k])
