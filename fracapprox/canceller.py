@@ -265,6 +265,11 @@ def partial_cancel(G, v, zeros=None) -> tuple[FracTF, FracTF]:
     """
     H = frac(G)
     zs = nmp_zeros(H) if zeros is None else zeros
+    if zeros is None and len(zs) == 0:
+        raise ValueError(
+            "G: the plant has no real right-half-plane zeros, so there is nothing to cancel "
+            "partially (use G itself, or pass zeros=... explicitly)"
+        )
     zs, vs = _broadcast(zs, v)
     C1 = canceller(zs, vs)
     coefs = _integer_coefficients(H.num, "G.num")

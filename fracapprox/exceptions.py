@@ -13,6 +13,7 @@ __all__ = [
     "UnstableSystemError",
     "ImproperSystemError",
     "NotIntegerOrderError",
+    "ZeroDenominatorError",
     "UnstableFitWarning",
     "AccuracyWarning",
 ]
@@ -50,6 +51,13 @@ class ImproperSystemError(FracApproxError):
 
 class NotIntegerOrderError(FracApproxError):
     """A fractional model was asked for an integer-order representation."""
+
+
+class ZeroDenominatorError(FracApproxError, ZeroDivisionError):
+    """A transfer function with a zero denominator (division by zero).
+
+    Subclasses both ``ValueError`` (bad input) and ``ZeroDivisionError``.
+    """
 
 
 class UnstableFitWarning(UserWarning):

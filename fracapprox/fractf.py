@@ -25,7 +25,7 @@ from math import gcd
 import numpy as np
 
 from ._exponent import exponent
-from .exceptions import NotIntegerOrderError
+from .exceptions import NotIntegerOrderError, ZeroDenominatorError
 from .fracpoly import FracPoly
 
 __all__ = ["FracTF", "FrequencyResponse", "frac", "s"]
@@ -117,14 +117,14 @@ class FracTF:
         self._num = _as_poly(num, "num", exponent_tol)
         self._den = _as_poly(den, "den", exponent_tol)
         if self._den.is_zero:
-            raise ZeroDivisionError("den: the denominator of a FracTF must not be zero")
+            raise ZeroDenominatorError("den: the denominator of a FracTF must not be zero")
 
     @classmethod
     def _make(cls, num: FracPoly, den: FracPoly) -> FracTF:
         obj = cls.__new__(cls)
         obj._num, obj._den = num, den
         if den.is_zero:
-            raise ZeroDivisionError("division by a zero transfer function")
+            raise ZeroDenominatorError("division by a zero transfer function")
         return obj
 
     # ------------------------------------------------------------- conversion
@@ -223,7 +223,10 @@ class FracTF:
     # -------------------------------------------------------------- evaluation
     def __call__(self, s):
         """Evaluate ``N(s)/D(s)`` at complex ``s`` (scalar or array, vectorised)."""
-        s_arr = np.asarray(s, dtype=complex)
+        try:
+            s_arr = np.asarray(s, dtype=complex)
+        except (TypeError, ValueError):
+            raise TypeError(f"s: expected complex numbers (scalar or array), got {s!r}") from None
         with np.errstate(divide="ignore", invalid="ignore"):
             out = self._num._evaluate(s_arr) / self._den._evaluate(s_arr)
         return out[()] if out.ndim == 0 else out
@@ -241,7 +244,12 @@ class FracTF:
         FrequencyResponse
             With ``.magnitude``, ``.phase`` (degrees, unwrapped), ``.response``.
         """
-        w = np.atleast_1d(np.asarray(omega, dtype=float))
+        try:
+            w = np.atleast_1d(np.asarray(omega, dtype=float))
+        except (TypeError, ValueError):
+            raise TypeError(
+                f"omega: expected real frequencies in rad/s (1-D array), got {omega!r}"
+            ) from None
         if w.ndim != 1 or not np.all(np.isfinite(w)) or np.any(w < 0):
             raise ValueError("omega: frequencies must be a 1-D array of finite values >= 0")
         return FrequencyResponse(omega=w, response=np.atleast_1d(self(1j * w)))
@@ -254,6 +262,10 @@ class FracTF:
         if isinstance(other, numbers.Number) and not isinstance(other, (bool, np.bool_)):
             if isinstance(other, numbers.Complex) and not isinstance(other, numbers.Real):
                 raise TypeError(f"FracTF coefficients must be real, got {other!r}")
+            if not np.isfinite(float(other)):
+                raise ValueError(
+                    f"operand: a number combined with a FracTF must be finite, got {other!r}"
+                )
             return FracTF._make(FracPoly.constant(other) if other != 0 else FracPoly(),
                                 FracPoly.constant(1.0))
         try:
@@ -309,7 +321,7 @@ class FracTF:
     def __truediv__(self, other):
         if isinstance(other, numbers.Real) and not isinstance(other, (bool, np.bool_)):
             if other == 0:
-                raise ZeroDivisionError("division of a FracTF by zero")
+                raise ZeroDenominatorError("division of a FracTF by zero")
             return FracTF._make(self._num * (1.0 / float(other)), self._den)
         o = self._coerce(other)
         if o is None:
@@ -325,7 +337,7 @@ class FracTF:
     def reciprocal(self) -> FracTF:
         """``D(s)/N(s)``."""
         if self._num.is_zero:
-            raise ZeroDivisionError("cannot invert the zero transfer function")
+            raise ZeroDenominatorError("cannot invert the zero transfer function")
         return FracTF._make(self._den, self._num)
 
     def __pow__(self, n):
