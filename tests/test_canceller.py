@@ -137,7 +137,6 @@ def test_partial_cancel_given_zeros_and_control_tf():
     G = control.tf([-1, 2], [1, 3, 2, 0])  # 2 - s = 2 (1 - s/2)
     C1, P = partial_cancel(G, 4, zeros=[2.0])
     x = POINTS
-    want = 2 * (1 - (x / 2) ** 0.25 * 1) / (x**3 + 3 * x**2 + 2 * x)
     want = 2 * (1 - np.exp(0.25 * np.log(x / 2))) / (x**3 + 3 * x**2 + 2 * x)
     np.testing.assert_allclose(P(x), want, rtol=1e-11)
     np.testing.assert_allclose(P(x), C1(x) * frac(G)(x), rtol=1e-9)
