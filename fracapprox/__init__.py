@@ -30,5 +30,6 @@ from .margins import Crossing, Margins, margins
 from .timeresp import TimeResponse, impulse, response, step
 from .stepinfo import peak_effort, step_info
 from .closedloop import ClosedLoop, ClosedLoopResponse, closed_loop
+from .approx import Approximation, ApproximationError, approximate, oustaloup, refined_oustaloup
 
 __version__ = "0.1.0"

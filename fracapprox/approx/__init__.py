@@ -1,0 +1,14 @@
+"""Integer-order approximation of fractional transfer functions.
+
+- :func:`oustaloup`, :func:`refined_oustaloup`: closed-form filters for ``s^alpha``;
+- :func:`approximate`: whole-function fits (``"lsq"``, ``"minimax"``, ``"optimal"``)
+  and the peers' term-wise Oustaloup baseline;
+- :class:`Approximation`: the result, with its error and conversions to python-control.
+"""
+
+from .api import METHODS, approximate
+from .oustaloup import oustaloup, refined_oustaloup
+from .result import ZPK, Approximation, ApproximationError
+
+__all__ = ["approximate", "METHODS", "oustaloup", "refined_oustaloup", "Approximation",
+           "ApproximationError", "ZPK"]

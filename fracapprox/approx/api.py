@@ -1,0 +1,185 @@
+"""``approximate``: integer-order models of a fractional transfer function, with their error."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from ..fractf import FracTF
+from .convex import fit_residues
+from .grid import (
+    ERROR_POINTS,
+    check_band,
+    check_order,
+    default_band,
+    evaluate_target,
+    fit_grid,
+    log_grid,
+)
+from .relocate import initial_poles, relocate_poles
+from .result import Approximation, approximation_error
+from .termwise import termwise_oustaloup
+
+__all__ = ["approximate", "METHODS", "DEFAULT_WIDEN"]
+
+METHODS = ("optimal", "minimax", "lsq", "oustaloup", "refined-oustaloup")
+#: Initial / fixed real poles span the band widened by this factor on each side
+#: (the notes found 3-10 good; wider (>= 30) produced right-half-plane zeros).
+DEFAULT_WIDEN = 3.0
+
+
+def _weights(weight, omega: np.ndarray) -> np.ndarray:
+    if weight is None:
+        return np.ones_like(omega)
+    w = np.asarray(weight(omega) if callable(weight) else weight, dtype=float)
+    if w.shape != omega.shape:
+        raise ValueError(f"weight: expected {omega.size} values (one per grid frequency), "
+                         f"got shape {w.shape}")
+    if not np.all(np.isfinite(w)) or np.any(w < 0) or not np.any(w > 0):
+        raise ValueError("weight: values must be finite, non-negative and not all zero")
+    return w / np.max(w)
+
+
+def _dc_value(H, dc_gain) -> float | None:
+    if dc_gain is False or dc_gain is None:
+        return None
+    if dc_gain is True:
+        with np.errstate(all="ignore"):
+            h0 = complex(np.asarray(H(np.array([0j])))[0])
+        if not np.isfinite(h0) or abs(h0.imag) > 1e-12 * max(abs(h0), 1.0):
+            raise ValueError(f"dc_gain=True: H(0) = {h0} is not finite and real; pass "
+                             f"dc_gain=<value> or leave it False")
+        return h0.real
+    v = float(dc_gain)
+    if not np.isfinite(v):
+        raise ValueError(f"dc_gain must be True, False or a finite number, got {dc_gain!r}")
+    return v
+
+
+def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None = None,
+                band: tuple[float, float] | None = None, *, omega=None, weight=None,
+                widen: float = DEFAULT_WIDEN, design_band: tuple[float, float] | None = None,
+                dc_gain: bool | float = False, minimum_phase: bool = False,
+                hf_bound: float | None = None, vf_iterations: int = 10,
+                lawson_iterations: int = 40) -> Approximation:
+    """Integer-order approximation of ``H`` over a frequency band, with its error.
+
+    Parameters
+    ----------
+    H : FracTF or callable
+        Target; a callable must accept an array of complex ``s`` (``H(1j*w)``).
+    method : {"optimal", "minimax", "lsq", "oustaloup", "refined-oustaloup"}
+        ``"lsq"``: ``order`` real poles fixed at ``-geomspace(wb/widen, wh*widen)``,
+        residues and direct term by weighted linear least squares on the relative
+        error. ``"minimax"``: the same poles, minimising the maximum relative error
+        (SOCP, cvxpy + Clarabel). ``"optimal"`` (default): vector-fitting pole
+        relocation (complex pairs allowed, every iterate stable) with Lawson
+        reweighting (:mod:`fracapprox.approx.relocate`), then the minimax step.
+        ``"oustaloup"`` / ``"refined-oustaloup"``: the peers' term-wise
+        replacement of every ``s^a`` of a FracTF (:mod:`~fracapprox.approx.termwise`).
+    order : int, optional
+        Number of poles (states) for the fits (default 11); for the Oustaloup
+        methods the literature's ``N`` (``2N + 1`` poles per fractional term,
+        default 5). The result's ``.order`` is always the number of states.
+    band : (wb, wh), optional
+        Band in rad/s on which the fit is made and judged. Default for a FracTF:
+        its break frequencies widened by two decades each side
+        (:func:`~fracapprox.approx.grid.default_band`); required for a callable.
+    omega : array_like, optional
+        Fitting grid (must cover ``band``); default 150 log-spaced points per
+        decade (at least 400).
+    weight : callable or array, optional
+        Extra non-negative weight on the relative error, ``weight(omega)`` or one
+        value per grid point (e.g. emphasise loop crossover and resonances).
+    widen : float
+        Spread of the fixed / initial poles beyond the band (default 3).
+    design_band : (wb, wh), optional
+        Oustaloup methods only: the filters' design band (default ``band``).
+    dc_gain : bool or float
+        ``True``: impose ``A(0) = H(0)`` (must be finite); a number imposes that value.
+    minimum_phase : bool
+        Real poles only and residue-sign constraints that make the fit
+        minimum-phase with a stable inverse (zeros interlace the poles).
+    hf_bound : float, optional
+        Impose ``|A(inf)| = |direct| <= hf_bound``.
+    vf_iterations, lawson_iterations : int
+        Relocation iterations of ``"optimal"`` (see
+        :func:`~fracapprox.approx.relocate.relocate_poles`).
+
+    Returns
+    -------
+    Approximation
+        With ``.error`` measured against ``H`` on 1201 log-spaced points of
+        ``band`` and ``.info`` (grid size, solver, iterations, fit time). Fits are
+        stable by construction; if a result is not (term-wise models can be), an
+        :class:`~fracapprox.UnstableFitWarning` is issued and ``is_stable`` is False.
+
+    Raises
+    ------
+    ValueError
+        Unknown method, ``order < 1``, bad band or grid, ``H`` not finite and
+        non-zero on the band, infeasible constraints.
+    TypeError
+        ``H`` not callable; Oustaloup methods on a non-FracTF; no band for a callable.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    band = default_band(H) if band is None else check_band(band)
+    if not callable(H):
+        raise TypeError("H must be a FracTF or a callable H(s) of complex s")
+    t0 = time.perf_counter()
+    w_err = log_grid(band, ERROR_POINTS)
+    h_err = evaluate_target(H, w_err)
+    if method in ("oustaloup", "refined-oustaloup"):
+        if not isinstance(H, FracTF):
+            raise TypeError(f"method={method!r} replaces the s^a terms of a FracTF; got "
+                            f"{type(H).__name__} (use 'optimal' for a callable)")
+        N = check_order(5 if order is None else order)
+        dband = band if design_band is None else check_band(design_band, "design_band")
+        approx = termwise_oustaloup(H, dband, N, refined=(method == "refined-oustaloup"),
+                                    warn=False)
+        approx.band = band
+    else:
+        n = check_order(11 if order is None else order)
+        if not (np.isfinite(widen) and widen >= 1):
+            raise ValueError(f"widen must be a finite number >= 1, got {widen!r}")
+        w = fit_grid(band, omega, min_points=n + 1)
+        h = evaluate_target(H, w)
+        wt = _weights(weight, w) / np.abs(h)
+        s = 1j * w
+        dc = _dc_value(H, dc_gain)
+        info = {"grid_points": int(w.size), "widen": float(widen)}
+        sign = None
+        gsign = 1
+        if minimum_phase:
+            # |H| rising over the band -> negative residues (as for s^alpha, alpha > 0)
+            sign = -1 if abs(h[-1]) > abs(h[0]) else 1
+            gsign = 1 if h[0].real >= 0 else -1
+        poles = initial_poles(band, n, widen)
+        if method == "optimal":
+            poles, rinfo = relocate_poles(poles, s, h, wt, vf_iterations=vf_iterations,
+                                          lawson_iterations=lawson_iterations,
+                                          real_only=minimum_phase)
+            info["relocation"] = rinfo
+        kind = "lsq" if method == "lsq" else "minimax"
+        fit = fit_residues(poles, s, h, wt, kind=kind, dc_gain=dc, residue_sign=sign,
+                           gain_sign=gsign, hf_bound=hf_bound)
+        info.update(fit.info)
+        info["weighted_objective"] = fit.objective
+        approx = Approximation.from_pole_residue(fit.poles, fit.residues, fit.direct,
+                                                 band=band, method=method, info=info,
+                                                 warn=False)
+    approx.error = approximation_error(approx(1j * w_err), h_err, w_err)
+    approx.info["fit_time_s"] = time.perf_counter() - t0
+    if not approx.is_stable:
+        import warnings
+
+        from ..exceptions import UnstableFitWarning
+
+        bad = approx.poles[approx.poles.real >= 0]
+        warnings.warn(f"{method} approximation of order {approx.order} is not stable: "
+                      f"{bad.size} pole(s) with Re >= 0 (e.g. {bad[0]:.4g})",
+                      UnstableFitWarning, stacklevel=2)
+    return approx

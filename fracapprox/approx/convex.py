@@ -1,0 +1,188 @@
+"""Convex fits with fixed stable poles: weighted least squares and minimax (SOCP).
+
+With the poles ``p_k`` fixed in the open left half-plane, the model
+``H~(s) = d + sum_k r_k/(s - p_k)`` is linear in its real parameters
+(the residue of a real pole; real and imaginary part of the residue of a
+complex pair, whose conjugate gets the conjugate residue; the direct term
+``d``), so fitting it is convex and the result is stable by construction.
+
+- ``"lsq"``: ``min sum_i |w_i (H~(jw_i) - H(jw_i))|^2`` (numpy ``lstsq``, or a
+  cvxpy QP when constraints are active);
+- ``"minimax"``: ``min t`` s.t. ``|w_i (H~(jw_i) - H(jw_i))| <= t`` for every grid
+  point: one 3-dimensional second-order cone per frequency, solved by Clarabel.
+
+``w_i = weight(w_i) / |H(jw_i)|``: relative error, the right measure across
+decades (``shared/notes/rational-fitting.md``). The cvxpy problem is built once
+per shape with ``cvxpy.Parameter`` data (DPP) and cached, so refitting targets of
+the same shape (a sweep over ``v``, gains, weights) only re-solves it.
+
+Optional linear constraints: ``H~(0) = H(0)`` (DC gain), residue signs that make
+the model minimum-phase with a stable inverse (real poles only: residues of one
+sign ``sigma`` and ``d >= 0`` make the zeros interlace the poles; for
+``sigma < 0`` also ``H~(0) >= 0``), and ``|d| <= hf_bound``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["PoleBasis", "fit_residues", "FitResult"]
+
+
+class PoleBasis:
+    """Real parametrisation of ``d + sum r_k/(s - p_k)`` for conjugate-closed poles."""
+
+    def __init__(self, poles: np.ndarray, tol: float = 1e-9):
+        p = np.asarray(poles, dtype=complex).ravel()
+        is_real = np.abs(p.imag) <= tol * np.maximum(np.abs(p), 1e-300)
+        self.real = p[is_real].real
+        self.upper = p[~is_real & (p.imag > 0)]
+        if self.upper.size * 2 != np.count_nonzero(~is_real):
+            raise ValueError("poles: complex poles must come in conjugate pairs")
+        self.n_states = self.real.size + 2 * self.upper.size
+        self.ncol = self.real.size + 2 * self.upper.size + 1  # + direct term
+
+    def matrix(self, s: np.ndarray) -> np.ndarray:
+        """Complex design matrix (len(s) x ncol); last column is the direct term."""
+        s = np.asarray(s, dtype=complex)[:, None]
+        cols = [1.0 / (s - self.real[None, :])]
+        if self.upper.size:
+            a = 1.0 / (s - self.upper[None, :])
+            b = 1.0 / (s - self.upper.conj()[None, :])
+            cols += [a + b, 1j * (a - b)]
+        cols.append(np.ones((s.shape[0], 1)))
+        return np.hstack(cols)
+
+    def unpack(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+        """Poles, residues (conjugate-closed) and direct term from the real parameters."""
+        nr, nc = self.real.size, self.upper.size
+        rr = x[:nr].astype(complex)
+        ru = x[nr:nr + nc] + 1j * x[nr + nc:nr + 2 * nc]
+        poles = np.concatenate([self.real.astype(complex), self.upper, self.upper.conj()])
+        res = np.concatenate([rr, ru, ru.conj()])
+        return poles, res, float(x[-1])
+
+
+@dataclass
+class FitResult:
+    poles: np.ndarray
+    residues: np.ndarray
+    direct: float
+    objective: float  # max (minimax) or rms (lsq) weighted error on the grid
+    info: dict
+
+
+_CACHE: dict = {}
+
+
+def _build(kind: str, m: int, ncol: int, n_real: int, dc: bool, mp: bool, hf: bool):
+    """Build (once per shape) the DPP problem; returns (problem, parameters, x, t)."""
+    import cvxpy as cp
+
+    par = {"Mre": cp.Parameter((m, ncol), name="Mre"), "Mim": cp.Parameter((m, ncol), name="Mim"),
+           "bre": cp.Parameter(m, name="bre"), "bim": cp.Parameter(m, name="bim")}
+    x = cp.Variable(ncol, name="x")
+    res_re = par["Mre"] @ x - par["bre"]
+    res_im = par["Mim"] @ x - par["bim"]
+    cons = []
+    t = None
+    if kind == "minimax":
+        t = cp.Variable(name="t")
+        # one 3-dimensional cone per frequency: |res_i| <= t
+        cons.append(cp.SOC(t * np.ones(m), cp.vstack([res_re, res_im]), axis=0))
+        obj = cp.Minimize(t)
+    else:
+        obj = cp.Minimize(cp.sum_squares(res_re) + cp.sum_squares(res_im))
+    if dc:
+        par["a0"] = cp.Parameter(ncol, name="a0")
+        par["h0"] = cp.Parameter(name="h0")
+        cons.append(par["a0"] @ x == par["h0"])
+    if mp:
+        par["sgn"] = cp.Parameter(n_real, name="sgn")
+        par["gsgn"] = cp.Parameter(name="gsgn")
+        par["a0mp"] = cp.Parameter(ncol, name="a0mp")
+        cons.append(cp.multiply(par["sgn"], x[:n_real]) >= 0)
+        cons.append(par["gsgn"] * x[-1] >= 0)
+        cons.append(par["a0mp"] @ x >= 0)
+    if hf:
+        par["hf"] = cp.Parameter(nonneg=True, name="hf")
+        cons.append(cp.abs(x[-1]) <= par["hf"])
+    prob = cp.Problem(obj, cons)
+    if not prob.is_dcp(dpp=True):  # pragma: no cover - guards the construction above
+        raise RuntimeError("internal error: the fitting problem is not DPP")
+    return prob, par, x, t
+
+
+def fit_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarray, *,
+                 kind: str = "minimax", dc_gain: float | None = None,
+                 residue_sign: int | None = None, gain_sign: int = 1,
+                 hf_bound: float | None = None) -> FitResult:
+    """Fit residues and direct term to ``h = H(s)`` with fixed ``poles``.
+
+    Parameters
+    ----------
+    poles : complex array, conjugate-closed, ``Re p < 0``.
+    s : complex array of evaluation points (``1j * omega``).
+    h : target values; ``wt`` : non-negative row weights (``weight / |H|``).
+    kind : ``"lsq"`` or ``"minimax"``.
+    dc_gain : impose ``H~(0) = dc_gain``.
+    residue_sign : ``+1`` / ``-1`` imposes ``gain_sign * sign * r_k >= 0`` on every
+        (real) residue, ``gain_sign * d >= 0`` and ``gain_sign * H~(0) >= 0``
+        (minimum-phase with stable inverse, see module notes).
+    hf_bound : impose ``|d| <= hf_bound``.
+    """
+    basis = PoleBasis(poles)
+    if residue_sign is not None and basis.upper.size:
+        raise ValueError("residue sign constraints need real poles only")
+    A = basis.matrix(s) * wt[:, None]
+    y = h * wt
+    # column scaling for conditioning (undone on output)
+    cs = np.sqrt(np.sum(np.abs(A) ** 2, axis=0))
+    cs[cs == 0] = 1.0
+    As = A / cs
+    Mr = np.vstack([As.real, As.imag])
+    br = np.concatenate([y.real, y.imag])
+    constrained = dc_gain is not None or residue_sign is not None or hf_bound is not None
+    t0 = time.perf_counter()
+    info = {"kind": kind, "grid_points": int(s.size), "unknowns": int(basis.ncol)}
+    if kind == "lsq" and not constrained:
+        xs, *_ = np.linalg.lstsq(Mr, br, rcond=None)
+        info.update(solver="numpy.linalg.lstsq")
+    else:
+        key = (kind, s.size, basis.ncol, basis.real.size, dc_gain is not None,
+               residue_sign is not None, hf_bound is not None)
+        if key not in _CACHE:
+            _CACHE[key] = _build(kind, s.size, basis.ncol, basis.real.size, *key[4:])
+            info["compiled"] = True
+        prob, par, x, t = _CACHE[key]
+        m = s.size
+        par["Mre"].value, par["Mim"].value = Mr[:m], Mr[m:]
+        par["bre"].value, par["bim"].value = br[:m], br[m:]
+        a0 = basis.matrix(np.zeros(1))[0].real / cs
+        if dc_gain is not None:
+            par["a0"].value = a0
+            par["h0"].value = float(dc_gain)
+        if residue_sign is not None:
+            par["sgn"].value = gain_sign * residue_sign * np.ones(basis.real.size)
+            par["gsgn"].value = float(gain_sign)
+            par["a0mp"].value = gain_sign * a0 if residue_sign < 0 else np.zeros(basis.ncol)
+        if hf_bound is not None:
+            par["hf"].value = float(hf_bound) * cs[-1]
+        import cvxpy as cp
+
+        prob.solve(solver=cp.CLARABEL)
+        if prob.status not in ("optimal", "optimal_inaccurate") or x.value is None:
+            raise ValueError(
+                f"the convex {kind} fit failed ({prob.status}); the constraints may be "
+                f"infeasible for these poles (relax dc_gain / minimum_phase / hf_bound)")
+        xs = np.asarray(x.value)
+        info.update(solver="cvxpy+CLARABEL", status=prob.status)
+    info["solve_time_s"] = time.perf_counter() - t0
+    x_full = xs / cs
+    e = np.abs(A @ x_full - y)
+    obj = float(np.max(e)) if kind == "minimax" else float(np.sqrt(np.mean(e**2)))
+    poles_out, res, d = basis.unpack(x_full)
+    return FitResult(poles_out, res, d, obj, info)

@@ -1,0 +1,198 @@
+"""Bands, frequency grids and input validation shared by the approximation methods.
+
+Everything a fit receives from a user goes through one of these functions, so
+that a bad order, band, grid or target fails early with a message that names
+the argument and the fix (never a traceback from deep inside numpy or cvxpy).
+"""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Callable
+from fractions import Fraction
+
+import numpy as np
+
+__all__ = [
+    "check_order",
+    "check_band",
+    "check_alpha",
+    "log_grid",
+    "fit_grid",
+    "evaluate_target",
+    "default_band",
+    "DEFAULT_POINTS_PER_DECADE",
+    "ERROR_POINTS",
+]
+
+#: Fit-grid density: 150 log-spaced points per decade (at least 400 points in all) keeps
+#: the maximum error between grid points within a few percent of the on-grid maximum for
+#: fits of up to ~25 poles per 6 decades (checked against a 10x denser grid).
+DEFAULT_POINTS_PER_DECADE = 150
+#: Number of log-spaced points of the band on which ``Approximation.error`` is measured
+#: (the figure used in ``shared/notes/rational-fitting.md``).
+ERROR_POINTS = 1201
+#: Decades added on each side of the outermost break frequency of a FracTF for the
+#: default band (Oustaloup's lesson: error concentrates at the band edges).
+DEFAULT_BAND_MARGIN_DECADES = 2.0
+
+
+def check_order(order, name: str = "order", minimum: int = 1) -> int:
+    """An integer ``>= minimum`` (bools and non-integral floats rejected)."""
+    if isinstance(order, (bool, np.bool_)) or not isinstance(order, numbers.Real):
+        raise TypeError(f"{name} must be an integer >= {minimum}, got {order!r}")
+    if not float(order).is_integer():
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {order!r}")
+    n = int(order)
+    if n < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {order!r}")
+    return n
+
+
+def check_band(band, name: str = "band") -> tuple[float, float]:
+    """``(wb, wh)`` with ``0 < wb < wh < inf`` (rad/s)."""
+    try:
+        wb, wh = (float(x) for x in band)
+    except (TypeError, ValueError):
+        raise TypeError(
+            f"{name} must be a pair (wb, wh) of frequencies in rad/s, got {band!r}"
+        ) from None
+    if not (np.isfinite(wb) and np.isfinite(wh)) or wb <= 0 or wh <= 0:
+        raise ValueError(f"{name}: frequencies must be finite and positive, got {band!r}")
+    if wb >= wh:
+        raise ValueError(f"{name}: need wb < wh (low edge first), got {band!r}")
+    return wb, wh
+
+
+def check_alpha(alpha, name: str = "alpha") -> float:
+    """A finite real exponent."""
+    if isinstance(alpha, (bool, np.bool_)) or not isinstance(alpha, (numbers.Real, Fraction)):
+        raise TypeError(f"{name} must be a finite real number, got {alpha!r}")
+    a = float(alpha)
+    if not np.isfinite(a):
+        raise ValueError(f"{name} must be finite, got {alpha!r}")
+    return a
+
+
+def log_grid(band: tuple[float, float], n: int) -> np.ndarray:
+    """``n`` log-spaced frequencies from ``wb`` to ``wh`` inclusive."""
+    return np.geomspace(band[0], band[1], n)
+
+
+def fit_grid(band: tuple[float, float], omega=None, min_points: int = 1) -> np.ndarray:
+    """The fitting grid: the user's ``omega`` (checked) or a default log grid.
+
+    Parameters
+    ----------
+    band : (wb, wh)
+        Validated band.
+    omega : array_like, optional
+        User grid: finite, positive, at least ``min_points`` distinct points,
+        covering ``[wb, wh]`` (relative tolerance 1e-9). Points outside the band
+        are allowed and are fitted too.
+    min_points : int
+        Least number of points (the number of unknowns of the fit).
+
+    Returns
+    -------
+    numpy.ndarray
+        Sorted distinct frequencies.
+    """
+    wb, wh = band
+    if omega is None:
+        decades = np.log10(wh / wb)
+        n = max(400, int(np.ceil(DEFAULT_POINTS_PER_DECADE * decades)) + 1, 2 * min_points)
+        return log_grid(band, n)
+    try:
+        w = np.asarray(omega, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise TypeError("omega: expected a 1-D array of frequencies in rad/s") from None
+    if w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise ValueError("omega: frequencies must be finite and positive (rad/s)")
+    w = np.unique(w)
+    if w[0] > wb * (1 + 1e-9) or w[-1] < wh * (1 - 1e-9):
+        raise ValueError(
+            f"omega: the grid [{w[0]:.4g}, {w[-1]:.4g}] rad/s does not cover the band "
+            f"[{wb:.4g}, {wh:.4g}]; extend the grid or narrow the band"
+        )
+    inside = np.count_nonzero((w >= wb * (1 - 1e-9)) & (w <= wh * (1 + 1e-9)))
+    if inside < min_points:
+        raise ValueError(
+            f"omega: only {inside} grid points in the band, the fit has {min_points} "
+            f"unknowns; give a denser grid"
+        )
+    return w
+
+
+def evaluate_target(H: Callable, omega: np.ndarray, name: str = "H") -> np.ndarray:
+    """``H(j omega)`` as a complex array, checked finite and non-zero.
+
+    ``H`` is a :class:`~fracapprox.FracTF` or any callable taking an array of
+    complex ``s`` and returning an array of the same shape.
+    """
+    if not callable(H):
+        raise TypeError(f"{name} must be a FracTF or a callable H(s) of complex s")
+    try:
+        with np.errstate(all="ignore"):
+            h = np.asarray(H(1j * omega), dtype=complex)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(
+            f"{name}: could not evaluate H(1j*omega) on an array ({exc}); H must accept "
+            f"an array of complex s"
+        ) from exc
+    if h.shape != omega.shape:
+        h = np.broadcast_to(h, omega.shape).astype(complex) if h.ndim == 0 else h
+    if h.shape != omega.shape:
+        raise ValueError(
+            f"{name}: H(1j*omega) returned shape {h.shape} for {omega.shape} frequencies"
+        )
+    bad = ~np.isfinite(h) | (h == 0)
+    if np.any(bad):
+        w_bad = omega[bad][0]
+        raise ValueError(
+            f"{name} is not finite and non-zero on the band (e.g. H(j*{w_bad:.6g}) = "
+            f"{h[bad][0]}); choose a band that avoids its poles and zeros"
+        )
+    return h
+
+
+def _breaks(p) -> list[float]:
+    """Crossover frequencies |c_i| w^a_i = |c_j| w^a_j of a FracPoly's terms."""
+    terms = [(abs(c), float(a)) for c, a in p.terms() if c != 0]
+    out = []
+    for i in range(len(terms)):
+        for j in range(i + 1, len(terms)):
+            (ci, ai), (cj, aj) = terms[i], terms[j]
+            if ai != aj:
+                out.append((ci / cj) ** (1.0 / (aj - ai)))
+    return out
+
+
+def default_band(H) -> tuple[float, float]:
+    """Default approximation band of a FracTF.
+
+    The break frequencies of ``H`` are the crossovers
+    ``|c_i| w^{a_i} = |c_j| w^{a_j}`` between any two terms of its numerator
+    or of its denominator (for an integer-order factor these bracket its root
+    moduli; for the paper's canceller they all equal ``z``). The band spans
+    the outermost break frequencies widened by ``DEFAULT_BAND_MARGIN_DECADES``
+    (2) decades on each side; with no break frequency (``c s^a``) it is
+    ``[1e-3, 1e3]``, the peers' convention.
+
+    Raises
+    ------
+    TypeError
+        ``H`` is not a FracTF (a bare callable has no structure to read: pass ``band``).
+    """
+    from ..fractf import FracTF
+
+    if not isinstance(H, FracTF):
+        raise TypeError(
+            "band: a default band can only be derived from a FracTF; for a callable H "
+            "pass band=(wb, wh) explicitly"
+        )
+    br = [b for b in _breaks(H.num) + _breaks(H.den) if np.isfinite(b) and b > 0]
+    if not br:
+        return (1e-3, 1e3)
+    f = 10.0**DEFAULT_BAND_MARGIN_DECADES
+    return (min(br) / f, max(br) * f)

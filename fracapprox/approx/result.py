@@ -1,0 +1,299 @@
+"""The result of an integer-order approximation: :class:`Approximation`.
+
+An approximation is held in pole/residue form
+``H~(s) = d + sum_k r_k / (s - p_k)`` (fits) or in zero/pole/gain form
+``k prod(s - z_i) / prod(s - p_k)`` (Oustaloup filters, term-wise models);
+the other form is derived on demand. Never in polynomial coefficients, which
+are hopelessly ill-conditioned across several decades
+(``shared/notes/rational-fitting.md``).
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+import scipy.linalg
+
+from ..exceptions import ImproperSystemError, UnstableFitWarning
+from ..fractf import FrequencyResponse
+from .grid import ERROR_POINTS, log_grid
+
+__all__ = ["Approximation", "ApproximationError", "ZPK", "approximation_error"]
+
+
+class ZPK(NamedTuple):
+    """Zeros, poles and gain: ``gain * prod(s - zeros) / prod(s - poles)``."""
+
+    zeros: np.ndarray
+    poles: np.ndarray
+    gain: float
+
+
+@dataclass(frozen=True)
+class ApproximationError:
+    """Error of an approximation ``A`` against its exact target ``H`` over a band.
+
+    With ``q(w) = A(jw) / H(jw)``: ``max_db = max |20 log10 |q||``,
+    ``max_deg = max |angle q|`` (degrees, principal value: no unwrapping),
+    ``max_rel = max |q - 1|``, each with the frequency where it occurs, over the
+    ``omega`` grid (by default :data:`~fracapprox.approx.grid.ERROR_POINTS`
+    log-spaced points of the band, ends included).
+    """
+
+    max_db: float
+    w_db: float
+    max_deg: float
+    w_deg: float
+    max_rel: float
+    w_rel: float
+    omega: np.ndarray = field(repr=False)
+
+    def __iter__(self):
+        return iter((self.max_db, self.max_deg, self.max_rel))
+
+
+def approximation_error(approx_values: np.ndarray, exact_values: np.ndarray,
+                        omega: np.ndarray) -> ApproximationError:
+    """Build an :class:`ApproximationError` from both responses on ``omega``."""
+    q = np.asarray(approx_values, dtype=complex) / np.asarray(exact_values, dtype=complex)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        e_db = np.abs(20.0 * np.log10(np.abs(q)))
+    e_deg = np.abs(np.degrees(np.angle(q)))
+    e_rel = np.abs(q - 1.0)
+    i, j, k = (int(np.nanargmax(e)) if np.all(np.isfinite(e)) else int(np.argmax(~np.isfinite(e)))
+               for e in (e_db, e_deg, e_rel))
+    return ApproximationError(float(e_db[i]), float(omega[i]), float(e_deg[j]), float(omega[j]),
+                              float(e_rel[k]), float(omega[k]), np.asarray(omega))
+
+
+def _pair_sort(p: np.ndarray) -> np.ndarray:
+    """Sort by |p| then imaginary part, making conjugates adjacent (negative imag first)."""
+    p = np.asarray(p, dtype=complex)
+    return np.lexsort((p.imag, np.round(np.abs(p), 12), np.round(-p.real, 12)))
+
+
+def _zeros_from_pole_residue(p, r, d) -> np.ndarray:
+    """Finite zeros: generalised eigenvalues of the Rosenbrock pencil of the diagonal model."""
+    n = p.size
+    if n == 0:
+        return np.zeros(0, dtype=complex)
+    M = np.zeros((n + 1, n + 1), dtype=complex)
+    M[:n, :n] = np.diag(p)
+    M[:n, n] = 1.0
+    M[n, :n] = r
+    M[n, n] = d
+    E = np.zeros_like(M)
+    E[:n, :n] = np.eye(n)
+    ev = scipy.linalg.eigvals(M, E)
+    scale = max(np.max(np.abs(p)), 1.0)
+    z = ev[np.isfinite(ev) & (np.abs(ev) < 1e8 * scale)]
+    return _symmetrise(z)
+
+
+def _symmetrise(z: np.ndarray, tol: float = 1e-8) -> np.ndarray:
+    """Make a set of roots of a real function exactly conjugate-symmetric."""
+    z = np.asarray(z, dtype=complex)
+    small = np.abs(z.imag) <= tol * np.maximum(np.abs(z), 1e-300)
+    real = z[small].real.astype(complex)
+    up = z[~small & (z.imag > 0)]
+    return np.concatenate([real, up, up.conj()])
+
+
+class Approximation:
+    """Integer-order approximation of a fractional (or irrational) transfer function.
+
+    Build with :meth:`from_pole_residue` or :meth:`from_zpk` (the fitting
+    functions do); users get one from :func:`~fracapprox.approximate`,
+    :func:`~fracapprox.oustaloup` or :func:`~fracapprox.refined_oustaloup`.
+
+    Attributes
+    ----------
+    poles, residues, direct
+        Pole/residue form ``direct + sum residues / (s - poles)``.
+    order : int
+        Number of states (poles).
+    band : (wb, wh)
+        The band the approximation was designed for (rad/s).
+    method : str
+        How it was obtained.
+    error : ApproximationError or None
+        Max dB / deg / relative error against the exact target over ``band``.
+    info : dict
+        Method details (parameters, iterations, solver, grid size, notes).
+    """
+
+    def __init__(self, *, band, method: str, poles, residues=None, direct=None, zpk=None,
+                 error: ApproximationError | None = None, info: dict | None = None,
+                 response: Callable | None = None, warn: bool = True):
+        self.band = (float(band[0]), float(band[1]))
+        self.method = method
+        self.error = error
+        self.info = dict(info or {})
+        self._poles = np.asarray(poles, dtype=complex).ravel()
+        self._residues = None if residues is None else np.asarray(residues, dtype=complex).ravel()
+        self._direct = None if direct is None else float(np.real(direct))
+        self._zpk = zpk
+        self._response = response
+        if warn and not self.is_stable:
+            bad = self._poles[self._poles.real >= 0]
+            warnings.warn(
+                f"{method} approximation is not stable: {bad.size} pole(s) in the closed "
+                f"right half-plane, e.g. {bad[0]:.4g}", UnstableFitWarning, stacklevel=3)
+
+    # --------------------------------------------------------------- builders
+    @classmethod
+    def from_pole_residue(cls, poles, residues, direct, **kw) -> Approximation:
+        p = np.asarray(poles, dtype=complex).ravel()
+        r = np.asarray(residues, dtype=complex).ravel()
+        if p.shape != r.shape:
+            raise ValueError("residues: need one residue per pole")
+        idx = _pair_sort(p)
+        return cls(poles=p[idx], residues=r[idx], direct=float(np.real(direct)), **kw)
+
+    @classmethod
+    def from_zpk(cls, zeros, poles, gain, **kw) -> Approximation:
+        z = np.asarray(zeros, dtype=complex).ravel()
+        p = np.asarray(poles, dtype=complex).ravel()
+        p = p[_pair_sort(p)]
+        return cls(poles=p, zpk=ZPK(z, p, float(gain)), **kw)
+
+    # ------------------------------------------------------------- properties
+    @property
+    def poles(self) -> np.ndarray:
+        return self._poles.copy()
+
+    @property
+    def order(self) -> int:
+        """Number of states (poles) of the approximation."""
+        return int(self._poles.size)
+
+    def _pole_residue(self) -> tuple[np.ndarray, float]:
+        if self._residues is None:
+            z, p, k = self._zpk
+            if z.size > p.size:
+                raise ImproperSystemError(
+                    f"this {self.method} approximation is improper ({z.size} zeros, "
+                    f"{p.size} poles): it has no pole/residue form; use .zpk()")
+            if np.unique(np.round(p, 12)).size < p.size:
+                raise ValueError("poles: repeated poles have no simple pole/residue form; "
+                                 "use .zpk()")
+            r = np.empty(p.size, dtype=complex)
+            for i, pi in enumerate(p):
+                others = np.delete(p, i)
+                # factored product accumulated in complex logs (no overflow for
+                # models of hundreds of states)
+                r[i] = k * np.exp(np.sum(np.log(pi - z)) - np.sum(np.log(pi - others)))
+            self._residues = r
+            self._direct = float(k) if z.size == p.size else 0.0
+        return self._residues, self._direct
+
+    @property
+    def residues(self) -> np.ndarray:
+        return self._pole_residue()[0].copy()
+
+    @property
+    def direct(self) -> float:
+        return self._pole_residue()[1]
+
+    @property
+    def is_stable(self) -> bool:
+        """All poles in the open left half-plane."""
+        return bool(np.all(self._poles.real < 0))
+
+    @property
+    def zeros(self) -> np.ndarray:
+        return self.zpk().zeros
+
+    @property
+    def is_minimum_phase(self) -> bool:
+        """All finite zeros in the open left half-plane."""
+        return bool(np.all(self.zeros.real < 0))
+
+    # ------------------------------------------------------------- evaluation
+    def __call__(self, s):
+        """Evaluate the approximation at complex ``s`` (array)."""
+        s = np.asarray(s, dtype=complex)
+        if self._response is not None:
+            return self._response(s)
+        if self._zpk is not None:
+            z, p, k = self._zpk
+            # pair zeros and poles by modulus: a product of ratios stays in range even
+            # for hundreds of states (a product of all zeros would overflow)
+            zs = z[np.argsort(np.abs(z))]
+            ps = p[np.argsort(np.abs(p))]
+            out = np.full(s.shape, k, dtype=complex)
+            m = min(zs.size, ps.size)
+            for zi, pi in zip(zs[:m], ps[:m]):
+                out = out * ((s - zi) / (s - pi))
+            for zi in zs[m:]:
+                out = out * (s - zi)
+            for pi in ps[m:]:
+                out = out / (s - pi)
+            return out
+        r, d = self._residues, self._direct
+        return d + np.sum(r[:, None] / (s.ravel()[None, :] - self._poles[:, None]),
+                          axis=0).reshape(s.shape)
+
+    def frequency_response(self, omega) -> FrequencyResponse:
+        """``A(j omega)`` as a :class:`~fracapprox.FrequencyResponse`."""
+        w = np.atleast_1d(np.asarray(omega, dtype=float))
+        if w.ndim != 1 or not np.all(np.isfinite(w)) or np.any(w < 0):
+            raise ValueError("omega: frequencies must be a 1-D array of finite values >= 0")
+        return FrequencyResponse(omega=w, response=self(1j * w))
+
+    def error_against(self, H, omega=None) -> ApproximationError:
+        """Error against a target ``H`` (callable of complex s) on ``omega`` (default band grid)."""
+        w = log_grid(self.band, ERROR_POINTS) if omega is None else np.asarray(omega, float)
+        return approximation_error(self(1j * w), np.asarray(H(1j * w), dtype=complex), w)
+
+    # ------------------------------------------------------------ conversions
+    def zpk(self) -> ZPK:
+        """Zeros, poles and gain (zeros from the Rosenbrock pencil of the pole/residue form)."""
+        if self._zpk is None:
+            p, (r, d) = self._poles, self._pole_residue()
+            z = _zeros_from_pole_residue(p, r, d)
+            s0 = 1j * np.sqrt(self.band[0] * self.band[1])
+            k = self(np.array([s0]))[0] * np.prod(s0 - p) / np.prod(s0 - z)
+            self._zpk = ZPK(z, p.copy(), float(np.real(k)))
+        z, p, k = self._zpk
+        return ZPK(z.copy(), p.copy(), k)
+
+    def tf(self):
+        """python-control ``TransferFunction`` (polynomial: ill-conditioned beyond ~15 states)."""
+        import control
+        import scipy.signal
+
+        z, p, k = self.zpk()
+        num, den = scipy.signal.zpk2tf(z, p, k)
+        return control.tf(np.real(num), np.real(den))
+
+    def ss(self, form: str = "balanced"):
+        """python-control ``StateSpace`` realisation.
+
+        Delegates to :func:`fracapprox.realize.ss_from_pole_residue` (forms
+        ``"balanced"``, ``"modal"``, ``"controllable"``).
+
+        Warns
+        -----
+        UnstableFitWarning
+            If the approximation has poles in the closed right half-plane.
+        """
+        from ..realize import ss_from_pole_residue
+
+        r, d = self._pole_residue()
+        if not self.is_stable:
+            warnings.warn(f"realising an unstable {self.method} approximation",
+                          UnstableFitWarning, stacklevel=2)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UnstableFitWarning)
+            return ss_from_pole_residue(self._poles, r, d, form=form)
+
+    def __repr__(self) -> str:
+        e = self.error
+        err = "" if e is None else f", {e.max_db:.3g} dB / {e.max_deg:.3g} deg"
+        return (f"Approximation(method={self.method!r}, order={self.order}, "
+                f"band=({self.band[0]:.3g}, {self.band[1]:.3g}){err}, stable={self.is_stable})")
