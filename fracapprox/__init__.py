@@ -26,10 +26,17 @@ from .fractf import FracTF, FrequencyResponse, frac, s
 from .interconnect import feedback, series
 
 # --- modules added by later work register here (one import line each) ---
+from .stability import Stability, is_stable, poles, stability
 from .margins import Crossing, Margins, margins
 from .timeresp import TimeResponse, impulse, response, step
 from .stepinfo import peak_effort, step_info
 from .closedloop import ClosedLoop, ClosedLoopResponse, closed_loop
 from .approx import Approximation, ApproximationError, approximate, oustaloup, refined_oustaloup
+from .realize import ReducedModel, reduce, ss_from_pole_residue
+from .improper import ControllerRealization, DerivativeFilterWarning, realize_controller
+from .discrete import SamplingWarning, discretize
+from .export import export_c, load, save, to_sos
+from .compare import Comparison, compare
+from .choose import OrderChoice, choose_order
 
 __version__ = "0.1.0"
