@@ -157,24 +157,33 @@ def evaluate_target(H: Callable, omega: np.ndarray, name: str = "H") -> np.ndarr
 
 
 def _breaks(p) -> list[float]:
-    """Crossover frequencies |c_i| w^a_i = |c_j| w^a_j of a FracPoly's terms."""
-    terms = [(abs(c), float(a)) for c, a in p.terms() if c != 0]
-    out = []
-    for i in range(len(terms)):
-        for j in range(i + 1, len(terms)):
-            (ci, ai), (cj, aj) = terms[i], terms[j]
-            if ai != aj:
-                out.append((ci / cj) ** (1.0 / (aj - ai)))
-    return out
+    """Corner frequencies of ``|p(jw)|``'s asymptote ``max_i |c_i| w^a_i`` (Newton polygon).
+
+    The dominant term changes along the upper convex hull of the points
+    ``(a_i, log|c_i|)``; consecutive hull vertices ``i, j`` meet at
+    ``w = (|c_i| / |c_j|)^(1 / (a_j - a_i))``.
+    """
+    pts = sorted((float(a), float(np.log(abs(c)))) for c, a in p.terms() if c != 0)
+    hull: list[tuple[float, float]] = []
+    for q in pts:
+        while len(hull) >= 2:
+            (x1, y1), (x2, y2) = hull[-2], hull[-1]
+            if (x2 - x1) * (q[1] - y1) - (y2 - y1) * (q[0] - x1) >= 0:
+                hull.pop()  # hull[-1] is on or below the chord: not a vertex
+            else:
+                break
+        hull.append(q)
+    return [float(np.exp((y1 - y2) / (x2 - x1)))
+            for (x1, y1), (x2, y2) in zip(hull[:-1], hull[1:])]
 
 
 def default_band(H) -> tuple[float, float]:
     """Default approximation band of a FracTF.
 
-    The break frequencies of ``H`` are the crossovers
-    ``|c_i| w^{a_i} = |c_j| w^{a_j}`` between any two terms of its numerator
-    or of its denominator (for an integer-order factor these bracket its root
-    moduli; for the paper's canceller they all equal ``z``). The band spans
+    The break frequencies of ``H`` are the corners of the asymptotes
+    ``max_i |c_i| w^{a_i}`` of its numerator and denominator (Newton polygon;
+    for an integer-order factor they approximate its root moduli, for the
+    paper's canceller ``1/Q_{z,v}`` they all equal ``z``). The band spans
     the outermost break frequencies widened by ``DEFAULT_BAND_MARGIN_DECADES``
     (2) decades on each side; with no break frequency (``c s^a``) it is
     ``[1e-3, 1e3]``, the peers' convention.

@@ -73,7 +73,7 @@ def oustaloup(alpha: float, band: tuple[float, float] = (1e-3, 1e3),
     ``w'_k = wb (wh/wb)^((k + N + (1 - alpha)/2)/(2N + 1))``,
     ``w_k = wb (wh/wb)^((k + N + (1 + alpha)/2)/(2N + 1))``, ``K = wh^alpha``.
     Zeros and poles are symmetric in ``log w`` about ``w_c = sqrt(wb wh)``, so the
-    gain is exact there: ``|G(j w_c)| = w_c^alpha`` and ``arg G(j w_c) = alpha 90 deg``.
+    gain is exact there: ``|G(j w_c)| = w_c^alpha`` (the phase only approximately ``alpha 90``).
     The error is largest at the band edges (about half the phase is missing at
     ``wb`` and ``wh``): design one or two decades wider than needed.
 
