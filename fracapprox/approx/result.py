@@ -138,6 +138,8 @@ class Approximation:
         self._direct = None if direct is None else float(np.real(direct))
         self._zpk = zpk
         self._response = response
+        # the form the model was built in is the one it is evaluated in
+        self._native = "zpk" if residues is None else "pole-residue"
         if warn and not self.is_stable:
             bad = self._poles[self._poles.real >= 0]
             warnings.warn(
@@ -219,7 +221,7 @@ class Approximation:
         s = np.asarray(s, dtype=complex)
         if self._response is not None:
             return self._response(s)
-        if self._zpk is not None:
+        if self._native == "zpk":
             z, p, k = self._zpk
             # pair zeros and poles by modulus: a product of ratios stays in range even
             # for hundreds of states (a product of all zeros would overflow)

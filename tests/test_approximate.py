@@ -1,0 +1,288 @@
+"""Tests of fracapprox.approximate: convex fits, relocation, constraints, term-wise baseline.
+
+References: the exact ``(jw)^alpha = w^alpha exp(j alpha pi/2)``; the paper's
+canceller ``C1 = 1/sum_k (s/z)^((k-1)/v)`` (eq. 4) evaluated here from its
+definition with numpy (independent of FracTF), cross-checked against mpmath;
+targets built exactly in the span of the fixed poles (the fit must recover
+them); python-control's zeros and frequency responses of the realisations.
+The accuracy thresholds are those of ``shared/notes/rational-fitting.md``.
+"""
+
+from __future__ import annotations
+
+import warnings
+from fractions import Fraction
+
+import control
+import mpmath as mp
+import numpy as np
+import pytest
+
+from fracapprox import Approximation, approximate, canceller, plants, s
+from fracapprox.canceller import partial_cancel
+from fracapprox.exceptions import UnstableFitWarning
+
+W_ERR = np.geomspace(1e-3, 1e3, 1201)
+Z1, V1 = 8.2057, 20
+
+
+def ex2_zeros():
+    """Real RHP zeros of the paper's Example 2 numerator (eq. 12), mpmath at 40 digits."""
+    import mpref
+
+    mp.mp.dps = mpref.DPS
+    zs = mpref.positive_real_zeros(mpref.mpf_list(mpref.EX2_NUM))
+    np.testing.assert_allclose([float(z) for z in zs], [400.0282, 45.0015, 19.9982],
+                               atol=1e-4)  # as printed in the paper
+    return [float(z) for z in zs]
+
+
+def canceller_ref(jw, zs, v):
+    """1 / prod_i sum_{k=1..v} (s/z_i)^((k-1)/v), principal branch, plain numpy."""
+    out = np.ones_like(jw)
+    for z in zs:
+        out = out / sum(np.exp((k / v) * np.log(jw / z)) for k in range(v))
+    return out
+
+
+def pr_response(A, s_):
+    """Pole/residue sum from the public attributes (not A's own evaluation)."""
+    return A.direct + np.sum(A.residues[:, None] / (s_[None, :] - A.poles[:, None]), axis=0)
+
+
+def rel_errors(approx_vals, exact_vals):
+    q = approx_vals / exact_vals
+    return (np.max(np.abs(20 * np.log10(np.abs(q)))), np.max(np.abs(np.degrees(np.angle(q)))),
+            np.max(np.abs(q - 1)))
+
+
+def test_canceller_reference_against_mpmath():
+    mp.mp.dps = 30
+    for w in (1e-2, 1.0, 8.2057, 1e3):
+        ref = 1 / mp.fsum((mp.mpc(0, w) / mp.mpf(Z1)) ** (mp.mpf(k) / V1) for k in range(V1))
+        np.testing.assert_allclose(canceller_ref(np.array([1j * w]), [Z1], V1)[0],
+                                   complex(ref), rtol=1e-13)
+
+
+@pytest.mark.parametrize(("alpha", "max_deg", "max_db"), [(0.5, 0.30, 0.045), (0.05, 0.046, 0.007)])
+def test_optimal_reaches_near_best(alpha, max_deg, max_db):
+    # notes: 11 optimised poles on [1e-3, 1e3] reach 0.25 deg / 0.038 dB (alpha = 0.5)
+    # and 0.038 deg / 0.0058 dB (alpha = 0.05); the issue asks <= 0.30 and <= 0.046 deg
+    A = approximate(s ** Fraction(alpha), method="optimal", order=11, band=(1e-3, 1e3))
+    assert A.order == 11 and A.is_stable
+    e_db, e_deg, e_rel = rel_errors(pr_response(A, 1j * W_ERR), W_ERR**alpha *
+                                    np.exp(1j * np.pi / 2 * alpha))
+    assert e_deg <= max_deg and e_db <= max_db
+    np.testing.assert_allclose([A.error.max_db, A.error.max_deg, A.error.max_rel],
+                               [e_db, e_deg, e_rel], rtol=1e-8)
+
+
+def test_negative_exponent_and_method_ordering():
+    a = -0.5
+    H = s ** Fraction(a)
+    exact = W_ERR**a * np.exp(1j * np.pi / 2 * a)
+    res = {}
+    for m in ("lsq", "minimax", "optimal"):
+        A = approximate(H, method=m, order=9, band=(1e-3, 1e3), omega=W_ERR)
+        assert A.is_stable and A.order == 9
+        res[m] = rel_errors(pr_response(A, 1j * W_ERR), exact)[2]
+    # on its own grid minimax is the best fixed-pole fit; relocation beats fixed poles 2x+
+    assert res["minimax"] <= res["lsq"] * (1 + 1e-6)
+    assert res["optimal"] <= 0.5 * res["minimax"]
+
+
+@pytest.mark.parametrize("kind", ["lsq", "minimax"])
+def test_fixed_pole_fit_recovers_exact_target(kind):
+    band, n = (1e-2, 1e2), 6
+    poles = -np.geomspace(band[0] / 3, band[1] * 3, n)  # documented default (widen = 3)
+    rng = np.random.default_rng(1)
+    r = rng.uniform(0.5, 2.0, n) * np.abs(poles)
+    d = 0.7
+
+    def H(s_):
+        return d + np.sum(r[:, None] / (s_[None, :] - poles[:, None]), axis=0)
+
+    A = approximate(H, method=kind, order=n, band=band)
+    np.testing.assert_allclose(np.sort(A.poles.real), np.sort(poles), rtol=1e-12)
+    order = np.argsort(A.poles.real)
+    np.testing.assert_allclose(A.residues.real[order], r[np.argsort(poles)], rtol=1e-5)
+    assert A.error.max_rel < 1e-6
+
+
+def test_example1_canceller_optimal_beats_termwise_oustaloup():
+    C1 = canceller(Z1, V1)
+    band = (1e-2, 1e3)
+    w = np.geomspace(*band, 1201)
+    exact = canceller_ref(1j * w, [Z1], V1)
+    A = approximate(C1, method="optimal", order=10, band=band)
+    assert A.is_stable
+    e_opt = rel_errors(pr_response(A, 1j * w), exact)
+    # notes: a direct fit with 11 poles gave 0.068 dB / 0.45 deg on a wide band
+    assert e_opt[0] < 0.05 and e_opt[1] < 0.3
+    for N in (2, 4, 8):
+        T = approximate(C1, method="oustaloup", order=N, band=band)
+        assert T.order >= 19 * (2 * N + 1)
+        e_t = rel_errors(T(1j * w), exact)
+        assert e_opt[0] < e_t[0] and e_opt[1] < e_t[1]
+
+
+@pytest.mark.slow
+def test_example2_canceller():
+    C1, _ = partial_cancel(plants.example2(), 5)
+    band = (1e-1, 1e4)
+    w = np.geomspace(*band, 1201)
+    exact = canceller_ref(1j * w, ex2_zeros(), 5)
+    A = approximate(C1, method="optimal", order=12, band=band)
+    assert A.is_stable
+    e = rel_errors(pr_response(A, 1j * w), exact)
+    T = approximate(C1, method="oustaloup", order=5, band=band)
+    e_t = rel_errors(T(1j * w), exact)
+    assert e[1] < 0.05 and e[1] < e_t[1] and e[0] < e_t[0]
+    np.testing.assert_allclose(A.error.max_deg, e[1], rtol=1e-6)
+
+
+def test_dc_gain_constraint():
+    H = 1 / (1 + s ** Fraction(1, 2))  # H(0) = 1
+    A = approximate(H, method="optimal", order=8, band=(1e-4, 1e2), dc_gain=True)
+    np.testing.assert_allclose(pr_response(A, np.array([0j]))[0].real, 1.0, atol=1e-7)
+    A2 = approximate(H, method="minimax", order=8, band=(1e-4, 1e2), dc_gain=0.5)
+    np.testing.assert_allclose(pr_response(A2, np.array([0j]))[0].real, 0.5, atol=1e-7)
+    with pytest.raises(ValueError, match="H\\(0\\)"):
+        approximate(s ** Fraction(-1, 2), order=5, band=(1e-2, 1e2), dc_gain=True)
+
+
+@pytest.mark.parametrize(
+    "H", [canceller(Z1, V1), s ** Fraction(1, 2), s ** Fraction(-3, 10)],
+    ids=["C1", "s^0.5", "s^-0.3"],
+)
+@pytest.mark.parametrize("method", ["minimax", "optimal"])
+def test_minimum_phase_option(H, method):
+    A = approximate(H, method=method, order=9, band=(1e-2, 1e3), minimum_phase=True)
+    assert A.is_stable and A.is_minimum_phase
+    # independent check: zeros of the realisation computed by python-control
+    zeros = control.zeros(A.ss(form="modal"))
+    assert np.all(zeros.real < 0)
+    inv = control.ss(A.ss(form="modal"))
+    assert np.all(np.real(control.poles(1 / control.ss2tf(inv))) < 0)
+
+
+def test_hf_bound_and_weight():
+    H = s ** Fraction(1, 2)
+    A = approximate(H, method="minimax", order=7, band=(1e-2, 1e2), hf_bound=5.0)
+    assert abs(A.direct) <= 5.0 * (1 + 1e-6)
+    w0 = 1.0
+
+    def weight(w):
+        return 1 + 50 * np.exp(-np.log10(w / w0) ** 2 / 0.01)
+
+    B = approximate(H, method="minimax", order=7, band=(1e-2, 1e2))
+    Bw = approximate(H, method="minimax", order=7, band=(1e-2, 1e2), weight=weight)
+    near = np.geomspace(0.95, 1.05, 21)
+    ex = near**0.5 * np.exp(1j * np.pi / 4)
+    assert rel_errors(Bw(1j * near), ex)[2] < rel_errors(B(1j * near), ex)[2]
+
+
+def test_callable_target_and_recompile_cache():
+    def H(s_):
+        return 1 / np.sqrt(s_ + 1.0)  # irrational, principal branch
+
+    A = approximate(H, method="optimal", order=8, band=(1e-2, 1e3))
+    w = np.geomspace(1e-2, 1e3, 1201)
+    e = rel_errors(pr_response(A, 1j * w), 1 / np.sqrt(1j * w + 1))
+    assert A.is_stable and e[1] < 0.2
+    # a second target of the same shape reuses the compiled cvxpy problem
+    B = approximate(lambda s_: 2 / np.sqrt(s_ + 2.0), method="optimal", order=8,
+                    band=(1e-2, 1e3))
+    assert "compiled" not in B.info and B.is_stable
+
+
+def test_realisations_match():
+    A = approximate(canceller(Z1, V1), method="optimal", order=10, band=(1e-2, 1e3))
+    w = np.geomspace(1e-3, 1e4, 80)
+    ref = pr_response(A, 1j * w)
+    for form in ("balanced", "modal"):
+        sys = A.ss(form=form)
+        np.testing.assert_allclose(np.asarray(sys(1j * w)).ravel(), ref, rtol=1e-8)
+    np.testing.assert_allclose(np.asarray(A.tf()(1j * w)).ravel(), ref, rtol=1e-6)
+    z, p, k = A.zpk()
+    np.testing.assert_allclose(k * np.prod(1j * w[:, None] - z, axis=1) /
+                               np.prod(1j * w[:, None] - p, axis=1), ref, rtol=1e-8)
+    fr = A.frequency_response(w)
+    np.testing.assert_allclose(fr.response, ref, rtol=1e-12)
+
+
+def test_unstable_model_is_loud():
+    with pytest.warns(UnstableFitWarning):
+        U = Approximation.from_pole_residue([1.0, -2.0], [1.0, 1.0], 0.0, band=(1e-1, 1e1),
+                                            method="user")
+    assert not U.is_stable
+    with pytest.warns(UnstableFitWarning):
+        U.ss(form="modal")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "exc", "match"),
+    [
+        ({"order": 0}, ValueError, "order"),
+        ({"order": -3}, ValueError, "order"),
+        ({"order": 2.5}, ValueError, "order"),
+        ({"band": (1e2, 1e-2)}, ValueError, "band"),
+        ({"band": (1e-2, 1e-2)}, ValueError, "band"),
+        ({"band": (0, 1e2)}, ValueError, "band"),
+        ({"band": (-1e-2, 1e2)}, ValueError, "band"),
+        ({"omega": np.geomspace(1e-1, 1e2, 300)}, ValueError, "does not cover"),
+        ({"omega": np.geomspace(1e2, 1e4, 300)}, ValueError, "does not cover"),
+        ({"omega": [1e-2, 1e2]}, ValueError, "grid points"),
+        ({"omega": [1e-2, np.nan, 1e2]}, ValueError, "omega"),
+        ({"method": "pade"}, ValueError, "method"),
+        ({"weight": np.ones(3)}, ValueError, "weight"),
+        ({"widen": 0.5}, ValueError, "widen"),
+    ],
+)
+def test_bad_input(kwargs, exc, match):
+    args = {"method": "minimax", "order": 5, "band": (1e-2, 1e2)} | kwargs
+    with pytest.raises(exc, match=match):
+        approximate(s ** Fraction(1, 2), **args)
+
+
+def test_bad_target():
+    with pytest.raises(ValueError, match="not finite"):
+        approximate(lambda s_: np.log(s_.imag - 1.0), order=4, band=(1e-1, 1e1))
+    with pytest.raises(ValueError, match="not finite"):
+        approximate(1 / (s**2 + 1), order=4, band=(1e-1, 1e1), omega=np.geomspace(0.1, 10, 201))
+    with pytest.raises(TypeError, match="band"):
+        approximate(lambda s_: s_**0.5, order=4)
+    with pytest.raises(TypeError, match="FracTF"):
+        approximate(lambda s_: s_**0.5, method="oustaloup", order=4, band=(1e-1, 1e1))
+    with pytest.raises(TypeError, match="callable"):
+        approximate(3.0, order=4, band=(1e-1, 1e1))
+
+
+def test_termwise_matches_definition():
+    # H = (1 + 2 s^0.5) / (1 + s^1.3): each s^a term replaced by s^n * Oustaloup(s^f)
+    H = (1 + 2 * s ** Fraction(1, 2)) / (1 + s ** Fraction(13, 10))
+    band = (1e-2, 1e2)
+    T = approximate(H, method="oustaloup", order=3, band=band)
+    oust = {}
+    for f in (0.5, 0.3):
+        k = np.arange(-3, 4)
+        wz = 1e-2 * 1e4 ** ((k + 3 + 0.5 * (1 - f)) / 7)
+        wp = 1e-2 * 1e4 ** ((k + 3 + 0.5 * (1 + f)) / 7)
+        oust[f] = (wz, wp, 1e2**f)
+
+    def filt(f, s_):
+        wz, wp, K = oust[f]
+        return K * np.prod((s_[:, None] + wz) / (s_[:, None] + wp), axis=1)
+
+    w = np.geomspace(1e-3, 1e3, 50)
+    jw = 1j * w
+    ref = (1 + 2 * filt(0.5, jw)) / (1 + jw * filt(0.3, jw))
+    np.testing.assert_allclose(T(jw), ref, rtol=1e-10)
+    z, p, k = T.zpk()  # zero/pole/gain from the pencils agrees with the factored response
+    np.testing.assert_allclose(k * np.prod(jw[:, None] - z, axis=1) /
+                               np.prod(jw[:, None] - p, axis=1), ref, rtol=1e-7)
+    assert T.order == 7 + 8 and T.is_stable
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        R = approximate(H, method="refined-oustaloup", order=3, band=band)
+    assert R.order == (7 + 2) + (7 + 2 + 1)  # refined filters; the 1/s of s^1.3 = s^2 s^-0.7
