@@ -251,8 +251,13 @@ def margins(L, *, omega_range: tuple[float, float] | None = None,
     if isinstance(points_per_decade, bool) or not isinstance(points_per_decade, int) \
             or points_per_decade < 2:
         raise ValueError(f"points_per_decade must be an integer >= 2, got {points_per_decade!r}")
-    lo, hi = _default_range(H) if omega_range is None else _check_range(omega_range)
-    if H.num.is_zero:
+    if omega_range is not None:
+        lo, hi = _check_range(omega_range)
+    elif H.num.is_zero:
+        lo, hi = OMEGA_FLOOR, OMEGA_CEIL
+    else:
+        lo, hi = _default_range(H)
+    if H.num.is_zero:  # L = 0: no crossing of either kind
         return Margins(math.inf, math.inf, math.nan, math.nan, (), (lo, hi))
     n = max(int(math.ceil(math.log10(hi / lo) * points_per_decade)) + 1, 2)
     w, h = _refine(H, np.geomspace(lo, hi, n))

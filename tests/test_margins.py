@@ -93,6 +93,24 @@ def test_fractional_loop_with_phase_crossover_closed_form():
     assert m.gm_db == pytest.approx(-20 * math.log10(mag), rel=1e-10)
 
 
+def test_zero_loop_and_constant_loops():
+    for L in (FracTF(0.0), FracTF(2.0), FracTF(-2.0)):
+        m = margins(L)
+        assert m.gm_db == math.inf and m.pm_deg == math.inf and m.crossings == ()
+
+
+def test_undamped_pole_pair_like_python_control():
+    # 2/(s (s^2 + 1)): the phase jumps through -180 at the pole w = 1 (|L| infinite there):
+    # python-control reports no phase crossover (gm = inf); the gain crossover solves
+    # 2 = w |1 - w^2|, pm = -90 deg exactly
+    m = margins(2 / (s * (s**2 + 1)))
+    gm, pm, _, _, wgc, _ = control.stability_margins(control.tf([2], [1, 0, 1, 0]))
+    assert m.gm_db == math.inf and gm == math.inf
+    assert m.pm_deg == pytest.approx(-90.0, abs=1e-9)
+    assert m.w_gc == pytest.approx(wgc, rel=1e-12)
+    assert m.w_gc * (m.w_gc**2 - 1) == pytest.approx(2.0, rel=1e-12)
+
+
 def test_no_crossing_gives_inf():
     m = margins(FracTF(0.5, [1, 1]))  # |L| < 1 everywhere, phase > -90
     assert m.gm_db == math.inf and m.pm_deg == math.inf
