@@ -68,12 +68,15 @@ __all__ = [
     "dehoog",
     "talbot",
     "PARABOLA_NODES",
+    "LEAVE_DEPTH",
 ]
 
 #: Nodes of the parabolic contour: error about exp(-2 pi N / 3) = 3e-15 at N = 16.
 PARABOLA_NODES = 16
 #: Poles closer than this (relative to max(1, |p|)) are treated as one cluster.
 CLUSTER_TOL = 1e-3
+#: Poles whose parabola preimage has Im u >= LEAVE_DEPTH are left to the contour.
+LEAVE_DEPTH = 0.95
 #: Trapezoidal nodes on the circle used for Laurent coefficients of clusters.
 CIRCLE_NODES = 64
 _EPS = np.finfo(float).eps
@@ -128,21 +131,37 @@ class PrincipalParts:
                 out = out + aj * zj
         return out
 
+    def part(self, k: int, s: np.ndarray) -> np.ndarray:
+        """The principal part at ``centers[k]`` evaluated at ``s``."""
+        z = 1.0 / (np.asarray(s, dtype=complex) - self.centers[k])
+        out = np.zeros(z.shape, dtype=complex)
+        zj = np.ones_like(z)
+        for aj in self.coefs[k]:
+            zj = zj * z
+            out = out + aj * zj
+        return out
+
+    def time_term(self, k: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``sum_j a_j t**(j-1) e^(p t)/(j-1)!`` for centre ``k``, and its error estimate."""
+        t = np.asarray(t, dtype=float)
+        c, a, e = self.centers[k], self.coefs[k], self.error[k]
+        ept = np.exp(c * t)
+        term = np.zeros(t.shape, dtype=complex)
+        tj = np.ones(t.shape)
+        for j, aj in enumerate(a):
+            term = term + aj * tj * ept
+            tj = tj * t / (j + 1)
+        # coefficient error plus the effect of a pole error ~ eps |p| on exp(p t)
+        return term, np.abs(term) * (e + 8 * _EPS * (1 + abs(c) * t))
+
     def time_terms(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Inverse transform ``sum_j a_j t**(j-1) e^(p t)/(j-1)!`` and its error estimate."""
+        """Inverse transform of all principal parts and its error estimate."""
         t = np.asarray(t, dtype=float)
         y = np.zeros(t.shape, dtype=complex)
         err = np.zeros(t.shape)
-        for c, a, e in zip(self.centers, self.coefs, self.error):
-            ept = np.exp(c * t)
-            term = np.zeros(t.shape, dtype=complex)
-            tj = np.ones(t.shape)
-            for j, aj in enumerate(a):
-                term = term + aj * tj * ept
-                tj = tj * t / (j + 1)
-            y = y + term
-            # coefficient error plus the effect of a pole error ~ eps |p| on exp(p t)
-            err = err + np.abs(term) * (e + 8 * _EPS * (1 + abs(c) * t))
+        for k in range(len(self.centers)):
+            yk, ek = self.time_term(k, t)
+            y, err = y + yk, err + ek
         return y, err
 
 
@@ -326,9 +345,22 @@ def invert_subtracted(
 ) -> Inversion:
     """Default method: subtract the principal parts, invert the rest on the parabola.
 
-    ``f(t) = L^-1[F - P](t) + sum_k Re-part terms of P``, where ``P`` is
-    ``parts`` (see :func:`principal_parts`); the error estimate adds the
-    contour's estimate (:func:`invert_contour`) and the residue-term error.
+    For each time ``t`` a pole ``p`` is subtracted when its preimage
+    ``u_p = -i (sqrt(p / mu) - 1)`` under the parabola map lies within
+    ``LEAVE_DEPTH`` of the real ``u`` axis (``Im u_p < LEAVE_DEPTH``, i.e. the
+    pole is outside or near the contour and would spoil the trapezoidal rule);
+    poles deeper inside (``Im u_p >= LEAVE_DEPTH``, close to the cut, where
+    the strip of analyticity ``|Im u| < 1`` ends anyway) are left to the
+    contour, which encloses them. This matters for poles a hair above the cut
+    (Example 1 has a pair at ``-0.2 +- 4e-5 j``): subtracting them adds the
+    conjugate's huge ``r / (s - conj p)`` on the upper lip of the cut and costs
+    about 1e-4 of accuracy; leaving them costs nothing. Then
+
+        f(t) = L^-1[F - sum_(subtracted) P_k](t) + sum_(subtracted) p_k(t),
+
+    with ``P_k`` the principal parts and ``p_k(t)`` their closed-form inverse
+    (:class:`PrincipalParts`); the error estimate adds the contour's model
+    estimate (:func:`invert_contour`) and the residue-term errors.
 
     Parameters
     ----------
@@ -337,20 +369,29 @@ def invert_subtracted(
     t : ndarray
         Times ``> 0``.
     parts : PrincipalParts
-        All poles of ``F`` off the origin and off the cut.
+        The poles of ``F`` off the origin.
     n : int
         Parabola nodes (``n + 1`` evaluations of ``F`` per time).
     """
     t = np.asarray(t, dtype=float)
-
-    def remainder(s):
-        return F(s) - parts(s)
-
-    inv = invert_contour(remainder, t, n)
-    yp, ep = parts.time_terms(t)
-    return Inversion(
-        y=inv.y + yp.real, error_estimate=inv.error_estimate + ep, evaluations=inv.evaluations
-    )
+    s, w = parabola_contour(t, n)
+    mu = math.pi * n / (12.0 * t)
+    vals = np.asarray(F(s), dtype=complex)
+    yp = np.zeros(t.shape, dtype=complex)
+    ep = np.zeros(t.shape)
+    for k, c in enumerate(parts.centers):
+        sub = np.real(np.sqrt(c / mu)) > 1.0 - LEAVE_DEPTH
+        if not np.any(sub):
+            continue
+        vals = vals - np.where(sub[:, None], parts.part(k, s), 0.0)
+        yk, ek = parts.time_term(k, t)
+        yp = yp + np.where(sub, yk, 0.0)
+        ep = ep + np.where(sub, ek, 0.0)
+    terms = w * np.exp(s * t[:, None]) * vals
+    y = np.imag(terms.sum(axis=1)) + yp.real
+    scale = np.abs(terms).sum(axis=1)
+    err = scale * (math.exp(-2 * math.pi * n / 3) + 8 * _EPS) + np.abs(terms[:, -1]) + ep
+    return Inversion(y=y, error_estimate=err, evaluations=n + 1)
 
 
 def talbot(F: Callable, t: np.ndarray, m: int = 24) -> Inversion:
