@@ -316,6 +316,8 @@ def principal_parts(
         spread = float(np.max(np.abs(p[idx] - c)))
         others = p[label != lab]
         rho = _circle_radius(c, others, spread, cut)
+        if cut and c.real < 0 and abs(c.imag) <= 1e-6 * abs(c):
+            continue  # on the cut: enclosed by the contour, left to it (see invert_subtracted)
         if not rho > 0:
             raise ValueError(
                 f"poles: cannot isolate the pole (cluster) at {c} from the branch cut or the "

@@ -1,0 +1,255 @@
+"""Exact time responses against independent references.
+
+References: closed forms (scipy.special.erfcx, damped sinusoid), python-control
+for integer orders, and mpmath at 25 digits for the paper's closed loops
+(built from the paper's printed coefficients with ``mpref``, poles refined by
+``mpmath.findroot``, residues plus the branch-cut integral by ``mpmath.quad``,
+cross-checked by ``mpmath.invertlaplace`` Talbot at small t).
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import control
+import mpmath as mp
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from mpref import (
+    EX1_DEN,
+    EX1_NUM,
+    EX2_DEN,
+    EX2_NUM,
+    mpf_list,
+    polyval,
+    positive_real_zeros,
+    q_factor,
+)
+from scipy.special import erfcx
+
+import fracapprox as fa
+from fracapprox.exceptions import ImproperSystemError, UnstableSystemError
+
+# --------------------------------------------------------------- closed forms
+
+
+def test_half_order_step_matches_erfcx():
+    # L^-1[1/(s (s^0.5 + 1))] = 1 - erfcx(sqrt t)  (erfcx(x) = exp(x^2) erfc(x))
+    T = fa.FracTF(1.0, {Fraction(1, 2): 1.0, 0: 1.0})
+    t = np.linspace(0, 40, 801)
+    r = fa.step(T, t)
+    ref = 1 - erfcx(np.sqrt(t))
+    assert r.method == "contour"
+    np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-13)
+    assert np.all(np.abs(r.y - ref) <= r.error_estimate + 1e-16)
+    t_, y_ = r  # unpacks
+    assert t_ is r.t and y_ is r.y
+
+
+def test_lightly_damped_rational_through_contour():
+    # 1/(s(s^2+0.35s+140)): closed form of a second-order step
+    wn = np.sqrt(140.0)
+    z = 0.35 / (2 * wn)
+    wd = wn * np.sqrt(1 - z * z)
+    t = np.linspace(0, 40, 2001)
+    ref = (1 - np.exp(-z * wn * t) * (np.cos(wd * t) + z / np.sqrt(1 - z * z) * np.sin(wd * t)))
+    ref /= 140.0
+    T = fa.FracTF([1.0], [1.0, 0.35, 140.0])
+    for method in ("contour", "auto"):
+        r = fa.step(T, t, method=method)
+        np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-14)
+    assert fa.step(T, t).method == "python-control"
+
+
+def test_impulse_and_response_closed_forms():
+    # impulse of 1/(s^0.5 + 1): 1/sqrt(pi t) - erfcx(sqrt t)
+    T = fa.FracTF(1.0, {Fraction(1, 2): 1.0, 0: 1.0}) * fa.FracTF(1.0, [1.0, 1.0])
+    # T = 1/((s^0.5+1)(s+1)); step of 1/(s+1) part checked via response of F = T/s
+    t = np.linspace(0.1, 10, 50)
+    r1 = fa.response(fa.FracTF(1.0, {Fraction(1, 2): 1.0, 0: 1.0}) * fa.FracTF(1.0, [1.0, 0.0]),
+                     t)  # a FracTF with the step's 1/s: poles at 0 are allowed in response()
+    np.testing.assert_allclose(r1.y, 1 - erfcx(np.sqrt(t)), atol=1e-13, rtol=0)
+    r2 = fa.response(lambda s: 1 / (s * (np.sqrt(s) + 1)), t)
+    np.testing.assert_allclose(r2.y, 1 - erfcx(np.sqrt(t)), atol=1e-13, rtol=0)
+    # impulse of 1/((s^0.5+1)(s+1)) = convolution; check against mpmath Talbot (no poles)
+    mp.mp.dps = 30
+    ref = [float(mp.invertlaplace(lambda s: 1 / ((mp.sqrt(s) + 1) * (s + 1)), tt,
+                                  method="talbot")) for tt in (0.5, 3.0)]
+    np.testing.assert_allclose(fa.impulse(T, [0.5, 3.0]).y, ref, atol=1e-13, rtol=0)
+
+
+def test_double_pole_callable():
+    # L^-1[1/((s+1)^2 s^0.5)]: check the double-pole machinery on a callable with a cut,
+    # against mpmath's Talbot (no poles off the cut -> mpmath is accurate here)
+    p = -0.3 + 4j
+    def F(s):
+        return 1 / ((s - p) ** 2 * (s - np.conj(p)) ** 2 * np.sqrt(s))
+    t = np.array([0.5, 2.0, 8.0])
+    r = fa.response(F, t, poles=[p, p, np.conj(p), np.conj(p)])
+    mp.mp.dps = 30
+    pm = mp.mpc(p.real, p.imag)
+    ref = [float(mp.invertlaplace(lambda s: 1 / ((s - pm) ** 2 * (s - mp.conj(pm)) ** 2
+                                              * mp.sqrt(s)), tt, method="talbot",
+                                  degree=int(1.7 * 4 * tt + 60))) for tt in t]
+    np.testing.assert_allclose(r.y, ref, atol=1e-13, rtol=0)
+
+
+# ---------------------------------------------------- integer orders: routing
+
+
+def test_integer_order_routed_to_python_control_and_agrees():
+    G = control.tf([2.0, 1.0], [1.0, 0.4, 9.0, 1.0])
+    t = np.linspace(0, 30, 1501)
+    r = fa.step(G, t)
+    ref = control.step_response(G, T=t).outputs
+    assert r.method == "python-control"
+    np.testing.assert_array_equal(r.y, ref)
+    rc = fa.step(G, t, method="contour")
+    np.testing.assert_allclose(rc.y, ref, rtol=0, atol=1e-11)
+    ri = fa.impulse(G, t)
+    np.testing.assert_allclose(ri.y, control.impulse_response(G, T=t).outputs, atol=1e-14)
+
+
+def test_integer_order_nonuniform_times():
+    G = control.tf([1.0], [1.0, 2.0, 5.0])
+    t = np.array([0.0, 0.3, 1.1, 4.0])
+    # closed form: step of 1/((s+1)^2+4)
+    ref = 0.2 * (1 - np.exp(-t) * (np.cos(2 * t) + 0.5 * np.sin(2 * t)))
+    np.testing.assert_allclose(fa.step(G, t).y, ref, atol=1e-13, rtol=0)
+
+
+@st.composite
+def stable_loops(draw):
+    n = draw(st.integers(1, 8))
+    poles = []
+    while len(poles) < n:
+        if n - len(poles) >= 2 and draw(st.booleans()):
+            wn = draw(st.floats(0.2, 30.0))
+            zeta = draw(st.sampled_from([0.005, 0.02, 0.1, 0.5, 0.9]))
+            re, im = -zeta * wn, wn * np.sqrt(1 - zeta**2)
+            poles += [complex(re, im), complex(re, -im)]
+        else:
+            poles.append(complex(-draw(st.floats(0.05, 20.0)), 0))
+    den = np.real(np.poly(poles))
+    m = draw(st.integers(0, n - 1))
+    num = np.array([draw(st.floats(-3, 3)) for _ in range(m)] + [den[-1]])
+    return num, den
+
+
+@settings(max_examples=30, deadline=None)
+@given(stable_loops())
+def test_property_contour_matches_python_control(loop):
+    num, den = loop
+    G = control.tf(num, den)
+    t = np.linspace(0, 20, 401)
+    ref = control.step_response(G, T=t).outputs
+    r = fa.step(G, t, method="contour")
+    scale = max(1.0, float(np.max(np.abs(ref))))
+    np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-10 * scale)
+
+
+# ---------------------------------------------------------------- bad input
+
+
+def test_bad_times_and_systems():
+    T = fa.FracTF(1.0, {Fraction(1, 2): 1.0, 0: 1.0})
+    for bad in ([0, np.nan], [-1.0, 1.0], [1.0, 0.5], [[0, 1]], []):
+        with pytest.raises(ValueError, match="t:"):
+            fa.step(T, bad)
+    with pytest.raises(UnstableSystemError) as exc:
+        fa.step(fa.FracTF(1.0, {Fraction(1, 2): 1.0, 0: -1.0}), [0, 1])
+    assert exc.value.poles is not None and np.all(exc.value.poles.real >= 0)
+    # allow_unstable gives the growing response: 1/(s^0.5 - 1) step = e^t erfc(-sqrt t) - 1
+    t = np.array([0.5, 1.0, 2.0])
+    r = fa.step(fa.FracTF(1.0, {Fraction(1, 2): 1.0, 0: -1.0}), t, allow_unstable=True)
+    from scipy.special import erfc
+    np.testing.assert_allclose(r.y, np.exp(t) * erfc(-np.sqrt(t)) - 1, rtol=1e-12)
+    with pytest.raises(ImproperSystemError):
+        fa.step(fa.FracTF({Fraction(3, 2): 1.0}, {Fraction(1, 2): 1.0, 0: 1.0}), [0, 1])
+    with pytest.raises(ImproperSystemError):
+        fa.impulse(T * fa.FracTF({Fraction(1, 2): 1.0}), [0, 1])
+    with pytest.raises(ValueError, match="method"):
+        fa.step(T, [0, 1], method="stehfest")
+    with pytest.raises(ValueError, match="initial_value"):
+        fa.response(lambda s: 1 / (s + 1), [0.0, 1.0])
+
+
+def test_initial_values_exact():
+    T = fa.FracTF({Fraction(1, 2): 2.0, 0: 1.0}, {Fraction(1, 2): 4.0, 0: 1.0})  # biproper
+    assert fa.step(T, [0.0, 1.0]).y[0] == 0.5
+    U = fa.FracTF({Fraction(1, 20): 1.0}, 1.0) * fa.FracTF(1.0, [1.0, 1.0]) * fa.s
+    assert fa.step(U, [0.0, 1.0]).y[0] == np.inf  # ~ t^(-1/20) at 0+
+
+
+# ------------------------------------------- paper loops against mpmath (slow)
+
+
+def _mp_loop(num, den, v, kp, kd):
+    N, D = mpf_list(num), mpf_list(den)
+    zs = positive_real_zeros(N)
+
+    def C(s):
+        return mp.mpf(kp) + mp.mpf(kd) * s
+
+    def char(s):
+        q = mp.mpf(1)
+        for z in zs:
+            q *= q_factor(s, z, v)
+        return q * polyval(D, s) + C(s) * polyval(N, s)
+
+    def numer(s):
+        return C(s) * polyval(N, s)
+
+    return char, numer
+
+
+def _mp_step(char, numer, poles0, ts):
+    """1 + sum of residues + branch-cut integral (T(0) = 1: the plants have an integrator)."""
+    poles = [mp.findroot(char, mp.mpc(complex(p)), verify=False) for p in poles0]
+    res = [numer(p) / (p * mp.diff(char, p)) for p in poles]
+    pts = {mp.mpf(0), mp.mpf(1), mp.mpf(10), mp.mpf(100), mp.mpf(1000), mp.inf}
+    for p in poles:  # resolve the peaks of poles close to the cut
+        if p.real < 0:
+            for k in (-10, -1, 0, 1, 10):
+                x = -p.real + k * abs(p.imag)
+                if x > 0:
+                    pts.add(x)
+    pts = sorted(pts)
+    out = []
+    for t in ts:
+        tt = mp.mpf(t)
+        y = 1 + sum((r * mp.exp(p * tt)).real for r, p in zip(res, poles))
+
+        def g(x, tt=tt):
+            s = mp.mpc(-x, 0)
+            return mp.exp(-x * tt) * (numer(s) / char(s) / s).imag
+
+        out.append(float(y - mp.quad(g, pts) / mp.pi))
+    return np.array(out)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "example, v, kp, kd, ts",
+    [
+        (1, 20, 0.1, 0.5, [0.5, 5.0, 20.0, 40.0]),
+        (2, 5, 5.0, 2.0, [0.3, 1.0, 3.0, 6.0]),
+    ],
+)
+def test_paper_loops_against_mpmath(example, v, kp, kd, ts):
+    mp.mp.dps = 25
+    G = fa.plants.example1() if example == 1 else fa.plants.example2()
+    num, den = (EX1_NUM, EX1_DEN) if example == 1 else (EX2_NUM, EX2_DEN)
+    _, P = fa.partial_cancel(G, v)
+    T = fa.feedback(fa.pid(kp, kd=kd) * P)
+    char, numer = _mp_loop(num, den, v, kp, kd)
+    ref = _mp_step(char, numer, fa.stability(T).poles, ts)
+    r = fa.step(T, np.array(ts))
+    np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-10)
+    # small t: mpmath Talbot, independent of the poles
+    char_t = lambda s: numer(s) / char(s) / s  # noqa: E731
+    t0 = 0.05 if example == 1 else 0.02
+    ref0 = float(mp.invertlaplace(char_t, t0, method="talbot", degree=60))
+    assert abs(fa.step(T, np.array([t0])).y[0] - ref0) <= 1e-10
