@@ -1,0 +1,224 @@
+"""Exact fractional loop versus the python-control loop with the realised approximant.
+
+References: the exact step responses of ``fracapprox.closed_loop`` (issue 3:
+pole subtraction + contour, error estimate ~1e-12), spot-checked here with
+mpmath.invertlaplace at 30 digits on the paper's formula (eq. 7-10) written
+out independently; and, for integer-order "cancellers", python-control's own
+``feedback`` / ``step_response`` on transfer functions.
+
+The must-show accuracies of issue 5 (Example 1: v = 20, C2 = 0.1 + 0.5 s;
+Example 2: v = 5, C2 = 5 + 2 s) are asserted with the automatic band.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import control
+import numpy as np
+import pytest
+
+import fracapprox as fa
+from fracapprox.choose import loop_band
+from fracapprox.compare import approximated_loop
+
+T1 = np.linspace(0.0, 40.0, 4001)
+T2 = np.linspace(0.0, 6.0, 6001)
+
+
+@pytest.fixture(scope="module")
+def ex1():
+    G = fa.plants.example1()
+    C1, _ = fa.partial_cancel(G, 20)
+    C2 = fa.pid(0.1, kd=0.5)
+    exact = fa.closed_loop(G, C2 * C1).step(T1)
+    return G, C1, C2, exact, loop_band(G, C2, C1, T1)
+
+
+@pytest.fixture(scope="module")
+def ex2():
+    G = fa.plants.example2()
+    C1, _ = fa.partial_cancel(G, 5)
+    C2 = fa.pid(5, kd=2)
+    exact = fa.closed_loop(G, C2 * C1).step(T2)
+    return G, C1, C2, exact, loop_band(G, C2, C1, T2)
+
+
+def _fit(C1, n, band):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        return fa.approximate(C1, order=n, band=band)
+
+
+@pytest.fixture(scope="module")
+def ex1_order10(ex1):
+    G, C1, C2, exact, band = ex1
+    a = _fit(C1, 10, band)
+    return a, fa.compare(G, C2, C1, a, T1, exact=exact)
+
+
+@pytest.fixture(scope="module")
+def ex1_order14(ex1):
+    G, C1, C2, exact, band = ex1
+    a = _fit(C1, 14, band)
+    return a, fa.compare(G, C2, C1, a, T1, exact=exact)
+
+
+def test_ex1_order_10_within_1e3(ex1_order10):
+    a, c = ex1_order10
+    assert a.order <= 10
+    assert c.stable == {"exact": True, "approx": True}
+    assert c.max_abs_error["y"] <= 1e-3
+    # the dict is what it says: max over t of |y_a - y|
+    assert c.max_abs_error["y"] == pytest.approx(np.max(np.abs(c.y_approx - c.y_exact)), rel=0)
+
+
+def test_ex1_order_14_within_1e4_and_u_within_1e2(ex1_order14):
+    a, c = ex1_order14
+    assert a.order <= 14
+    assert c.max_abs_error["y"] <= 1e-4
+    sel = c.t >= 0.01
+    assert np.max(np.abs(c.u_approx[sel] - c.u_exact[sel])) <= 1e-2
+    assert c.max_abs_error["u"] <= 1e-2
+
+
+def test_ex2_order_16_within_1e3(ex2):
+    G, C1, C2, exact, band = ex2
+    a = _fit(C1, 16, band)
+    c = fa.compare(G, C2, C1, a, T2, exact=exact)
+    assert a.order <= 16
+    assert c.stable["approx"]
+    assert c.max_abs_error["y"] <= 1e-3
+
+
+def _mp_step_ex1(times):
+    """Exact y(t) of Example 1 (v = 20, C2 = 0.1 + 0.5 s) by mpmath at 30 digits (paper eq. 7-10).
+
+    ``z`` is the positive root of the printed numerator (8.205743...; the paper rounds it
+    to 8.2057, which changes the loop by ~1e-6 relative).
+    """
+    mp = pytest.importorskip("mpmath")
+    mp.mp.dps = 30
+    v = 20
+    z = max(mp.polyroots([mp.mpf("335.17"), mp.mpf("-0.5884"), mp.mpf("-4.906")], asc=True))
+
+    def F(s):
+        Q = sum((s / z) ** (mp.mpf(k) / v) for k in range(v))
+        C = (mp.mpf("0.1") + mp.mpf("0.5") * s) / Q
+        G = (mp.mpf("-4.906") * s**2 - mp.mpf("0.5884") * s + mp.mpf("335.17")) / (
+            s * (s**3 + mp.mpf("0.55437") * s**2 + mp.mpf("139.6") * s + mp.mpf("27.91")))
+        L = C * G
+        return L / (1 + L) / s
+
+    return np.array([float(mp.invertlaplace(F, mp.mpf(str(t)), method="talbot"))
+                     for t in times])
+
+
+@pytest.mark.slow
+def test_ex1_against_mpmath_at_small_times(ex1_order14):
+    # t <= 2 s: mpmath's Talbot contour still resolves the lightly damped poles there
+    _, c = ex1_order14
+    idx = np.searchsorted(c.t, [0.01, 0.5, 1.0, 2.0])
+    ref = _mp_step_ex1(c.t[idx])
+    np.testing.assert_allclose(c.y_exact[idx], ref, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(c.y_approx[idx], ref, rtol=0, atol=1e-4)
+
+
+def test_step_info_and_poles(ex1_order10):
+    a, c = ex1_order10
+    for key in ("undershoot", "overshoot", "rise_time", "settling_time", "peak", "peak_time",
+                "peak_u"):
+        assert key in c.step_info["exact"] and key in c.step_info["approx"]
+    # undershoot of the exact loop, computed directly from y (final value 1)
+    assert c.step_info["exact"]["undershoot"] == pytest.approx(max(0, -c.y_exact.min()), rel=1e-12)
+    # loop poles: plant (4) + approximant (10) states, all stable
+    assert c.poles.size == 4 + a.order
+    assert np.all(c.poles.real < 0)
+
+
+def test_plot_returns_figure(ex1_order10):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    _, c = ex1_order10
+    fig = c.plot()
+    assert len(fig.axes) == 3
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
+# ------------------------------------------------------------- integer-order references
+def _tf_of_ss(sys):
+    return control.ss2tf(sys)
+
+
+@pytest.mark.parametrize("c1", [control.tf([3.0], [1.0, 3.0]), control.tf([0.1, 1.0], [2.0, 1.0])])
+def test_integer_canceller_matches_python_control(c1):
+    # a "canceller" that is already integer order: the approximated loop must equal the
+    # python-control loop built from transfer functions (ideal PD kept as a polynomial)
+    G = fa.plants.example1()
+    C2 = fa.pid(0.1, kd=0.5)
+    t = np.linspace(0, 20, 2001)
+    Gtf = G.to_control()
+    Ltf = control.tf([0.5, 0.1], [1.0]) * c1 * Gtf
+    y_ref = control.step_response(control.feedback(Ltf, 1), T=t).outputs
+    c = fa.compare(G, C2, fa.frac(c1), control.ss(c1), t)
+    np.testing.assert_allclose(c.y_approx, y_ref, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(c.y_exact, y_ref, rtol=0, atol=1e-8)
+    d1 = float(np.asarray(control.ss(c1).D).ravel()[0])
+    # U = C2 C1 / (1 + L): impulse weight kd * C1(inf) (L(inf) = 0), regular part after it
+    assert c.u_impulse == pytest.approx(0.5 * d1, rel=1e-12, abs=1e-15)
+    if d1 == 0:
+        u_ref = control.step_response(control.feedback(control.tf([0.5, 0.1], [1.0]) * c1,
+                                                       Gtf), T=t).outputs
+        np.testing.assert_allclose(c.u_approx, u_ref, rtol=0, atol=1e-9)
+
+
+def test_approximated_loop_rejects_improper_loop():
+    # plant of relative degree 1 with C2 = kp + kd s^2 ... via a double derivative
+    G = fa.FracTF([1.0], [1.0, 1.0])
+    C2 = fa.FracTF([1.0, 0.0, 1.0], [1.0])
+    with pytest.raises(fa.ImproperSystemError, match="improper"):
+        approximated_loop(G, C2, control.ss([], [], [], [[1.0]]))
+
+
+def test_fractional_c2_rejected_with_hint(ex1):
+    G, C1, _, _, _ = ex1
+    with pytest.raises(fa.NotIntegerOrderError, match="FOPID"):
+        approximated_loop(G, fa.fopid(1, 0.5, 0.5, 0.2, 0.5), control.ss([], [], [], [[1.0]]))
+
+
+def test_non_uniform_times_rejected(ex1):
+    G, C1, C2, _, _ = ex1
+    with pytest.raises(ValueError, match="equally"):
+        fa.compare(G, C2, fa.FracTF([3.0], [1.0, 3.0]), control.ss(control.tf([3], [1, 3])),
+                   np.array([0.0, 0.1, 0.3, 0.4]))
+
+
+@pytest.mark.slow
+def test_choose_order_ex1(ex1):
+    G, C1, C2, _, _ = ex1
+    r = fa.choose_order(G, C2, C1, T1, 1e-3, orders=(6, 8, 10, 12))
+    assert r.met and r.order <= 10
+    assert r.comparison.max_abs_error["y"] <= 1e-3
+    # every smaller order tried missed the tolerance (it is the smallest)
+    assert all(row["err_y"] > 1e-3 for row in r.table[:-1])
+    assert r.table[-1]["order"] == r.order
+    # the chosen approximation closes the loop in python-control
+    sys = r.approximation.ss()
+    assert sys.nstates == r.order
+
+
+def test_choose_order_warns_when_unmet(ex1):
+    G, C1, C2, _, _ = ex1
+    with pytest.warns(fa.AccuracyWarning, match="no order"):
+        r = fa.choose_order(G, C2, C1, T1, 1e-9, orders=[3, 4])
+    assert not r.met and r.order in (3, 4)
+
+
+@pytest.mark.parametrize("tol", [0, -1.0, float("nan")])
+def test_choose_order_bad_tol(ex1, tol):
+    G, C1, C2, _, _ = ex1
+    with pytest.raises(ValueError, match="tol"):
+        fa.choose_order(G, C2, C1, T1, tol)
