@@ -1,0 +1,82 @@
+"""closed_loop: T, U, S definitions and responses against independent constructions."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+
+import fracapprox as fa
+from fracapprox.exceptions import UnstableSystemError
+
+
+def test_integer_loop_against_control_feedback():
+    G = control.tf([1.0], [1.0, 1.0, 0.0])
+    C = control.tf([2.0, 1.0], [0.1, 1.0])  # filtered PD
+    loop = fa.closed_loop(G, C)
+    t = np.linspace(0, 15, 1501)
+    r = loop.step(t)
+    y_ref = control.step_response(control.feedback(C * G), T=t).outputs
+    u_ref = control.step_response(control.feedback(C, G), T=t).outputs
+    np.testing.assert_allclose(r.y, y_ref, atol=1e-12)
+    np.testing.assert_allclose(r.u, u_ref, atol=1e-12)
+    tt, y, u = r
+    assert y is r.y and u is r.u and r.impulse_u == 0
+    w = np.logspace(-2, 2, 7)
+    S_ref = 1 / (1 + C(1j * w) * G(1j * w))
+    np.testing.assert_allclose(loop.S(1j * w), S_ref, rtol=1e-12)
+
+
+def test_paper_loop_U_and_T_consistent():
+    G = fa.plants.example1()
+    C1, P = fa.partial_cancel(G, 20)
+    C = fa.pid(0.1, kd=0.5) * C1
+    loop = fa.closed_loop(G, C)
+    s = np.array([0.3 + 2j, 5 - 1j, 40j])
+    np.testing.assert_allclose(loop.T(s), C(s) * G(s) / (1 + C(s) * G(s)), rtol=1e-11)
+    np.testing.assert_allclose(loop.U(s), C(s) / (1 + C(s) * G(s)), rtol=1e-11)
+    t = np.linspace(0, 40, 801)
+    r = loop.step(t)
+    # y = G * u in the time domain: check through T = G U at the transform level by
+    # comparing y with fracapprox.step of feedback(C2 P) (a different construction)
+    np.testing.assert_allclose(r.y, fa.step(fa.feedback(fa.pid(0.1, kd=0.5) * P), t).y,
+                               atol=1e-11)
+    assert r.u[0] == np.inf and np.all(np.isfinite(r.u[1:]))
+    assert abs(r.u[-1]) < 1e-2  # plant integrator: u -> 0
+
+
+def test_ideal_pd_impulse_split_and_unstable():
+    G = control.tf([1.0], [1.0, 3.0, 2.0])
+    loop = fa.closed_loop(G, fa.pid(1.0, kd=0.5))
+    r = loop.step(np.linspace(0, 5, 501))
+    assert r.impulse_u == pytest.approx(0.5)
+    # regular part by hand: U/s = (0.5s^3+2.5s^2+4s+2)/(s(s^2+3.5s+3)) = 0.5 + rest,
+    # rest = (0.75s^2+2.5s+2)/(s(s^2+3.5s+3))
+    rest = control.tf([0.75, 2.5, 2.0], [1.0, 3.5, 3.0, 0.0])
+    np.testing.assert_allclose(r.u, control.impulse_response(rest, T=r.t).outputs, atol=1e-12)
+    with pytest.raises(UnstableSystemError):
+        fa.closed_loop(fa.plants.example1(), fa.pid(0.1, kd=0.5)).step([0, 1])
+
+
+def test_paper_claims():
+    """Paper: Ex. 1 (v = 15, 20, 25; v = 2) no sensible undershoot; Ex. 2 stable, faster and
+    with larger undershoot as v decreases. 'Sensible' is read as >= 2% of the final value."""
+    G1 = fa.plants.example1()
+    t1 = np.linspace(0, 60, 3001)
+    for v, (kp, kd) in [(15, (0.1, 0.5)), (20, (0.1, 0.5)), (25, (0.1, 0.5)), (2, (0.05, 0.05))]:
+        loop = fa.closed_loop(G1, fa.pid(kp, kd=kd) * fa.canceller(fa.nmp_zeros(G1), v))
+        assert loop.stability.stable
+        info = fa.step_info(loop.step(t1).t, loop.step(t1).y, final_value=1.0)
+        assert info["undershoot"] < 0.02
+    G2 = fa.plants.example2()
+    t2 = np.linspace(0, 10, 4001)
+    infos = []
+    for v in (4, 5, 6):
+        loop = fa.closed_loop(G2, fa.pid(5, kd=2) * fa.canceller(fa.nmp_zeros(G2), v))
+        assert loop.stability.stable
+        r = loop.step(t2)
+        infos.append(fa.step_info(r.t, r.y, final_value=1.0))
+    rise = [i["rise_time"] for i in infos]
+    under = [i["undershoot"] for i in infos]
+    assert rise[0] < rise[1] < rise[2]
+    assert under[0] > under[1] > under[2]

@@ -1,0 +1,48 @@
+"""step_info against closed forms and control.step_info (percent vs fraction)."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+
+import fracapprox as fa
+
+
+def test_second_order_against_formulas_and_control():
+    zeta, wn = 0.3, 2.0
+    G = control.tf([wn**2], [1, 2 * zeta * wn, wn**2])
+    t = np.linspace(0, 30, 30001)
+    r = fa.step(G, t)
+    info = fa.step_info(r)
+    # closed form: overshoot exp(-pi zeta / sqrt(1 - zeta^2)), peak time pi / wd
+    os_ref = np.exp(-np.pi * zeta / np.sqrt(1 - zeta**2))
+    np.testing.assert_allclose(info["overshoot"], os_ref, rtol=1e-6)
+    np.testing.assert_allclose(info["peak_time"], np.pi / (wn * np.sqrt(1 - zeta**2)), atol=2e-3)
+    np.testing.assert_allclose(info["peak"], 1 + os_ref, rtol=1e-6)
+    assert info["undershoot"] == 0.0
+    ci = control.step_info(G, T=t)  # percent
+    np.testing.assert_allclose(100 * info["overshoot"], ci["Overshoot"], rtol=1e-4)
+    np.testing.assert_allclose(info["rise_time"], ci["RiseTime"], atol=2e-3)
+    np.testing.assert_allclose(info["settling_time"], ci["SettlingTime"], atol=2e-3)
+
+
+def test_nmp_undershoot():
+    # (1 - s)/(s+1)^2: y = 1 - e^-t - 2 t e^-t, minimum at t = 0.5: 1 - 2 e^-0.5
+    G = control.tf([-1, 1], [1, 2, 1])
+    t = np.linspace(0, 20, 20001)
+    info = fa.step_info(fa.step(G, t))
+    np.testing.assert_allclose(info["undershoot"], 2 * np.exp(-0.5) - 1, rtol=1e-6)
+
+
+def test_peak_effort_window_and_errors():
+    t = np.linspace(0, 1, 101)
+    u = np.r_[np.inf, 1 / t[1:] ** 0.05]
+    peak, when = fa.peak_effort(t, u)
+    assert when == pytest.approx(0.01) and peak == pytest.approx(0.01 ** -0.05)
+    with pytest.raises(ValueError, match="settling"):
+        fa.step_info(t, t, settling=2.0)
+    with pytest.raises(ValueError, match="final_value"):
+        fa.step_info(t, t, final_value=0.0)
+    with pytest.raises(TypeError):
+        fa.step_info(3.0)
