@@ -1,0 +1,235 @@
+"""Discretisation, second-order sections, JSON/MAT round trips and the C header.
+
+References: the closed-form Tustin map of 1/(s + a); python-control's own
+evaluation of the discrete state space; scipy.signal.sosfilt /
+python-control impulse responses; a C driver compiled with the system ``cc``
+that runs the exported header; scipy.io.loadmat read back independently.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import warnings
+
+import control
+import numpy as np
+import pytest
+import scipy.io
+import scipy.signal
+
+import fracapprox as fa
+from fracapprox.discrete import SamplingWarning
+from fracapprox.exceptions import FracApproxError
+
+DT = 1e-3
+
+
+@pytest.fixture(scope="module")
+def approx():
+    C1 = fa.canceller(8.2057, 20)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        return fa.approximate(C1, order=10, band=(1e-2, 1e3))
+
+
+@pytest.fixture(scope="module")
+def sys_d(approx):
+    return fa.discretize(approx, DT)
+
+
+# ------------------------------------------------------------------- discretize
+def test_tustin_closed_form():
+    a, dt = 3.0, 0.05
+    sd = fa.discretize(control.ss(control.tf([1.0], [1.0, a])), dt)
+    z = np.exp(1j * np.linspace(0.01, 3.0, 50))
+    # s = (2/dt)(z-1)/(z+1)  =>  H(z) = dt (z + 1) / ((2 + a dt) z - (2 - a dt))
+    ref = dt * (z + 1) / ((2 + a * dt) * z - (2 - a * dt))
+    np.testing.assert_allclose(np.asarray(sd(z)).ravel(), ref, rtol=1e-12)
+    assert sd.dt == dt
+
+
+def test_prewarp_matches_at_prewarp_frequency(approx):
+    w0 = 200.0
+    sd = fa.discretize(approx, DT, prewarp=w0)
+    hd = complex(np.asarray(sd(np.exp(1j * w0 * DT))).ravel()[0])
+    hc = complex(approx(np.array([1j * w0]))[0])
+    assert abs(hd / hc - 1) <= 1e-9
+
+
+def test_zoh_matches_python_control(approx):
+    css = approx.ss()
+    ref = control.sample_system(css, DT, method="zoh")
+    sd = fa.discretize(approx, DT, method="zoh")
+    z = np.exp(1j * np.geomspace(1e-3, 3.0, 40))
+    np.testing.assert_allclose(np.asarray(sd(z)).ravel(), np.asarray(ref(z)).ravel(), rtol=1e-10)
+
+
+@pytest.mark.parametrize("dt", [0.0, -1e-3, float("nan")])
+def test_bad_dt(approx, dt):
+    with pytest.raises(ValueError, match="dt"):
+        fa.discretize(approx, dt)
+
+
+def test_dt_too_large_warns_with_nyquist(approx):
+    with pytest.warns(SamplingWarning, match=r"Nyquist frequency pi/dt = 314\.2 rad/s"):
+        fa.discretize(approx, 0.01)  # band edge 1e3 rad/s > pi / 0.01
+
+
+def test_unknown_method_and_bad_prewarp(approx):
+    with pytest.raises(ValueError, match="method must be one of"):
+        fa.discretize(approx, DT, method="matched")
+    with pytest.raises(ValueError, match="Nyquist"):
+        fa.discretize(approx, DT, prewarp=1e5)
+    with pytest.raises(ValueError, match="prewarp applies"):
+        fa.discretize(approx, DT, method="zoh", prewarp=10.0)
+
+
+# ------------------------------------------------------------------------ SOS
+def test_sos_reproduces_discrete_response(sys_d):
+    sos = fa.to_sos(sys_d)
+    assert sos.shape[1] == 6
+    np.testing.assert_array_equal(sos[:, 3], 1.0)
+    w = np.geomspace(1e-3, 0.99 * np.pi / DT, 300)
+    _, h = scipy.signal.sosfreqz(sos, worN=w * DT)
+    ref = np.asarray(sys_d(np.exp(1j * w * DT))).ravel()
+    np.testing.assert_allclose(h, ref, rtol=1e-7)
+    x = np.zeros(3000)
+    x[0] = 1.0
+    y = scipy.signal.sosfilt(sos, x)
+    # python-control's discrete impulse response is the pulse response divided by dt
+    yi = control.impulse_response(sys_d, T=np.arange(3000) * DT).outputs * DT
+    np.testing.assert_allclose(y, yi, rtol=0, atol=1e-12 * np.max(np.abs(yi)))
+
+
+def test_sos_strictly_proper_discrete_has_delays():
+    c = control.ss(control.tf([1.0, 3.0], [1.0, 2.0, 10.0, 5.0]))
+    sd = control.sample_system(c, 0.05, method="zoh")
+    sos = fa.to_sos(sd)
+    x = np.zeros(400)
+    x[0] = 1.0
+    y = scipy.signal.sosfilt(sos, x)
+    yi = control.impulse_response(sd, T=np.arange(400) * 0.05).outputs * 0.05
+    assert y[0] == 0.0  # strictly proper: no direct feed-through
+    np.testing.assert_allclose(y, yi, rtol=0, atol=1e-13)
+
+
+def test_to_sos_rejects_continuous(approx):
+    with pytest.raises(ValueError, match="discrete"):
+        fa.to_sos(approx.ss())
+
+
+# ------------------------------------------------------------------ save / load
+@pytest.mark.parametrize("suffix", [".json", ".mat"])
+def test_approximation_round_trip(approx, tmp_path, suffix):
+    path = fa.save(approx, tmp_path / f"c1{suffix}")
+    back = fa.load(path)
+    np.testing.assert_array_equal(back.poles, approx.poles)
+    np.testing.assert_array_equal(back.residues, approx.residues)
+    assert back.direct == approx.direct
+    assert back.band == approx.band
+    assert back.method == approx.method
+    assert back.order == approx.order
+    assert back.error.max_db == approx.error.max_db
+    assert back.error.max_deg == approx.error.max_deg
+    w = np.geomspace(1e-3, 1e4, 50)
+    np.testing.assert_array_equal(back(1j * w), approx(1j * w))
+
+
+def test_json_metadata(approx, tmp_path):
+    path = fa.save(approx, tmp_path / "c1.json")
+    data = json.loads(path.read_text())
+    for key in ("target", "band", "method", "order", "error", "fracapprox_version"):
+        assert key in data
+    assert data["fracapprox_version"] == fa.__version__
+    assert data["order"] == approx.order
+
+
+def test_mat_loads_with_scipy_and_reproduces_response(approx, tmp_path):
+    path = fa.save(approx, tmp_path / "c1.mat")
+    m = scipy.io.loadmat(path)
+    sys = control.ss(m["A"], m["B"], m["C"], m["D"])
+    w = np.geomspace(1e-2, 1e3, 100)
+    np.testing.assert_allclose(np.asarray(sys(1j * w)).ravel(), approx(1j * w), rtol=1e-9)
+
+
+@pytest.mark.parametrize("suffix", [".json", ".mat"])
+def test_statespace_round_trip(sys_d, tmp_path, suffix):
+    back = fa.load(fa.save(sys_d, tmp_path / f"sd{suffix}"))
+    for name in ("A", "B", "C", "D"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(sys_d, name))
+    assert back.dt == sys_d.dt
+
+
+def test_mat_has_sos_for_discrete(sys_d, tmp_path):
+    m = scipy.io.loadmat(fa.save(sys_d, tmp_path / "sd.mat"))
+    np.testing.assert_array_equal(m["sos"], fa.to_sos(sys_d))
+
+
+def test_load_errors(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no such file"):
+        fa.load(tmp_path / "missing.json")
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    with pytest.raises(FracApproxError, match="not a readable"):
+        fa.load(bad)
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps({"kind": "banana"}))
+    with pytest.raises(FracApproxError, match="unknown kind"):
+        fa.load(other)
+    with pytest.raises(ValueError, match=r"\.json or \.mat"):
+        fa.load(tmp_path / "x.txt")
+    junk = tmp_path / "junk.mat"
+    junk.write_bytes(b"\x00garbage" * 10)
+    with pytest.raises(FracApproxError, match="not a readable"):
+        fa.load(junk)
+
+
+def test_save_errors(tmp_path, approx):
+    with pytest.raises(ValueError, match=r"\.json or \.mat"):
+        fa.save(approx, tmp_path / "c1.txt")
+    with pytest.raises(TypeError, match="Approximation or a control.StateSpace"):
+        fa.save([1, 2, 3], tmp_path / "c1.json")
+
+
+# --------------------------------------------------------------------- C header
+DRIVER = r"""
+#include <stdio.h>
+#include "canceller.h"
+int main(void)
+{
+    canceller_state st;
+    canceller_reset(&st);
+    for (int k = 0; k < 3000; ++k) {
+        double y = canceller_step(&st, k == 0 ? 1.0 : 0.0);
+        printf("%.17g\n", y);
+    }
+    return 0;
+}
+"""
+
+
+@pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
+def test_c_header_compiles_and_filters(sys_d, tmp_path):
+    header = fa.export_c(sys_d, tmp_path / "canceller.h", name="canceller")
+    subprocess.run(["cc", "-std=c99", "-Wall", "-Werror", "-c", "-x", "c", str(header), "-o",
+                    str(tmp_path / "h.o")], check=True, capture_output=True)
+    (tmp_path / "drv.c").write_text(DRIVER)
+    exe = tmp_path / "drv"
+    subprocess.run(["cc", "-std=c99", "-O2", "-I", str(tmp_path), str(tmp_path / "drv.c"), "-o",
+                    str(exe)], check=True, capture_output=True)
+    out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
+    y_c = np.array([float(v) for v in out.split()])
+    x = np.zeros(3000)
+    x[0] = 1.0
+    y_sos = scipy.signal.sosfilt(fa.to_sos(sys_d), x)
+    np.testing.assert_allclose(y_c, y_sos, rtol=0, atol=1e-15 * np.max(np.abs(y_sos)) + 1e-300)
+    # and the discrete state-space response (python-control), independently of the SOS
+    yi = control.impulse_response(sys_d, T=np.arange(3000) * DT).outputs * DT
+    np.testing.assert_allclose(y_c, yi, rtol=0, atol=1e-12 * np.max(np.abs(yi)))
+
+
+def test_export_c_bad_name(sys_d, tmp_path):
+    with pytest.raises(ValueError, match="C identifier"):
+        fa.export_c(sys_d, tmp_path / "x.h", name="1bad-name")
