@@ -161,3 +161,120 @@ def test_reduce_bad_order(order, exc):
     sys = ss_from_pole_residue([-1.0, -2.0, -3.0], [1.0, 1.0, 1.0])
     with pytest.raises(exc, match="order"):
         reduce(sys, order)
+
+
+# ------------------------------------------------------------ improper controllers
+class _PR:
+    """A minimal pole-residue approximant (the attributes realize_controller reads)."""
+
+    def __init__(self, p, r, d, band=(1e-3, 1e4)):
+        self.poles, self.residues, self.direct, self.band = p, r, d, band
+        self.order, self.method = len(p), "lsq"
+
+
+def test_times_polynomial_matches_direct_product():
+    from fracapprox.improper import times_polynomial
+
+    p = np.array([-1.0, -20.0, -3.0 + 4.0j, -3.0 - 4.0j])
+    r = np.array([1.0, -2.0, 0.5 + 1.0j, 0.5 - 1.0j])
+    sys = ss_from_pole_residue(p, r, 0.7, form="modal")
+    q = [0.3, -1.0, 2.0]  # 0.3 s^2 - s + 2
+    proper, rem = times_polynomial(sys, q)
+    s = 1j * W
+    ref = np.polyval(q, s) * pole_residue_response(p, r, 0.7, s)
+    got = _freq(proper) + np.polyval(rem, s)
+    np.testing.assert_allclose(got, ref, rtol=1e-10)
+    # remainder: 0.3 * 0.7 s^2 + (-0.7 + 0.3 * sum(r)) s   (Markov parameter C B = sum r_k)
+    np.testing.assert_allclose(rem, [0.21, -0.7 + 0.3 * np.sum(r).real, 0.0], atol=1e-12)
+
+
+def test_realize_controller_exact_fold_for_strictly_proper_approximant():
+    import fracapprox as fa
+
+    p, r, _ = _ls_canceller_fit(12)
+    a = _PR(p, r, 0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no filter warning: the fold is exact
+        res = fa.realize_controller(fa.pid(0.1, kd=0.5), a)
+    assert res.exact and res.tau is None
+    ref = (0.1 + 0.5j * W) * pole_residue_response(p, r, 0.0, 1j * W)
+    np.testing.assert_allclose(_freq(res.sys), ref, rtol=1e-9)
+    assert res.sys.nstates == 12
+
+
+def test_realize_controller_filters_only_the_direct_remainder():
+    import fracapprox as fa
+    from fracapprox.improper import DerivativeFilterWarning
+
+    p, r, d = _ls_canceller_fit(12)
+    a = _PR(p, r, d, band=(1e-3, 1e4))
+    with pytest.warns(DerivativeFilterWarning, match="tau = 1e-05"):
+        res = fa.realize_controller(fa.pid(0.1, kd=0.5), a)
+    assert not res.exact and res.tau == pytest.approx(1e-5)  # 1 / (10 wh)
+    s = 1j * W
+    # closed form of the result: exact product minus kd d s + kd d s / (tau s + 1)
+    c1 = pole_residue_response(p, r, d, s)
+    ref = (0.1 + 0.5 * s) * c1 - 0.5 * d * s + 0.5 * d * s / (res.tau * s + 1)
+    np.testing.assert_allclose(_freq(res.sys), ref, rtol=1e-8)
+    np.testing.assert_allclose(res.remainder, [0.5 * d, 0.0], rtol=1e-12)
+    assert "tau" in res.note
+    # an explicit tau: no warning, used as given
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res2 = fa.realize_controller(fa.pid(0.1, kd=0.5), a, tau=1e-3)
+    assert res2.tau == 1e-3
+
+
+def test_realize_controller_pid_with_integrator():
+    import fracapprox as fa
+
+    p, r, _ = _ls_canceller_fit(10)
+    a = _PR(p, r, 0.0)
+    res = fa.realize_controller(fa.pid(1.0, ki=0.2, kd=0.5), a)
+    s = 1j * W
+    ref = (1.0 + 0.2 / s + 0.5 * s) * pole_residue_response(p, r, 0.0, s)
+    # the integrator state and the balanced C1a: 1.3e-9 measured at w = 1e-4
+    np.testing.assert_allclose(_freq(res.sys), ref, rtol=1e-8)
+    assert res.exact
+
+
+def test_realize_controller_fopid_through_approximate():
+    import fracapprox as fa
+
+    C1 = fa.canceller(8.2057, 20)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        a = fa.approximate(C1, order=10, band=(1e-2, 1e3))
+        C2 = fa.fopid(0.5, 0.2, 0.5, 0.3, 0.5)
+        res = fa.realize_controller(C2, a)
+    assert res.c2_approximation is not None
+    w = np.geomspace(1e-2, 1e3, 200)
+    exact = C2(1j * w) * C1(1j * w)
+    rel = np.abs(_freq(res.sys, w) / exact - 1)
+    # the product of two fits: within the sum of their band errors (plus rounding)
+    bound = a.error.max_rel + res.c2_approximation.error.max_rel
+    assert np.max(rel) <= 1.01 * bound + 1e-9
+    assert bound < 0.05
+
+
+def test_to_ss_improper_without_tau_raises():
+    import fracapprox as fa
+    from fracapprox.improper import to_ss
+
+    with pytest.raises(fa.ImproperSystemError, match="tau"):
+        to_ss(fa.pid(1.0, kd=2.0))
+    sys = to_ss(fa.pid(1.0, kd=2.0), tau=0.01)
+    s = 1j * W
+    np.testing.assert_allclose(_freq(sys), 1.0 + 2.0 * s / (0.01 * s + 1), rtol=1e-10)
+    with pytest.raises(ValueError, match="tau"):
+        to_ss(fa.pid(1.0, kd=2.0), tau=-1.0)
+
+
+def test_plant_cascade_matches_exact_example_plants():
+    import fracapprox as fa
+    from fracapprox.improper import plant_ss
+
+    for G, rtol in ((fa.plants.example1(), 1e-11), (fa.plants.example2(), 1e-8)):
+        sys = plant_ss(G)
+        ref = G(1j * W)
+        np.testing.assert_allclose(_freq(sys), ref, rtol=rtol)
