@@ -58,4 +58,6 @@ def test_fit_stable_and_error_honest(target, method, order, minimum_phase):
     e_rel = np.abs(q - 1)
     np.testing.assert_allclose([A.error.max_db, A.error.max_deg, A.error.max_rel],
                                [e_db.max(), e_deg.max(), e_rel.max()], rtol=1e-7, atol=1e-12)
-    np.testing.assert_allclose(A.error.w_rel, w[np.argmax(e_rel)], rtol=1e-12)
+    # the reported frequency is where the maximum occurs (ties: any of them)
+    at = np.argmin(np.abs(w - A.error.w_rel))
+    assert e_rel[at] >= e_rel.max() * (1 - 1e-7) - 1e-13

@@ -281,8 +281,9 @@ def test_termwise_matches_definition():
     z, p, k = T.zpk()  # zero/pole/gain from the pencils agrees with the factored response
     np.testing.assert_allclose(k * np.prod(jw[:, None] - z, axis=1) /
                                np.prod(jw[:, None] - p, axis=1), ref, rtol=1e-7)
-    assert T.order == 7 + 8 and T.is_stable
+    assert T.order == 7 + 8 and T.is_stable  # den 1 + s O(s): 7 poles, one more zero
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         R = approximate(H, method="refined-oustaloup", order=3, band=band)
-    assert R.order == (7 + 2) + (7 + 2 + 1)  # refined filters; the 1/s of s^1.3 = s^2 s^-0.7
+    # refined filters have 2N + 3 poles; s^1.3 = s * s^0.3 raises the denominator degree by 1
+    assert R.order == (7 + 2) + (7 + 2 + 1)

@@ -19,7 +19,8 @@ the same shape (a sweep over ``v``, gains, weights) only re-solves it.
 Optional linear constraints: ``H~(0) = H(0)`` (DC gain), residue signs that make
 the model minimum-phase with a stable inverse (real poles only: residues of one
 sign ``sigma`` and ``d >= 0`` make the zeros interlace the poles; for
-``sigma < 0`` also ``H~(0) >= 0``), and ``|d| <= hf_bound``.
+``sigma < 0`` also ``H~(0) >= 1e-4 |H(jw_1)|``), and ``|d| <= hf_bound``. Sign
+violations at the solver's tolerance are clipped to zero after the solve.
 """
 
 from __future__ import annotations
@@ -76,6 +77,9 @@ class FitResult:
 
 
 _CACHE: dict = {}
+#: Lower bound on ``gain_sign * H~(0)`` for sign-constrained fits with negative residues,
+#: relative to ``|H|`` at the first grid point (out of band, so harmless to the fit).
+MP_DC_MARGIN = 1e-4
 
 
 def _build(kind: str, m: int, ncol: int, n_real: int, dc: bool, mp: bool, hf: bool):
@@ -106,7 +110,8 @@ def _build(kind: str, m: int, ncol: int, n_real: int, dc: bool, mp: bool, hf: bo
         par["a0mp"] = cp.Parameter(ncol, name="a0mp")
         cons.append(cp.multiply(par["sgn"], x[:n_real]) >= 0)
         cons.append(par["gsgn"] * x[-1] >= 0)
-        cons.append(par["a0mp"] @ x >= 0)
+        par["mp0"] = cp.Parameter(nonneg=True, name="mp0")
+        cons.append(par["a0mp"] @ x >= par["mp0"])
     if hf:
         par["hf"] = cp.Parameter(nonneg=True, name="hf")
         cons.append(cp.abs(x[-1]) <= par["hf"])
@@ -130,7 +135,7 @@ def fit_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarray
     kind : ``"lsq"`` or ``"minimax"``.
     dc_gain : impose ``H~(0) = dc_gain``.
     residue_sign : ``+1`` / ``-1`` imposes ``gain_sign * sign * r_k >= 0`` on every
-        (real) residue, ``gain_sign * d >= 0`` and ``gain_sign * H~(0) >= 0``
+        (real) residue, ``gain_sign * d >= 0`` and ``gain_sign * H~(0) >= MP_DC_MARGIN |h_0|``
         (minimum-phase with stable inverse, see module notes).
     hf_bound : impose ``|d| <= hf_bound``.
     """
@@ -169,6 +174,9 @@ def fit_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarray
             par["sgn"].value = gain_sign * residue_sign * np.ones(basis.real.size)
             par["gsgn"].value = float(gain_sign)
             par["a0mp"].value = gain_sign * a0 if residue_sign < 0 else np.zeros(basis.ncol)
+            # H~(0) strictly positive (MP_DC_MARGIN |H(s_0)|) keeps the zero nearest the
+            # origin strictly in the left half-plane
+            par["mp0"].value = MP_DC_MARGIN * abs(h[0]) if residue_sign < 0 else 0.0
         if hf_bound is not None:
             par["hf"].value = float(hf_bound) * cs[-1]
         import cvxpy as cp
@@ -182,6 +190,13 @@ def fit_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarray
         info.update(solver="cvxpy+CLARABEL", status=prob.status)
     info["solve_time_s"] = time.perf_counter() - t0
     x_full = xs / cs
+    if residue_sign is not None:
+        # remove sign violations at the solver's tolerance so the constraints hold exactly
+        nr = basis.real.size
+        bad = gain_sign * residue_sign * x_full[:nr] < 0
+        x_full[:nr][bad] = 0.0
+        if gain_sign * x_full[-1] < 0:
+            x_full[-1] = 0.0
     e = np.abs(A @ x_full - y)
     obj = float(np.max(e)) if kind == "minimax" else float(np.sqrt(np.mean(e**2)))
     poles_out, res, d = basis.unpack(x_full)
