@@ -30,6 +30,10 @@ __all__ = ["nmp_zeros", "canceller", "partial_cancel", "q_factor"]
 
 #: A root whose imaginary part is below this fraction of its modulus is real.
 REAL_TOL = 1e-9
+#: A cluster of m roots within ``|z| * MULTIPLE_TOL**(1/m)`` of its (real) mean is one
+#: m-fold real zero: an m-fold root is perturbed by ~``(cond * eps)**(1/m)`` in floating
+#: point (1e-8 relative for a double root), far more than ``REAL_TOL``; 1e-12 ~ 4500 eps.
+MULTIPLE_TOL = 1e-12
 #: Relative residual above which a given zero is not accepted as a zero of G.
 DEFLATION_TOL = 1e-8
 
@@ -191,13 +195,16 @@ def nmp_zeros(G, *, complex_zeros: str = "raise") -> np.ndarray:
     -----
     Roots come from :func:`polynomial_roots` (scaled companion matrix, then
     Newton polishing on the original coefficients). A root counts as real when
-    ``|Im z| <= 1e-9 |z|`` (``REAL_TOL``).
+    ``|Im z| <= 1e-9 |z|`` (``REAL_TOL``). A cluster of ``m`` roots that is the
+    floating-point image of an ``m``-fold real zero (spread below
+    ``|z| * MULTIPLE_TOL**(1/m)`` around a real mean) is returned as ``m`` copies of
+    its mean, e.g. ``(1 - s)**2`` gives ``[1, 1]``.
     """
     if complex_zeros not in ("raise", "ignore"):
         raise ValueError(f"complex_zeros must be 'raise' or 'ignore', got {complex_zeros!r}")
     H = frac(G)
     coefs = _integer_coefficients(H.num, "G.num")
-    roots = polynomial_roots(coefs)
+    roots = _merge_multiple_real(polynomial_roots(coefs), coefs)
     rhp = roots[roots.real > REAL_TOL * np.abs(roots)]
     is_real = np.abs(rhp.imag) <= REAL_TOL * np.abs(rhp)
     cplx = rhp[~is_real]
@@ -207,6 +214,44 @@ def nmp_zeros(G, *, complex_zeros: str = "raise") -> np.ndarray:
             f"cancellation supports real zeros only (pass complex_zeros='ignore' to skip them)"
         )
     return np.sort(rhp[is_real].real)[::-1]
+
+
+def _merge_multiple_real(roots: np.ndarray, coefs: np.ndarray) -> np.ndarray:
+    """Replace each cluster that is a perturbed m-fold real root by m copies of one value.
+
+    The value is the cluster's mean refined by Newton's method on the (m-1)-th
+    derivative of the polynomial, of which it is a simple root.
+    """
+    out = roots.astype(complex).copy()
+    done = np.zeros(out.size, dtype=bool)
+    for i in np.argsort(-np.abs(out)):
+        if done[i] or out[i] == 0:
+            continue
+        r = out[i]
+        members = np.nonzero(~done & (np.abs(out - r) <= 1e-2 * abs(r)))[0]
+        m = members.size
+        if m < 2:
+            continue
+        mean = out[members].mean()
+        spread = np.max(np.abs(out[members] - mean))
+        if abs(mean.imag) <= REAL_TOL * abs(mean) and spread <= abs(mean) * MULTIPLE_TOL ** (1 / m):
+            out[members] = _refine_multiple(coefs, mean.real, m)
+            done[members] = True
+    return out
+
+
+def _refine_multiple(coefs: np.ndarray, x: float, m: int, iters: int = 8) -> float:
+    d = np.polyder(coefs, m - 1)
+    dd = np.polyder(d)
+    for _ in range(iters):
+        f, fp = np.polyval(d, x), np.polyval(dd, x)
+        if fp == 0:
+            break
+        cand = x - f / fp
+        if not abs(np.polyval(d, cand)) < abs(f):
+            break
+        x = cand
+    return float(x)
 
 
 def _deflate(coefs: np.ndarray, z: float) -> np.ndarray:

@@ -10,7 +10,17 @@ import mpref
 import numpy as np
 import pytest
 
-from fracapprox import FracTF, canceller, frac, nmp_zeros, partial_cancel, plants, q_factor, s
+from fracapprox import (
+    FracTF,
+    UnsupportedZeroError,
+    canceller,
+    frac,
+    nmp_zeros,
+    partial_cancel,
+    plants,
+    q_factor,
+    s,
+)
 from fracapprox.canceller import polynomial_roots
 
 MODULI = np.logspace(-4, 6, 31)
@@ -140,3 +150,35 @@ def test_partial_cancel_given_zeros_and_control_tf():
     want = 2 * (1 - np.exp(0.25 * np.log(x / 2))) / (x**3 + 3 * x**2 + 2 * x)
     np.testing.assert_allclose(P(x), want, rtol=1e-11)
     np.testing.assert_allclose(P(x), C1(x) * frac(G)(x), rtol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "factors, expected",
+    [([(1.0, 2)], [1.0, 1.0]), ([(3.0, 2), (50.0, 1)], [50.0, 3.0, 3.0]),
+     ([(1.0, 3)], [1.0, 1.0, 1.0]), ([(7.0, 4)], [7.0] * 4)],
+)
+def test_repeated_real_zeros(factors, expected):
+    # prod (1 - s/z)^m: an m-fold zero splits into a complex cluster in floating point;
+    # it must come back as m real copies (not as "complex zeros")
+    num = 1
+    for z, m in factors:
+        num = num * (1 - s / z) ** m
+    G = num / (s + 1) ** 5
+    zs = nmp_zeros(G)
+    np.testing.assert_allclose(zs, expected, rtol=1e-10)
+    C1, P = partial_cancel(G, 3)
+    x = POINTS[np.abs(POINTS) < 1e3]
+    direct = C1(x) * G(x)
+    want = 1.0
+    for z, m in factors:
+        want = want * (1 - np.exp(np.log(x / z) / 3)) ** m
+    want = want / (x + 1) ** 5
+    np.testing.assert_allclose(P(x), want, rtol=1e-8)
+    np.testing.assert_allclose(P(x), direct, rtol=1e-8)
+
+
+def test_close_complex_pair_stays_complex():
+    # (s - 3)^2 + 1e-6: zeros 3 +- 0.001j, genuinely complex (spread 3e-4 >> 1e-6)
+    G = ((s - 3) ** 2 + 1e-6) / (s + 1) ** 3
+    with pytest.raises(UnsupportedZeroError, match=r"complex right-half-plane zeros"):
+        nmp_zeros(G)
