@@ -38,5 +38,6 @@ from .discrete import SamplingWarning, discretize
 from .export import export_c, load, save, to_sos
 from .compare import Comparison, compare
 from .choose import OrderChoice, choose_order
+from .exceptions import ZeroDenominatorError
 
 __version__ = "0.1.0"
