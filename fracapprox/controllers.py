@@ -70,7 +70,9 @@ def fopid(kp: float, ki: float, lam, kd: float, mu) -> FracTF:
             raise ValueError(
                 f"{name} must be >= 0 (an order of integration/differentiation), got {val}"
             )
+    # (coefficient, exponent) pairs, so that coinciding exponents (mu = 0, lam = 0) are
+    # summed; a dict literal {lam + mu: kd, lam: kp} silently dropped kd when mu = 0
     if lam == 0:
-        return FracTF(FracPoly({mu: kd, Fraction(0): kp + ki}))
-    num = FracPoly({lam + mu: kd, lam: kp, Fraction(0): ki})
+        return FracTF(FracPoly([(kd, mu), (kp + ki, Fraction(0))]))
+    num = FracPoly([(kd, lam + mu), (kp, lam), (ki, Fraction(0))])
     return FracTF(num, FracPoly({lam: 1.0}))

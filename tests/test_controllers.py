@@ -46,7 +46,9 @@ def test_pid_paper_c2_is_pd():
 @pytest.mark.parametrize(
     "kp, ki, lam, kd, mu",
     [(1.0, 0.5, Fraction(1, 2), 0.2, Fraction(3, 4)), (2.0, 1.0, 0.9, 0.5, 1.1),
-     (0.3, 0.0, 1, 1.0, 0.5), (1.0, 2.0, 0, 0.5, Fraction(1, 3)), (1.0, 1.0, "2/3", 0.0, 1)],
+     (0.3, 0.0, 1, 1.0, 0.5), (1.0, 2.0, 0, 0.5, Fraction(1, 3)), (1.0, 1.0, "2/3", 0.0, 1),
+     # coinciding exponents: mu = 0 (kd s^0 adds to kp), lam = mu = 0
+     (1.0, 1.0, 0.5, 2.0, 0), (1.0, 1.0, 0, 1.0, 0)],
 )
 def test_fopid_formula(kp, ki, lam, kd, mu):
     # Podlubny's PI^lambda D^mu: kp + ki s^-lambda + kd s^mu (principal branch)
