@@ -1,0 +1,154 @@
+"""The ``fracapprox`` command line: demo outputs, fit, compare, example, bad arguments.
+
+References: the saved files are read back with ``fracapprox.load`` and
+``scipy.io.loadmat`` and compared with the exact canceller (paper eq. 8) and
+with an independent python-control evaluation; exit codes follow argparse
+(2 for bad usage).
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+
+import control
+import numpy as np
+import pytest
+import scipy.io
+
+import fracapprox as fa
+from fracapprox.cli import main
+
+
+@pytest.fixture(scope="module")
+def demo_run(tmp_path_factory):
+    import contextlib
+    import io
+
+    out = tmp_path_factory.mktemp("demo")
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        rc = main(["--quiet", "demo", "--out", str(out)])
+    assert rc == 0
+    return out, buf.getvalue()
+
+
+@pytest.fixture(scope="module")
+def demo_dir(demo_run):
+    return demo_run[0]
+
+
+@pytest.mark.slow
+def test_demo_outputs_load_back(demo_dir):
+    for name in ("canceller.json", "canceller.mat", "canceller.h", "step.png", "bode.png"):
+        assert (demo_dir / name).stat().st_size > 0
+    a = fa.load(demo_dir / "canceller.json")
+    b = fa.load(demo_dir / "canceller.mat")
+    np.testing.assert_array_equal(a.poles, b.poles)
+    # the exported canceller approximates the paper's C1 (v = 20) on its band
+    C1, _ = fa.partial_cancel(fa.plants.example1(), 20)
+    w = np.geomspace(a.band[0], a.band[1], 300)
+    assert np.max(np.abs(a(1j * w) / C1(1j * w) - 1)) <= 1e-2
+    # the .mat state space is the same system (scipy.io.loadmat, python-control)
+    m = scipy.io.loadmat(demo_dir / "canceller.mat")
+    sys = control.ss(m["A"], m["B"], m["C"], m["D"])
+    np.testing.assert_allclose(np.asarray(sys(1j * w)).ravel(), a(1j * w), rtol=1e-9)
+    # and its closed loop meets the demo's stated target (<= 1e-4 on [0, 40] s)
+    t = np.linspace(0, 40, 4001)
+    c = fa.compare(fa.plants.example1(), fa.pid(0.1, kd=0.5), C1, a, t)
+    assert c.max_abs_error["y"] <= 1e-4
+    assert a.order <= 14
+
+
+def test_demo_prints_table(demo_run):
+    out = demo_run[1]
+    for word in ("order", "max|dy|", "undershoot", "settling", "peak u", "exact"):
+        assert word in out
+
+
+def test_fit_zero_and_plant_forms(tmp_path):
+    f1 = tmp_path / "c1.json"
+    assert main(["fit", "--zero", "8.2057", "--v", "20", "--order", "8", "--band", "0.01",
+                 "1000", "--out", str(f1)]) == 0
+    a = fa.load(f1)
+    assert a.order == 8 and a.band == (0.01, 1000.0)
+    C1 = fa.canceller(8.2057, 20)
+    w = np.geomspace(0.01, 1000, 200)
+    assert np.max(np.abs(a(1j * w) / C1(1j * w) - 1)) <= 0.02
+    f2 = tmp_path / "c1.mat"
+    assert main(["fit", "--plant", "-4.906", "-0.5884", "335.17", "/", "1", "0.55437", "139.6",
+                 "27.91", "0", "--v", "20", "--order", "8", "--band", "0.01", "1000",
+                 "--out", str(f2)]) == 0
+    b = fa.load(f2)
+    assert b.order == 8
+
+
+def test_fit_two_zeros_dissimilar_v(tmp_path):
+    f = tmp_path / "c.json"
+    assert main(["fit", "--zero", "45.0015", "--zero", "19.9982", "--v", "3", "--v", "2",
+                 "--order", "8", "--band", "0.1", "1e4", "--out", str(f)]) == 0
+    a = fa.load(f)
+    C1 = fa.canceller([45.0015, 19.9982], [3, 2])
+    w = np.geomspace(0.1, 1e4, 200)
+    assert np.max(np.abs(a(1j * w) / C1(1j * w) - 1)) <= 0.02
+
+
+def test_compare_with_saved_approximation(tmp_path, capsys):
+    f = tmp_path / "c1.json"
+    assert main(["fit", "--zero", "8.205743818928291", "--v", "20", "--order", "10", "--band",
+                 "0.00724", "1000", "--out", str(f)]) == 0
+    capsys.readouterr()
+    rc = main(["compare", "--example", "1", "--approx", str(f), "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert rc == 0
+    assert "max|dy|" in out
+    assert (tmp_path / "compare.png").stat().st_size > 0
+    dy = float(out.split("max|dy| = ")[1].split(",")[0])
+    assert dy <= 1e-3
+
+
+def test_example_2_writes_fig5(tmp_path):
+    assert main(["--quiet", "example", "2", "--v", "5", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "fig5.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [
+        ([], "required"),
+        (["fit", "--v", "20", "--out", "x.json"], "--zero"),
+        (["fit", "--zero", "8", "--v", "20", "--method", "magic", "--out", "x.json"], "invalid"),
+        (["fit", "--zero", "-8", "--v", "20", "--out", "x.json"], "positive"),
+        (["fit", "--zero", "8", "--v", "20", "--out", "x.txt"], ".json or .mat"),
+        (["fit", "--zero", "8", "--v", "0", "--out", "x.json"], "v must be"),
+        (["fit", "--zero", "8", "--v", "20", "--band", "10", "1", "--out", "x.json"], "wb < wh"),
+        (["fit", "--plant", "1", "2", "--v", "2", "--out", "x.json"], "'/'"),
+        (["compare", "--approx", "does-not-exist.json"], "no such file"),
+        (["compare", "--dt", "-1"], "--dt"),
+        (["example", "3"], "invalid choice"),
+    ],
+)
+def test_bad_arguments_exit_2_one_line(tmp_path, monkeypatch, capsys, argv, match):
+    monkeypatch.chdir(tmp_path)
+    try:
+        rc = main(argv)
+    except SystemExit as exc:  # argparse usage errors
+        rc = exc.code
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert match in err
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1].startswith("fracapprox")
+
+
+@pytest.mark.skipif(shutil.which("fracapprox") is None and not (
+    __import__("pathlib").Path(sys.executable).parent / "fracapprox").exists(),
+    reason="console script not installed")
+def test_console_script_bad_args_no_traceback(tmp_path):
+    exe = __import__("pathlib").Path(sys.executable).parent / "fracapprox"
+    r = subprocess.run([str(exe), "fit", "--zero", "8", "--v", "20", "--order", "0", "--out",
+                        str(tmp_path / "x.json")], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+    assert "order" in r.stderr
