@@ -7,9 +7,11 @@ Method
    frequencies ``|c_k / c_{k+1}|**(1 / (a_{k+1} - a_k))`` of consecutive terms
    (the slopes of its Newton polygon; for an integer polynomial they bracket
    its root moduli, e.g. Example 1's 11.8 rad/s resonance, Example 2's
-   coefficients up to 1e15) and the asymptotic gain-crossover frequencies of
-   the low- and high-frequency monomials of ``L`` set the range
-   ``[min / 10**EXTRA_DECADES, max * 10**EXTRA_DECADES]``, sampled at
+   coefficients up to 1e15) set the range
+   ``[min / 10**EXTRA_DECADES, max * 10**EXTRA_DECADES]`` (clipped to
+   ``[1e-12, 1e12]``), widened to include one decade beyond the asymptotic
+   gain crossovers ``|c_n / c_d|**(-1/r)`` of the low- and high-frequency
+   monomials ``(c_n / c_d) s**r`` of ``L``; it is sampled at
    ``points_per_decade`` log-spaced points.
 2. **Adaptive refinement.** Every grid interval across which the phase of
    ``L(j omega)`` turns by more than ``MAX_PHASE_STEP_DEG`` or ``log|L|``
@@ -60,7 +62,8 @@ MAX_LOG_STEP = 0.05
 MAX_PASSES = 40
 #: Cap on the number of grid points (refinement stops there).
 MAX_POINTS = 400_000
-#: Frequencies are kept in ``[OMEGA_FLOOR, OMEGA_CEIL]`` whatever the scales.
+#: Corner-frequency scales are clipped to ``[OMEGA_FLOOR, OMEGA_CEIL]`` (the asymptotic
+#: gain crossovers are added even outside it).
 OMEGA_FLOOR, OMEGA_CEIL = 1e-12, 1e12
 
 
@@ -149,16 +152,21 @@ def _monomial_crossover(cn: float, an, cd: float, ad) -> list[float]:
 def _default_range(L: FracTF) -> tuple[float, float]:
     num, den = L.num, L.den
     scales = _corner_frequencies(num) + _corner_frequencies(den)
-    scales += _monomial_crossover(num.coefficients[0], num.lowest,
-                                  den.coefficients[0], den.lowest)
-    scales += _monomial_crossover(num.coefficients[-1], num.degree,
-                                  den.coefficients[-1], den.degree)
+    asymptotic = _monomial_crossover(num.coefficients[0], num.lowest,
+                                     den.coefficients[0], den.lowest)
+    asymptotic += _monomial_crossover(num.coefficients[-1], num.degree,
+                                      den.coefficients[-1], den.degree)
     if not scales:
-        scales = [1.0]
+        scales = asymptotic or [1.0]
     lo = max(min(scales) / 10.0**EXTRA_DECADES, OMEGA_FLOOR)
     hi = min(max(scales) * 10.0**EXTRA_DECADES, OMEGA_CEIL)
     if not lo < hi:
         lo, hi = OMEGA_FLOOR, OMEGA_CEIL
+    # the asymptotic gain crossovers are always scanned, even beyond the clip
+    # (k / s^0.1 with k = 0.06 crosses 0 dB near 1e-12 rad/s)
+    if asymptotic:
+        lo = min(lo, min(asymptotic) / 10.0)
+        hi = max(hi, max(asymptotic) * 10.0)
     return lo, hi
 
 

@@ -10,6 +10,8 @@ import mpmath as mp
 import mpref
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fracapprox import FracTF, frac, margins, partial_cancel, pid, plants, s
 
@@ -169,3 +171,20 @@ def test_bad_points_per_decade():
 def test_bad_system():
     with pytest.raises(TypeError, match="sys"):
         margins("not a system")
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(min_value=1e-3, max_value=1e3), st.integers(1, 19), st.integers(2, 12),
+       st.floats(min_value=0.05, max_value=20.0))
+def test_property_fractional_lead_lag_closed_form(k, n, d, a):
+    # L = k / (s^alpha (s/a + 1)) with alpha = n/d < 1: the phase -90 alpha - atan(w/a)
+    # never reaches -180 (gm = inf); at the gain crossover k = w^alpha sqrt(1 + (w/a)^2)
+    # and pm = 180 - 90 alpha - atan(w/a) (closed forms, evaluated at the reported w_gc)
+    alpha = Fraction(n % d or 1, d)
+    m = margins(k / (s**alpha * (s / a + 1)))
+    assert m.gm_db == math.inf
+    w = m.w_gc
+    assert w ** float(alpha) * math.sqrt(1 + (w / a) ** 2) == pytest.approx(k, rel=1e-10)
+    expected = 180 - 90 * float(alpha) - math.degrees(math.atan(w / a))
+    assert m.pm_deg == pytest.approx(expected, abs=1e-8)
+    assert [c.kind for c in m.crossings] == ["gain"]
