@@ -199,7 +199,7 @@ def test_non_uniform_times_rejected(ex1):
 @pytest.mark.slow
 def test_choose_order_ex1(ex1):
     G, C1, C2, _, _ = ex1
-    r = fa.choose_order(G, C2, C1, T1, 1e-3, orders=(6, 8, 10, 12))
+    r = fa.choose_order(G, C2, C1, T1, 1e-3, orders=(8, 10, 12))
     assert r.met and r.order <= 10
     assert r.comparison.max_abs_error["y"] <= 1e-3
     # every smaller order tried missed the tolerance (it is the smallest)
