@@ -188,3 +188,46 @@ def test_property_fractional_lead_lag_closed_form(k, n, d, a):
     expected = 180 - 90 * float(alpha) - math.degrees(math.atan(w / a))
     assert m.pm_deg == pytest.approx(expected, abs=1e-8)
     assert [c.kind for c in m.crossings] == ["gain"]
+
+
+def _direct_loop(kp, kd, G_num, G_den, zs, vs):
+    """Naive term-by-term evaluation of C2 C1 G on j omega (independent of FracPoly)."""
+
+    def L(w):
+        x = 1j * w
+        q = np.ones_like(x)
+        for z, v in zip(zs, vs):
+            q = q * sum(np.exp((k / v) * np.log(x / z)) for k in range(v))
+        return (kp + kd * x) / q * np.polyval(G_num, x) / np.polyval(G_den, x)
+
+    return L
+
+
+@pytest.mark.parametrize(
+    "example, v, gains",
+    [(1, 20, (0.1, 0.5)), (1, 1, (0.1, 0.5)), (1, 2, (0.05, 0.05)), (2, (3, 2, 4), (5.0, 2.0)),
+     (2, 1, (5.0, 2.0)), (2, 5, (5.0, 2.0))],
+)
+def test_no_crossing_missed_on_brute_force_grid(example, v, gains):
+    # every sign change of |L|-1 and of Im L (with Re L < 0) on a 45000-per-decade grid of
+    # a naive evaluation is one reported crossing, at the same frequency
+    G = plants.example1() if example == 1 else plants.example2()
+    num = np.array([float(c) for c in (mpref.EX1_NUM if example == 1 else mpref.EX2_NUM)])
+    den = np.array([float(c) for c in (mpref.EX1_DEN if example == 1 else mpref.EX2_DEN)])
+    zs = [float(z) for z in mpref.positive_real_zeros(mpref.mpf_list(
+        mpref.EX1_NUM if example == 1 else mpref.EX2_NUM))]
+    vs = [v] * len(zs) if isinstance(v, int) else list(v)
+    _, P = partial_cancel(G, v)
+    m = margins(pid(gains[0], kd=gains[1]) * P)
+    w = np.logspace(-4, 5, 9 * 45000)
+    h = _direct_loop(gains[0], gains[1], num, den, zs, vs)(w)
+    g = np.log(np.abs(h))
+    gain_w = w[:-1][g[:-1] * g[1:] < 0]
+    sn = h.imag
+    phase_w = w[:-1][(sn[:-1] * sn[1:] < 0) & (h.real[:-1] < 0)]
+    mine_g = [c.omega for c in m.crossings if c.kind == "gain"]
+    mine_p = [c.omega for c in m.crossings if c.kind == "phase"]
+    assert len(mine_g) == len(gain_w) and len(mine_p) == len(phase_w)
+    # grid spacing is 5e-5 relative
+    np.testing.assert_allclose(mine_g, gain_w, rtol=1e-4)
+    np.testing.assert_allclose(mine_p, phase_w, rtol=1e-4)
