@@ -82,16 +82,36 @@ def _zeros_from_pole_residue(p, r, d) -> np.ndarray:
     if n == 0:
         return np.zeros(0, dtype=complex)
     M = np.zeros((n + 1, n + 1), dtype=complex)
+    # balanced input/output gains sqrt|r| (instead of 1 and r) keep the pencil well scaled
+    g = np.sqrt(np.abs(r))
+    g[g == 0] = 1.0
     M[:n, :n] = np.diag(p)
-    M[:n, n] = 1.0
-    M[n, :n] = r
+    M[:n, n] = g
+    M[n, :n] = r / g
     M[n, n] = d
     E = np.zeros_like(M)
     E[:n, :n] = np.eye(n)
     ev = scipy.linalg.eigvals(M, E)
     scale = max(np.max(np.abs(p)), 1.0)
     z = ev[np.isfinite(ev) & (np.abs(ev) < 1e8 * scale)]
-    return _symmetrise(z)
+    return _symmetrise(_newton_polish(z, p, r, d))
+
+
+def _newton_polish(z, p, r, d, iters: int = 6):
+    """Newton steps on ``d + sum r/(z - p)``, each kept only if it reduces ``|f|``."""
+    z = np.asarray(z, dtype=complex).copy()
+    if z.size == 0:
+        return z
+    for _ in range(iters):
+        dz = z[:, None] - p[None, :]
+        f = d + np.sum(r / dz, axis=1)
+        fp = -np.sum(r / dz**2, axis=1)
+        with np.errstate(all="ignore"):
+            cand = z - f / fp
+        fc = d + np.sum(r / (cand[:, None] - p[None, :]), axis=1)
+        ok = np.isfinite(cand) & (np.abs(fc) < np.abs(f))
+        z = np.where(ok, cand, z)
+    return z
 
 
 def _symmetrise(z: np.ndarray, tol: float = 1e-8) -> np.ndarray:
