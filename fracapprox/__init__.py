@@ -33,7 +33,7 @@ from .stepinfo import peak_effort, step_info
 from .closedloop import ClosedLoop, ClosedLoopResponse, closed_loop
 from .approx import Approximation, ApproximationError, approximate, oustaloup, refined_oustaloup
 from .realize import ReducedModel, reduce, ss_from_pole_residue
-from .improper import ControllerRealization, DerivativeFilterWarning, realize_controller
+from .improper import ControllerRealization, DerivativeFilterWarning, realize_controller, to_ss
 from .discrete import SamplingWarning, discretize
 from .export import export_c, load, save, to_sos
 from .compare import Comparison, compare
