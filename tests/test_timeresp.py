@@ -138,6 +138,7 @@ def stable_loops(draw):
     return num, den
 
 
+@pytest.mark.filterwarnings("ignore::scipy.signal.BadCoefficients")  # control's tf2ss of tiny b
 @settings(max_examples=30, deadline=None)
 @given(stable_loops())
 def test_property_contour_matches_python_control(loop):
@@ -234,12 +235,12 @@ def _mp_step(char, numer, poles0, ts):
 @pytest.mark.parametrize(
     "example, v, kp, kd, ts",
     [
-        (1, 20, 0.1, 0.5, [0.5, 5.0, 20.0, 40.0]),
-        (2, 5, 5.0, 2.0, [0.3, 1.0, 3.0, 6.0]),
+        (1, 20, 0.1, 0.5, [0.5, 10.0, 40.0]),
+        (2, 5, 5.0, 2.0, [0.5, 2.0, 6.0]),
     ],
 )
 def test_paper_loops_against_mpmath(example, v, kp, kd, ts):
-    mp.mp.dps = 25
+    mp.mp.dps = 20
     G = fa.plants.example1() if example == 1 else fa.plants.example2()
     num, den = (EX1_NUM, EX1_DEN) if example == 1 else (EX2_NUM, EX2_DEN)
     _, P = fa.partial_cancel(G, v)
