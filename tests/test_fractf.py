@@ -312,3 +312,26 @@ def test_repr_and_str_readable():
     assert len(lines) == 3 and set(lines[1].strip()) == {"-"}
     assert "2 s^(1/2) + 1" in lines[0] and "s^2 + 3" in lines[2]
     assert "s - 1" in str(s - 1)
+
+
+@pytest.mark.parametrize("v", [5, (3, 2, 4)])
+def test_example2_p_accuracy_against_mpmath(v):
+    mp.mp.dps = mpref.DPS
+    G = plants.example2()
+    _, P = partial_cancel(G, v)
+    zs = mpref.positive_real_zeros(mpref.mpf_list(mpref.EX2_NUM))
+    vs = (v,) * 3 if isinstance(v, int) else v
+    bn, an = mpref.mpf_list(mpref.EX2_NUM), mpref.mpf_list(mpref.EX2_DEN)
+    x = POINTS[::2]
+    ref = []
+    for val in x:
+        X = mp.mpc(complex(val))
+        q = 1
+        for z, vi in zip(zs, vs):
+            q *= mpref.q_factor(X, z, vi)
+        ref.append(mpref.polyval(bn, X) / mpref.polyval(an, X) / q)
+    err = _relerr(P(x), ref)
+    # P is the simplified form prod (1 - (s/z)^(1/v)) G~ with float zeros and deflated G~;
+    # measured: median 9e-16, max 2.1e-13 (on the positive real axis next to z = 20)
+    assert np.median(err) < 5e-15, np.median(err)
+    assert err.max() < 2e-12, err.max()
