@@ -9,10 +9,11 @@ terms are kept exactly. This is what FOMCON's ``oustapp`` does.
 Numerically (never through polynomial coefficients): terms that share the
 fractional part ``f`` are grouped into ``P_f(s) O_f(s)`` with an exact
 polynomial ``P_f``; each sum ``T(s) = sum_f P_f(s) O_f(s)`` is expanded in
-partial fractions over the (distinct) filter poles plus a polynomial part;
-its zeros are the finite generalised eigenvalues of the Rosenbrock pencil of a
-descriptor realisation. Frequency responses are evaluated term by term with
-each filter in factored form.
+partial fractions over the (distinct) filter poles;
+its zeros are the eigenvalues of a proper realisation of
+``T(s) / (s - w0)^q`` (see ``_Sum.zeros_poles``), Newton-polished on ``T``.
+Frequency responses are evaluated term by term with each filter in factored
+form.
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ import math
 from fractions import Fraction
 
 import numpy as np
-import scipy.linalg
 
 from .oustaloup import oustaloup_zpk, refined_oustaloup_zpk
 from .result import Approximation, _symmetrise
@@ -68,65 +68,82 @@ class _Sum:
             self.pieces.append((zpk, g))
 
     def __call__(self, s):
+        return self.reduced(s) * s ** float(self.m) if self.m else self.reduced(s)
+
+    def reduced(self, s):
+        """``T(s) / s^m`` (all powers non-negative), term by term in factored form."""
         out = np.zeros(s.shape, dtype=complex)
         for zpk, g in self.pieces:
             pol = sum(c * s**n for n, c in g.items())
             out = out + (pol if zpk is None else pol * _zpk_eval(*zpk, s))
-        return out * s ** float(self.m) if self.m else out
+        return out
 
-    def partial_fractions(self):
-        """Poles, residues and ascending polynomial coefficients of ``T / s^m``."""
+    def zeros_poles(self, w0: float):
+        """Zeros and poles of ``T``.
+
+        ``F(s) = (T(s)/s^m) / (s - w0)^q`` (``q`` the largest power, ``w0 > 0`` an
+        auxiliary point in the right half-plane) is proper:
+        ``F = d + sum_p R_p/(s - p) + sum_{j=1..q} c_j/(s - w0)^j`` with
+        ``R_p = r_p P_f(p) / (p - w0)^q`` (``r_p`` the filter residues; no large
+        powers of the poles appear) and ``c_j`` the Taylor coefficients of
+        ``T/s^m`` at ``w0``, computed by the trapezoidal rule on a circle of
+        radius ``w0/2`` (exponentially accurate: the nearest pole is at distance
+        ``>= w0``). The zeros of ``T`` are the eigenvalues of ``A - B C / d`` of the
+        diagonal-plus-Jordan realisation of ``F``, Newton-polished on ``T``.
+        """
+        q = max(max(g) for _, g in self.pieces)
+        d = 0.0
         poles, res = [], []
-        deg = max(max(g) for _, g in self.pieces)
-        poly = np.zeros(deg + 1, dtype=complex)
         for zpk, g in self.pieces:
             if zpk is None:
-                for n, c in g.items():
-                    poly[n] += c
+                d += g.get(q, 0.0)
                 continue
             p, r, K = _filter_pf(*zpk)
-            rr = np.zeros_like(r)
-            for n, c in g.items():
-                # s^n (K + sum r/(s-p)) = K s^n + sum r [p^n/(s-p) + sum_j s^j p^(n-1-j)]
-                poly[n] += c * K
-                rr += c * r * p**n
-                for j in range(n):
-                    poly[j] += c * np.sum(r * p ** (n - 1 - j))
+            d += g.get(q, 0.0) * K
+            Pp = sum(c * p**n for n, c in g.items())
             poles.append(p)
-            res.append(rr)
+            res.append(r * Pp / (p - w0) ** q)
         p = np.concatenate(poles) if poles else np.zeros(0, complex)
-        r = np.concatenate(res) if res else np.zeros(0, complex)
-        return p, r, poly.real
-
-    def zeros_poles(self):
-        p, r, a = self.partial_fractions()
-        n, q = p.size, a.size - 1
-        # descriptor realisation: diag(p) part plus polynomial part a_1 s + ... + a_q s^q
-        # as C_p (s J - I)^{-1} B_p with J the nilpotent lower shift of size q + 1
-        nq = q + 1 if q >= 1 else 0
-        N = n + nq
-        A = np.zeros((N, N), dtype=complex)
-        E = np.zeros((N, N), dtype=complex)
-        B = np.zeros(N, dtype=complex)
-        C = np.zeros(N, dtype=complex)
+        R = np.concatenate(res) if res else np.zeros(0, complex)
+        n = p.size
+        A = np.zeros((n + q, n + q), dtype=complex)
+        B = np.zeros(n + q, dtype=complex)
+        C = np.zeros(n + q, dtype=complex)
         A[range(n), range(n)] = p
-        E[range(n), range(n)] = 1.0
-        B[:n] = 1.0
-        C[:n] = r
-        if nq:
-            A[n:, n:] = np.eye(nq)
-            E[n + 1:, n:-1] += np.eye(nq - 1)
-            B[n] = 1.0
-            C[n:] = -np.concatenate([[0.0], a[1:]])
-        M = np.zeros((N + 1, N + 1), dtype=complex)
-        M[:N, :N], M[:N, N], M[N, :N], M[N, N] = A, B, C, a[0]
-        EE = np.zeros_like(M)
-        EE[:N, :N] = E
-        ev = scipy.linalg.eigvals(M, EE)
-        scale = max(np.max(np.abs(p)) if p.size else 1.0, 1.0)
-        z = ev[np.isfinite(ev) & (np.abs(ev) < 1e10 * scale)]
+        g_ = np.sqrt(np.abs(R))
+        g_[g_ == 0] = 1.0
+        B[:n], C[:n] = g_, R / g_
+        if q:
+            M = 64
+            theta = 2 * np.pi * np.arange(M) / M
+            rho = w0 / 2
+            vals = self.reduced(w0 + rho * np.exp(1j * theta))
+            t = np.fft.fft(vals) / M / rho ** np.arange(M)  # Taylor coefficients t_k
+            J = w0 * np.eye(q) + np.eye(q, k=1)
+            A[n:, n:] = J
+            B[n + q - 1] = 1.0
+            C[n:] = t[:q]  # [c_q, ..., c_1] = [t_0, ..., t_{q-1}]
+        if d == 0:
+            raise ValueError("internal error: term-wise model with a zero leading coefficient")
+        z = np.linalg.eigvals(A - np.outer(B, C) / d)
+        z = _polish(z, self.reduced)
         origin = np.zeros(-self.m, dtype=complex)
         return _symmetrise(z), np.concatenate([p, origin])
+
+
+def _polish(z, f, iters: int = 4):
+    """Newton steps on ``f`` (derivative by a complex-step-free central difference)."""
+    z = np.asarray(z, dtype=complex).copy()
+    for _ in range(iters):
+        h = 1e-7 * np.maximum(np.abs(z), 1e-12)
+        fz = f(z)
+        fp = (f(z + h) - f(z - h)) / (2 * h)
+        with np.errstate(all="ignore"):
+            cand = z - fz / fp
+        ok = np.isfinite(cand)
+        ok[ok] = np.abs(f(cand[ok])) < np.abs(fz[ok])
+        z = np.where(ok, cand, z)
+    return z
 
 
 def _cancel(zeros, poles, rtol=1e-12):
@@ -153,8 +170,9 @@ def termwise_oustaloup(H, band: tuple[float, float], N: int, refined: bool = Fal
     coincident filter poles of numerator and denominator.
     """
     num, den = _Sum(H.num, band, N, refined), _Sum(H.den, band, N, refined)
-    zn, pn = num.zeros_poles()
-    zd, pd = den.zeros_poles()
+    w0 = math.sqrt(band[0] * band[1])
+    zn, pn = num.zeros_poles(w0)
+    zd, pd = den.zeros_poles(w0)
     zeros, poles = _cancel(np.concatenate([zn, pd]), np.concatenate([zd, pn]))
 
     def response(s):
@@ -167,7 +185,8 @@ def termwise_oustaloup(H, band: tuple[float, float], N: int, refined: bool = Fal
     info = {"N": N, "design_band": band, "terms_replaced": sum(
         1 for c, a in list(H.num.terms()) + list(H.den.terms()) if a.denominator != 1),
         "evaluation": "term by term, each Oustaloup filter in factored (zero/pole) form; "
-                      "poles and zeros from Rosenbrock pencils of descriptor realisations"}
+                      "poles and zeros from proper partial-fraction realisations, "
+                      "Newton-polished on the factored sums"}
     info.update(kw.pop("info", {}))
     return Approximation.from_zpk(zeros, poles, float(np.real(gain)), band=band, method=method,
                                   info=info, response=response, **kw)
