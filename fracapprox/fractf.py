@@ -341,6 +341,10 @@ class FracTF:
         return FracTF._make(self._den, self._num)
 
     def __pow__(self, n):
+        if not isinstance(n, (numbers.Integral, bool, np.bool_)) and isinstance(n, numbers.Real):
+            a = exponent(n)
+            if a.denominator == 1:  # 2.0 or Fraction(2): the integer power, for any FracTF
+                n = int(a)
         if isinstance(n, numbers.Integral) and not isinstance(n, (bool, np.bool_)):
             n = int(n)
             if n >= 0:

@@ -104,6 +104,9 @@ def test_integer_powers_and_reciprocal():
     np.testing.assert_allclose((H**-2)(x), H(x) ** -2, rtol=1e-12)
     np.testing.assert_allclose((H**0)(x), np.ones_like(x), rtol=0, atol=0)
     np.testing.assert_allclose(H.reciprocal()(x), 1 / H(x), rtol=1e-14)
+    # integral-valued float / Fraction exponents are integer powers for any FracTF
+    for n in (2.0, Fraction(4, 2), -1.0):
+        np.testing.assert_allclose((H**n)(x), H(x) ** float(n), rtol=1e-12)
 
 
 # ---------------------------------------------------------------- arithmetic
