@@ -1,0 +1,85 @@
+"""Execute every notebook from a clean kernel; any cell error fails the run.
+
+Each notebook asserts its own claims (the paper's qualitative results, round trips,
+agreement with independent recomputations), so executing it is the test. The kernel runs
+in a temporary working directory, so nothing is written into the repository, and with
+``FRACAPPROX_FIGDIR`` pointing there too. Per-notebook time limits (seconds) are generous
+multiples of the measured single-core run times (about 30, 20 and 75 s) to tolerate a
+loaded machine; together the three notebooks take about two minutes.
+
+The committed notebooks must also be the ones ``notebooks/build_notebooks.py`` generates,
+and carry no outputs.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import pathlib
+import sys
+
+import pytest
+
+nbformat = pytest.importorskip("nbformat")
+nbclient = pytest.importorskip("nbclient")
+
+NB_DIR = pathlib.Path(__file__).resolve().parent.parent / "notebooks"
+
+#: Cell timeout per notebook (s); nbclient raises CellTimeoutError beyond it.
+TIMEOUTS = {
+    "01_paper_reproduction.ipynb": 240,
+    "02_export_canceller.ipynb": 240,
+    "03_fit_order_benchmark.ipynb": 480,
+}
+
+
+def _builder():
+    """notebooks/build_notebooks.py as a module (no __pycache__ written into notebooks/)."""
+    spec = importlib.util.spec_from_file_location("build_notebooks",
+                                                  NB_DIR / "build_notebooks.py")
+    mod = importlib.util.module_from_spec(spec)
+    old, sys.dont_write_bytecode = sys.dont_write_bytecode, True
+    try:
+        spec.loader.exec_module(mod)
+    finally:
+        sys.dont_write_bytecode = old
+    return mod
+
+
+def test_every_notebook_is_listed():
+    assert sorted(p.name for p in NB_DIR.glob("*.ipynb")) == sorted(TIMEOUTS)
+    assert sorted(_builder().NOTEBOOKS) == sorted(TIMEOUTS)
+
+
+@pytest.mark.parametrize("name", sorted(TIMEOUTS))
+def test_committed_notebook_matches_its_source_and_has_no_outputs(name):
+    committed = nbformat.read(NB_DIR / name, as_version=4)
+    builder = _builder()
+    old, sys.dont_write_bytecode = sys.dont_write_bytecode, True
+    try:
+        built = builder.build(name)
+    finally:
+        sys.dont_write_bytecode = old
+    assert [c.source for c in committed.cells] == [c.source for c in built.cells], (
+        f"{name} is out of date: run python notebooks/build_notebooks.py")
+    for cell in committed.cells:
+        if cell.cell_type == "code":
+            assert cell.outputs == [] and cell.execution_count is None, (
+                f"{name}: commit notebooks without outputs")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(TIMEOUTS))
+def test_notebook_executes(name, tmp_path, monkeypatch):
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.setenv("FRACAPPROX_FIGDIR", str(tmp_path))
+    monkeypatch.chdir(tmp_path)
+    before = sorted(p.name for p in NB_DIR.iterdir())
+    nb = nbformat.read(NB_DIR / name, as_version=4)
+    client = nbclient.NotebookClient(nb, timeout=TIMEOUTS[name], kernel_name="python3",
+                                     resources={"metadata": {"path": str(tmp_path)}})
+    client.execute()  # raises CellExecutionError on the first failing cell
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
+              if o.output_type == "error"]
+    assert errors == []
+    assert any(tmp_path.glob("*.png")), f"{name} saved no headline figure"
+    assert sorted(p.name for p in NB_DIR.iterdir()) == before  # nothing written in the repo
