@@ -139,6 +139,15 @@ def test_example2_canceller():
     e_t = rel_errors(T(1j * w), exact)
     assert e[1] < 0.05 and e[1] < e_t[1] and e[0] < e_t[0]
     np.testing.assert_allclose(A.error.max_deg, e[1], rtol=1e-6)
+    # term-wise model designed a decade wider: its zero/pole/gain form (hundreds of
+    # factors, accumulated in logs) reproduces its term-by-term response, and it is stable
+    W = approximate(C1, method="oustaloup", order=4, band=band, design_band=(1e-2, 1e5))
+    z, p, k = W.zpk()
+    jw = 1j * w[::10]
+    zpk_val = k * np.exp(np.sum(np.log(jw[:, None] - z), axis=1)
+                         - np.sum(np.log(jw[:, None] - p), axis=1))
+    np.testing.assert_allclose(zpk_val, W(jw), rtol=1e-9)
+    assert W.order == 4 * 9 + 2 and W.is_stable  # 4 fractional parts, s^2 s^0.4 on top
 
 
 def test_dc_gain_constraint():
