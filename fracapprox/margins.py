@@ -40,11 +40,13 @@ which has no isolated phase crossover and is reported as none.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
+from .exceptions import AccuracyWarning
 from .fracpoly import FracPoly
 from .fractf import FracTF, frac
 
@@ -111,6 +113,11 @@ class Margins:
         Every crossover found, sorted by frequency.
     omega_range : tuple of float
         The frequency range that was scanned.
+    grid_points : int
+        Number of frequencies after adaptive refinement.
+    resolved : bool
+        True when refinement met its phase / magnitude step limits everywhere
+        (otherwise an :class:`~fracapprox.AccuracyWarning` was issued).
     """
 
     gm_db: float
@@ -119,6 +126,8 @@ class Margins:
     w_gc: float
     crossings: tuple[Crossing, ...]
     omega_range: tuple[float, float]
+    grid_points: int = 0
+    resolved: bool = True
 
     @property
     def gm(self) -> float:
@@ -184,8 +193,11 @@ def _check_range(omega_range) -> tuple[float, float]:
     return lo, hi
 
 
-def _refine(L: FracTF, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Split intervals where the phase or log-magnitude of ``L(jw)`` jumps."""
+def _refine(L: FracTF, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Split intervals where the phase or log-magnitude of ``L(jw)`` jumps.
+
+    Returns the grid, the response and whether every interval met the step limits.
+    """
     h = np.asarray(L(1j * w))
     max_phase = math.radians(MAX_PHASE_STEP_DEG)
     for _ in range(MAX_PASSES):
@@ -196,13 +208,15 @@ def _refine(L: FracTF, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         finite = np.isfinite(ratio) & (ratio != 0)
         bad = finite & ((dphase > max_phase) | (dlog > MAX_LOG_STEP))
         idx = np.nonzero(bad)[0]
-        if idx.size == 0 or w.size + idx.size > MAX_POINTS:
+        if idx.size == 0:
+            return w, h, True
+        if w.size + idx.size > MAX_POINTS:
             break
         mid = np.sqrt(w[idx] * w[idx + 1])
         hm = np.asarray(L(1j * mid))
         w = np.insert(w, idx + 1, mid)
         h = np.insert(h, idx + 1, hm)
-    return w, h
+    return w, h, False
 
 
 def _sign_changes(f: np.ndarray) -> np.ndarray:
@@ -268,7 +282,12 @@ def margins(L, *, omega_range: tuple[float, float] | None = None,
     if H.num.is_zero:  # L = 0: no crossing of either kind
         return Margins(math.inf, math.inf, math.nan, math.nan, (), (lo, hi))
     n = max(int(math.ceil(math.log10(hi / lo) * points_per_decade)) + 1, 2)
-    w, h = _refine(H, np.geomspace(lo, hi, n))
+    w, h, resolved = _refine(H, np.geomspace(lo, hi, n))
+    if not resolved:
+        warnings.warn(
+            f"margins: the frequency grid was not fully resolved ({w.size} points, limits "
+            f"MAX_PASSES={MAX_PASSES}, MAX_POINTS={MAX_POINTS}); a crossing may be missed",
+            AccuracyWarning, stacklevel=2)
 
     def logmag(x: float) -> float:
         return float(np.log(np.abs(H(1j * x))))
@@ -312,4 +331,4 @@ def margins(L, *, omega_range: tuple[float, float] | None = None,
         pm_deg, w_gc = best.margin, best.omega
     else:
         pm_deg, w_gc = math.inf, math.nan
-    return Margins(gm_db, pm_deg, w_pc, w_gc, tuple(crossings), (lo, hi))
+    return Margins(gm_db, pm_deg, w_pc, w_gc, tuple(crossings), (lo, hi), int(w.size), resolved)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import math
 from fractions import Fraction
 
@@ -13,7 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fracapprox import FracTF, frac, margins, partial_cancel, pid, plants, s
+from fracapprox import AccuracyWarning, FracTF, frac, margins, partial_cancel, pid, plants, s
 
 # Integer-order loops; the reference is python-control's polynomial method.
 INTEGER_LOOPS = {
@@ -231,3 +232,15 @@ def test_no_crossing_missed_on_brute_force_grid(example, v, gains):
     # grid spacing is 5e-5 relative
     np.testing.assert_allclose(mine_g, gain_w, rtol=1e-4)
     np.testing.assert_allclose(mine_p, phase_w, rtol=1e-4)
+
+
+def test_unresolved_grid_is_reported(monkeypatch):
+    # with a single refinement pass the lightly damped resonance of Example 1 is not
+    # resolved: margins says so (AccuracyWarning, resolved=False) instead of staying silent
+    mod = importlib.import_module("fracapprox.margins")
+    L = pid(0.1, kd=0.5) * plants.example1()
+    assert margins(L).resolved
+    monkeypatch.setattr(mod, "MAX_PASSES", 1)
+    with pytest.warns(AccuracyWarning, match="not fully resolved"):
+        m = margins(L)
+    assert not m.resolved and m.grid_points > 0
