@@ -222,3 +222,14 @@ def test_choose_order_bad_tol(ex1, tol):
     G, C1, C2, _, _ = ex1
     with pytest.raises(ValueError, match="tol"):
         fa.choose_order(G, C2, C1, T1, tol)
+
+
+def test_times_not_starting_at_zero_match_full_grid():
+    G = fa.plants.example1()
+    C2 = fa.pid(0.1, kd=0.5)
+    c1 = control.tf([0.05, 1.0], [1.0, 1.0])
+    t = np.linspace(0, 10, 1001)
+    full = fa.compare(G, C2, fa.frac(c1), control.ss(c1), t)
+    part = fa.compare(G, C2, fa.frac(c1), control.ss(c1), t[300:])
+    np.testing.assert_allclose(part.y_approx, full.y_approx[300:], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(part.u_approx, full.u_approx[300:], rtol=0, atol=1e-12)

@@ -278,3 +278,18 @@ def test_plant_cascade_matches_exact_example_plants():
         sys = plant_ss(G)
         ref = G(1j * W)
         np.testing.assert_allclose(_freq(sys), ref, rtol=rtol)
+
+
+@pytest.mark.parametrize("form", ["balanced", "modal"])
+def test_approximation_ss_delegates(form):
+    import fracapprox as fa
+
+    C1 = fa.canceller(8.2057, 20)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        a = fa.approximate(C1, order=8, band=(1e-2, 1e3))
+    sys = a.ss(form=form)
+    assert sys.nstates == a.order
+    np.testing.assert_allclose(_freq(sys), a(1j * W), rtol=1e-10)
+    with pytest.raises(ValueError, match="form must be one of"):
+        a.ss(form="observable")
