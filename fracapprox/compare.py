@@ -272,7 +272,7 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float = U_
         "inf" if not stable_a else "nan")
     info = {"exact": _info(t, exact.y, exact.u, u_t_min)}
     info["approx"] = _info(t, y_a, u_a, u_t_min) if stable_a else {}
-    order = int(getattr(approx, "order", approximant_ss(approx).nstates))
+    order = int(approx.order) if hasattr(approx, "order") else approximant_ss(approx).nstates
     exact_err = {
         "y": float(np.max(getattr(exact, "error_y", np.zeros(1)))),
         "u": float(np.max(np.asarray(getattr(exact, "error_u", np.zeros(1)))[sel]))
