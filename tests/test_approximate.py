@@ -296,3 +296,14 @@ def test_termwise_matches_definition():
         R = approximate(H, method="refined-oustaloup", order=3, band=band)
     # refined filters have 2N + 3 poles; s^1.3 = s * s^0.3 raises the denominator degree by 1
     assert R.order == (7 + 2) + (7 + 2 + 1)
+
+
+def test_termwise_shared_filter_cancels_only_its_poles():
+    # num and den both use the s^0.5 filter (7 poles for N = 3): they cancel, and the
+    # result has the 7 zeros of 2 + O(s) as poles; an integer common factor is kept
+    H = (1 + s ** Fraction(1, 2)) / (2 + s ** Fraction(1, 2))
+    T = approximate(H, method="oustaloup", order=3, band=(1e-2, 1e2))
+    assert T.order == 7 and T.is_stable
+    G = approximate((s + 2) / ((s + 1) * (s + 2)), method="oustaloup", order=3,
+                    band=(1e-2, 1e2))
+    np.testing.assert_allclose(np.sort(G.poles.real), [-2.0, -1.0], rtol=1e-12)

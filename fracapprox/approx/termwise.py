@@ -147,7 +147,7 @@ def _polish(z, f, iters: int = 4):
 
 
 def _cancel(zeros, poles, rtol=1e-12):
-    """Remove pole/zero pairs that coincide (the same filter pole in N and D)."""
+    """Remove the pairs that coincide exactly (the same filter pole in N and D)."""
     z = list(zeros)
     keep = []
     for pi in poles:
@@ -167,13 +167,16 @@ def termwise_oustaloup(H, band: tuple[float, float], N: int, refined: bool = Fal
     Returns an :class:`Approximation` in zero/pole/gain form whose frequency
     response is evaluated term by term in factored form (recorded in
     ``info["evaluation"]``); ``.order`` is the number of states after cancelling
-    coincident filter poles of numerator and denominator.
+    the filter poles shared by numerator and denominator (no other cancellation).
     """
     num, den = _Sum(H.num, band, N, refined), _Sum(H.den, band, N, refined)
     w0 = math.sqrt(band[0] * band[1])
     zn, pn = num.zeros_poles(w0)
     zd, pd = den.zeros_poles(w0)
-    zeros, poles = _cancel(np.concatenate([zn, pd]), np.concatenate([zd, pn]))
+    # a filter O_f used in both numerator and denominator puts the same poles in pn and
+    # pd: they cancel exactly (nothing else is cancelled, as in FracTF arithmetic)
+    pd_left, pn_left = _cancel(pd, pn)
+    zeros, poles = np.concatenate([zn, pd_left]), np.concatenate([zd, pn_left])
 
     def response(s):
         return num(s) / den(s)
