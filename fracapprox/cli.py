@@ -212,14 +212,18 @@ def _cmd_fit(args) -> int:
     from . import save
     from .approx import approximate
 
-    C1, _ = _canceller_from_args(args)
+    C1, G = _canceller_from_args(args)
     band = tuple(args.band) if args.band else None
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         a = approximate(C1, method=args.method, order=args.order, band=band)
     path = save(a, args.out)
     e = a.error
-    print(f"{a.method} approximation of C1 = {C1}: order {a.order}, band "
+    from .canceller import nmp_zeros
+
+    zeros = args.zero or nmp_zeros(G).tolist()
+    what = f"C1 (zeros {[round(z, 6) for z in zeros]}, v {args.v})"
+    print(f"{a.method} approximation of {what}: order {a.order}, band "
           f"[{a.band[0]:.4g}, {a.band[1]:.4g}] rad/s, max error {e.max_db:.3g} dB / "
           f"{e.max_deg:.3g} deg, stable {a.is_stable} -> {path}")
     return 0
