@@ -148,8 +148,9 @@ def _cmd_demo(args) -> int:
     k = ok[0] if ok else int(np.argmin([r["err_y"] for r in rows]))
     chosen, cmp_ = approxs[k], comps[k]
     bar.set_postfix_str("export and plots")
-    save(chosen, out / "canceller.json")
-    save(chosen, out / "canceller.mat")
+    target = "C1 = 1/Q_{z,20}(s), z = 8.205744 (paper eq. 8, Example 1)"
+    save(chosen, out / "canceller.json", target=target)
+    save(chosen, out / "canceller.mat", target=target)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         sys_d = discretize(chosen, DEMO_DT)
@@ -217,12 +218,12 @@ def _cmd_fit(args) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         a = approximate(C1, method=args.method, order=args.order, band=band)
-    path = save(a, args.out)
-    e = a.error
     from .canceller import nmp_zeros
 
     zeros = args.zero or nmp_zeros(G).tolist()
     what = f"C1 (zeros {[round(z, 6) for z in zeros]}, v {args.v})"
+    path = save(a, args.out, target=f"canceller {what}")
+    e = a.error
     print(f"{a.method} approximation of {what}: order {a.order}, band "
           f"[{a.band[0]:.4g}, {a.band[1]:.4g}] rad/s, max error {e.max_db:.3g} dB / "
           f"{e.max_deg:.3g} deg, stable {a.is_stable} -> {path}")

@@ -196,10 +196,10 @@ def _error_obj(d):
         return d
 
 
-def _payload(obj) -> dict:
+def _payload(obj, target=None) -> dict:
     if all(hasattr(obj, a) for a in ("poles", "residues", "direct", "band", "method")):
         info = getattr(obj, "info", {}) or {}
-        target = getattr(obj, "target", None) or info.get("target")
+        target = target or getattr(obj, "target", None) or info.get("target")
         sys = approximant_ss(obj)
         return {
             "kind": "approximation",
@@ -246,7 +246,7 @@ def _ss_from(d) -> control.StateSpace:
     return control.ss(A, B, C, D, dt) if dt > 0 else control.ss(A, B, C, D)
 
 
-def save(obj, path) -> Path:
+def save(obj, path, *, target: str | None = None) -> Path:
     """Write an ``Approximation`` or a ``StateSpace`` to ``.json`` or ``.mat``.
 
     Parameters
@@ -257,6 +257,9 @@ def save(obj, path) -> Path:
         discrete models also get their second-order sections ``sos``.
     path : str or Path
         Destination; the suffix ``.json`` or ``.mat`` selects the format.
+    target : str, optional
+        Description of what was approximated (e.g. ``"C1 = 1/Q(8.2057, 20)"``),
+        stored in the metadata (default: ``obj.info["target"]`` if present).
 
     Returns
     -------
@@ -266,7 +269,7 @@ def save(obj, path) -> Path:
     suffix = path.suffix.lower()
     if suffix not in (".json", ".mat"):
         raise ValueError(f"path: the file name must end in .json or .mat, got {str(path)!r}")
-    data = _payload(obj)
+    data = _payload(obj, target)
     data["format_version"] = FORMAT_VERSION
     data["fracapprox_version"] = _lib_version()
     if suffix == ".json":

@@ -45,6 +45,9 @@ def test_demo_outputs_load_back(demo_dir):
         assert (demo_dir / name).stat().st_size > 0
     a = fa.load(demo_dir / "canceller.json")
     b = fa.load(demo_dir / "canceller.mat")
+    import json
+
+    assert "C1" in json.loads((demo_dir / "canceller.json").read_text())["target"]
     np.testing.assert_array_equal(a.poles, b.poles)
     # the exported canceller approximates the paper's C1 (v = 20) on its band
     C1, _ = fa.partial_cancel(fa.plants.example1(), 20)

@@ -138,8 +138,10 @@ def test_approximation_round_trip(approx, tmp_path, suffix):
 
 
 def test_json_metadata(approx, tmp_path):
-    path = fa.save(approx, tmp_path / "c1.json")
+    path = fa.save(approx, tmp_path / "c1.json", target="C1 = 1/Q(8.2057, 20)")
     data = json.loads(path.read_text())
+    assert data["target"] == "C1 = 1/Q(8.2057, 20)"
+    assert data["band"] == list(approx.band)
     for key in ("target", "band", "method", "order", "error", "fracapprox_version"):
         assert key in data
     assert data["fracapprox_version"] == fa.__version__
