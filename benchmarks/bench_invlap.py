@@ -107,6 +107,9 @@ def main() -> list[dict]:
                 "rel_error_per_t": " ".join(f"{e:.1e}" for e in err),
                 "error_estimate_max": float(np.nanmax(r.error_estimate / scale))
                 if method == "contour" else float("nan"),
+                # smallest (estimate / actual error) over the times: >= 1 means it bounds it
+                "estimate_over_error_min": float(np.min(r.error_estimate / np.maximum(
+                    np.abs(r.y - ref), 1e-300))) if method == "contour" else float("nan"),
                 "evals_per_point": evals, "us_per_point": 1e6 * secs / dense.size,
             })
         if mpinfo is not None:
@@ -114,7 +117,8 @@ def main() -> list[dict]:
                 "case": name, "method": "mpmath talbot (reference, small t)",
                 "max_rel_error": mpinfo["agree"] / scale, "times": "",
                 "rel_error_per_t": "agreement with the residue + cut-integral reference",
-                "error_estimate_max": float("nan"), "evals_per_point": str(mpinfo["deg"]),
+                "error_estimate_max": float("nan"), "estimate_over_error_min": float("nan"),
+                "evals_per_point": str(mpinfo["deg"]),
                 "us_per_point": 1e6 * mpinfo["secs"],
             })
     # 4000 points of Example 1 through the public API (stability + residues + contour)
@@ -130,12 +134,13 @@ def main() -> list[dict]:
     print(f"machine: {platform.machine()} {platform.processor()}, python "
           f"{platform.python_version()}, numpy {np.__version__}, 2 shared cores")
     print("| case | method | max rel. error | rel. error at t = (times) | max error estimate "
-          "| F evals / point | time / point (us) |")
-    print("|---|---|---|---|---|---|---|")
+          "| min estimate/error | F evals / point | time / point (us) |")
+    print("|---|---|---|---|---|---|---|---|")
     for r in rows:
         at = f"{r['rel_error_per_t']} ({r['times']})" if r["times"] else r["rel_error_per_t"]
         print(f"| {r['case']} | {r['method']} | {r['max_rel_error']:.1e} | {at} "
-              f"| {r['error_estimate_max']:.1e} | {r['evals_per_point']} "
+              f"| {r['error_estimate_max']:.1e} | {r['estimate_over_error_min']:.1f} "
+              f"| {r['evals_per_point']} "
               f"| {r['us_per_point']:.1f} |")
     print(f"\nfracapprox.step(T, linspace(0, 40, 4000)) for Example 1 (v = 20), stability "
           f"included: {secs_api:.3f} s ({1e6 * secs_api / 4000:.1f} us/point); mpmath Talbot "

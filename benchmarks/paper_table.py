@@ -48,11 +48,14 @@ def run_case(example: int, v: int, gains, t_end: float, n: int = 6001) -> dict:
     t = np.linspace(0.0, t_end, n)
     r = loop.step(t)
     info = fa.step_info(r.t, r.y, final_value=1.0)
-    peak_u, t_u = fa.peak_effort(r.t, r.u)
+    peak_u, t_u = fa.peak_effort(r.t, r.u)  # t = 0.01 is on the grid
+    late_u, _ = fa.peak_effort(r.t, r.u, t_min=1.0)
+    k = int(np.argmin(r.y))
     row.update(
         undershoot=info["undershoot"], overshoot=info["overshoot"],
         settling_time=info["settling_time"], rise_time=info["rise_time"],
-        peak_u=peak_u, peak_u_time=t_u, impulse_u=r.impulse_u,
+        peak_u=peak_u, peak_u_time=t_u, impulse_u=r.impulse_u, peak_u_after_1s=late_u,
+        undershoot_time=float(r.t[k]),
         max_error=float(max(np.max(r.error_y), np.max(r.error_u[1:]))),
         method=r.method, note="",
     )
@@ -70,19 +73,21 @@ def main() -> list[dict]:
         w.writerows(rows)
     print(f"machine: {platform.processor() or platform.machine()}, "
           f"python {platform.python_version()}, numpy {np.__version__}")
-    print("| loop | v | C2 | stable (margin) | undershoot | overshoot | settling 2% (s) "
-          "| rise 10-90% (s) | peak abs(u), t >= 0.01 s | est. error |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| loop | v | C2 | stable (Matignon margin) | undershoot (at t) | overshoot "
+          "| settling 2% (s) | rise 10-90% (s) | peak abs(u), t >= 0.01 s | peak abs(u), t >= 1 s "
+          "| est. error |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         head = (f"| Ex. {r['example']} | {r['v']} | {r['C2']} | "
                 f"{'yes' if r['stable'] else 'no'} ({r['margin']:.3f}) |")
         if not r["stable"]:
-            print(head + f" {r['note']} | | | | | |")
+            print(head + f" {r['note']} | | | | | | |")
             continue
         imp = f" (+ {r['impulse_u']:g} delta(t))" if r["impulse_u"] else ""
-        print(head + f" {r['undershoot']:.2e} | {r['overshoot']:.3f} | "
-              f"{r['settling_time']:.2f} | {r['rise_time']:.3f} | "
-              f"{r['peak_u']:.3f} at {r['peak_u_time']:.2f} s{imp} | {r['max_error']:.1e} |")
+        print(head + f" {r['undershoot']:.4f} ({r['undershoot_time']:.3f} s) | "
+              f"{r['overshoot']:.3f} | {r['settling_time']:.2f} | {r['rise_time']:.3f} | "
+              f"{r['peak_u']:.3f} at {r['peak_u_time']:.2f} s{imp} | {r['peak_u_after_1s']:.4f} "
+              f"| {r['max_error']:.1e} |")
     return rows
 
 

@@ -32,11 +32,14 @@ array of times ``t > 0``:
 
 Known failure of ``dehoog`` and ``talbot`` (measured, see
 ``benchmarks/bench_invlap.py``): on lightly damped loops such as the paper's
-(poles near ``-0.18 +- 11.8j``) both silently lose the oscillating part of
-the response as ``t`` grows (relative errors 1e-2 to 0.3 at ``t >= 5``,
-de Hoog also at small ``t`` inside a decade block) because their contours do
-not enclose poles with ``|Im p| t`` large. Use them only to reproduce other
-tools; the default method does not have this failure.
+(poles near ``-0.12 +- 11.75j``) both silently lose the oscillating part of
+the response as ``t`` grows, with no warning: relative errors 7.5e-3 at
+``t = 5`` and 1e-4 at ``t = 40`` on Example 1 (v = 20), up to 8.6e-3 on
+Example 2 (v = 5), 0.26 at ``t = 5`` on ``1/(s(s^2+0.35s+140))`` (de Hoog
+also 0.45 at ``t = 1`` there, the small end of its decade block), because
+their contours do not enclose poles with large ``|Im p| t``. Use them only to
+reproduce other tools; the default method does not have this failure
+(errors below 3e-14 on the same cases).
 
 References
 ----------
@@ -73,6 +76,8 @@ __all__ = [
 
 #: Nodes of the parabolic contour: error about exp(-2 pi N / 3) = 3e-15 at N = 16.
 PARABOLA_NODES = 16
+#: Constant of the discretisation-error model K exp(-2 pi N / 3) (empirical, see invert_contour).
+DISCRETISATION_CONSTANT = 200.0
 #: Poles closer than this (relative to max(1, |p|)) are treated as one cluster.
 CLUSTER_TOL = 1e-3
 #: Poles whose parabola preimage has Im u >= LEAVE_DEPTH are left to the contour.
@@ -201,20 +206,27 @@ def invert_contour(F: Callable, t: np.ndarray, n: int = PARABOLA_NODES) -> Inver
     """Invert ``F`` (analytic off ``(-inf, 0]``) on the parabola, with an error estimate.
 
     The error estimate per point is a model estimate (no extra evaluations):
-    ``S (exp(-2 pi n / 3) + 8 eps) + |last term|``, with
+    ``S (K exp(-2 pi n / 3) + 8 eps) + |last term|``, with
     ``S = sum_k |w_k exp(s_k t) F(s_k)|`` the size of the integrand. The first
-    part is the parabola's proven convergence rate for functions analytic off
-    the negative real axis (Weideman-Trefethen 2007, Table 1) plus round-off,
-    the second the truncation of the contour at ``|u| = 3``. It is validated
-    against high-precision references in ``benchmarks/bench_invlap.py``; it
-    does not see a pole that was not subtracted (that is the caller's job).
+    part is the parabola's convergence rate for functions analytic off the
+    negative real axis (Weideman-Trefethen 2007) with the empirical constant
+    ``K = DISCRETISATION_CONSTANT`` = 200 (conservative: the measured
+    constant reaches about 60 at small t for the paper's Example 2, whose
+    ``s**(1/v - 1)`` branch point is strong, and is below 1 for rational
+    loops, so the estimate can exceed the error by up to ~1e3), plus
+    round-off; the second is the truncation of the contour at ``|u| = 3``.
+    It is validated against high-precision references in
+    ``benchmarks/bench_invlap.py`` (it bounds the measured error there); it is
+    not a proof, and it does not see a pole that was not subtracted (finding
+    them is the caller's job).
     """
     t = np.asarray(t, dtype=float)
     s, w = parabola_contour(t, n)
     terms = w * np.exp(s * t[:, None]) * F(s)
     y = np.imag(terms.sum(axis=1))
     scale = np.abs(terms).sum(axis=1)
-    err = scale * (math.exp(-2 * math.pi * n / 3) + 8 * _EPS) + np.abs(terms[:, -1])
+    err = scale * (DISCRETISATION_CONSTANT * math.exp(-2 * math.pi * n / 3) + 8 * _EPS)
+    err = err + np.abs(terms[:, -1])
     return Inversion(y=y, error_estimate=err, evaluations=n + 1)
 
 
@@ -343,7 +355,11 @@ def principal_parts(
 
 
 def invert_subtracted(
-    F: Callable, t: np.ndarray, parts: PrincipalParts, n: int = PARABOLA_NODES
+    F: Callable,
+    t: np.ndarray,
+    parts: PrincipalParts,
+    n: int = PARABOLA_NODES,
+    condition: Callable | None = None,
 ) -> Inversion:
     """Default method: subtract the principal parts, invert the rest on the parabola.
 
@@ -362,7 +378,8 @@ def invert_subtracted(
 
     with ``P_k`` the principal parts and ``p_k(t)`` their closed-form inverse
     (:class:`PrincipalParts`); the error estimate adds the contour's model
-    estimate (:func:`invert_contour`) and the residue-term errors.
+    estimate (:func:`invert_contour`, with round-off scaled by ``condition``)
+    and the residue-term errors.
 
     Parameters
     ----------
@@ -374,11 +391,17 @@ def invert_subtracted(
         The poles of ``F`` off the origin.
     n : int
         Parabola nodes (``n + 1`` evaluations of ``F`` per time).
+    condition : callable, optional
+        Relative condition number of the evaluation of ``F`` at ``s`` (e.g.
+        ``sum |c_k| |s|**a_k / |N(s)| + (same for D)`` for ``F = N/D``); the
+        round-off part of the estimate is ``2 eps sum_k |term_k| cond_k``.
+        Without it ``F`` is assumed evaluated to ``8 eps``.
     """
     t = np.asarray(t, dtype=float)
     s, w = parabola_contour(t, n)
     mu = math.pi * n / (12.0 * t)
-    vals = np.asarray(F(s), dtype=complex)
+    fvals = np.asarray(F(s), dtype=complex)
+    vals = fvals
     yp = np.zeros(t.shape, dtype=complex)
     ep = np.zeros(t.shape)
     for k, c in enumerate(parts.centers):
@@ -389,10 +412,18 @@ def invert_subtracted(
         yk, ek = parts.time_term(k, t)
         yp = yp + np.where(sub, yk, 0.0)
         ep = ep + np.where(sub, ek, 0.0)
-    terms = w * np.exp(s * t[:, None]) * vals
+    kernel = w * np.exp(s * t[:, None])
+    terms = kernel * vals
     y = np.imag(terms.sum(axis=1)) + yp.real
     scale = np.abs(terms).sum(axis=1)
-    err = scale * (math.exp(-2 * math.pi * n / 3) + 8 * _EPS) + np.abs(terms[:, -1]) + ep
+    if condition is None:
+        roundoff = 8 * _EPS * scale
+    else:
+        # error of F(s) is ~ eps cond |F(s)|; that of the rest of the sum ~ 8 eps |term|
+        roundoff = 2 * _EPS * (np.abs(kernel) * condition(s) * np.abs(fvals)).sum(axis=1)
+        roundoff = roundoff + 8 * _EPS * scale
+    err = DISCRETISATION_CONSTANT * scale * math.exp(-2 * math.pi * n / 3) + roundoff
+    err = err + np.abs(terms[:, -1]) + ep
     return Inversion(y=y, error_estimate=err, evaluations=n + 1)
 
 

@@ -210,7 +210,7 @@ def invert_fractf(
         with np.errstate(divide="ignore", invalid="ignore"):
             res = F.num(nz) / dd(nz) if nz.size else np.zeros(0, dtype=complex)
         parts = invlap.principal_parts(F, nz, np.atleast_1d(res), cut=cut)
-        inv = invlap.invert_subtracted(F, tp, parts)
+        inv = invlap.invert_subtracted(F, tp, parts, condition=_condition(F))
     elif method == "dehoog":
         inv = invlap.dehoog(F, tp)
     elif method == "talbot":
@@ -220,6 +220,26 @@ def invert_fractf(
     y[pos] = inv.y
     err[pos] = inv.error_estimate
     return TimeResponse(t=t, y=y, error_estimate=err, method=method)
+
+
+def _abs_poly(p: FracPoly, r: np.ndarray) -> np.ndarray:
+    """``sum_k |c_k| r**a_k`` for ``r = |s|`` (the scale of the evaluation's round-off)."""
+    out = np.zeros(r.shape)
+    with np.errstate(divide="ignore", over="ignore"):
+        for c, e in p.terms():
+            out = out + abs(c) * r ** float(e)
+    return out
+
+
+def _condition(F: FracTF) -> Callable:
+    """Relative condition number of evaluating ``F = N/D`` at ``s`` (sum of those of N and D)."""
+
+    def cond(s: np.ndarray) -> np.ndarray:
+        r = np.abs(s)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return _abs_poly(F.num, r) / np.abs(F.num(s)) + _abs_poly(F.den, r) / np.abs(F.den(s))
+
+    return cond
 
 
 def _route(F: FracTF, t: np.ndarray, method: str, kind: str, sys_for_control, what: str,

@@ -249,6 +249,7 @@ def test_paper_loops_against_mpmath(example, v, kp, kd, ts):
     ref = _mp_step(char, numer, fa.stability(T).poles, ts)
     r = fa.step(T, np.array(ts))
     np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-10)
+    assert np.all(np.abs(r.y - ref) <= r.error_estimate)
     # small t: mpmath Talbot, independent of the poles
     char_t = lambda s: numer(s) / char(s) / s  # noqa: E731
     t0 = 0.05 if example == 1 else 0.02
