@@ -29,6 +29,7 @@ CASES = [
     (2, 4, (5.0, 2.0), 10.0),
     (2, 5, (5.0, 2.0), 10.0),
     (2, 6, (5.0, 2.0), 10.0),
+    (2, (3, 2, 4), (5.0, 2.0), 10.0),  # dissimilar degrees for z = 400.03, 45.00, 20.00
     (2, 1, (5.0, 2.0), 10.0),
 ]
 
@@ -39,7 +40,8 @@ def run_case(example: int, v: int, gains, t_end: float, n: int = 6001) -> dict:
     C = fa.pid(gains[0], kd=gains[1]) * C1
     loop = fa.closed_loop(G, C)
     st = loop.stability
-    row = {"example": example, "v": v, "C2": f"{gains[0]:g} + {gains[1]:g}s",
+    row = {"example": example, "v": "(" + ", ".join(map(str, v)) + ")" if isinstance(v, tuple)
+           else v, "C2": f"{gains[0]:g} + {gains[1]:g}s",
            "stable": st.stable, "margin": st.margin}
     if not st.stable:
         unstable = st.poles[st.poles.real >= 0]

@@ -255,3 +255,16 @@ def test_paper_loops_against_mpmath(example, v, kp, kd, ts):
     t0 = 0.05 if example == 1 else 0.02
     ref0 = float(mp.invertlaplace(char_t, t0, method="talbot", degree=60))
     assert abs(fa.step(T, np.array([t0])).y[0] - ref0) <= 1e-10
+
+
+def test_response_with_sinusoidal_input_poles_on_axis():
+    # y = L^-1[1/((s^0.5+1)(s^2+1))]: poles of the input at +-j are allowed in response();
+    # reference mpmath Talbot (the poles +-j are enclosed at these small |Im p| t)
+    F = fa.FracTF(1.0, {Fraction(1, 2): 1.0, 0: 1.0}) * fa.FracTF(1.0, [1.0, 0.0, 1.0])
+    t = np.array([0.5, 3.0, 20.0])
+    r = fa.response(F, t)
+    mp.mp.dps = 30
+    ref = [float(mp.invertlaplace(lambda s: 1 / ((mp.sqrt(s) + 1) * (s * s + 1)), tt,
+                                  method="talbot", degree=int(1.7 * tt + 60))) for tt in t]
+    np.testing.assert_allclose(r.y, ref, atol=1e-13, rtol=0)
+    assert np.all(np.abs(r.y - ref) <= r.error_estimate)
