@@ -25,9 +25,11 @@ from functools import cached_property
 import numpy as np
 
 from .exceptions import ImproperSystemError
+from .fracpoly import FracPoly
 from .fractf import FracTF, frac
 from .timeresp import (
     CONTROL_REL_ERROR,
+    _check_method,
     _control_response,
     _poles,
     _raise_unstable,
@@ -81,8 +83,6 @@ def _split_direct(F: FracTF) -> tuple[float, FracTF]:
     k = F.num.leading_coefficient / F.den.leading_coefficient
     rest = (F.num - F.den * k).as_dict()
     rest.pop(F.den.degree, None)  # cancelled exactly
-    from .fracpoly import FracPoly
-
     return float(k), FracTF(FracPoly(rest), F.den)
 
 
@@ -130,8 +130,6 @@ class ClosedLoop:
             Compute growing responses instead of raising
             :class:`~fracapprox.UnstableSystemError`.
         """
-        from .timeresp import _check_method
-
         _check_method(method)
         t = check_times(t)
         FY = FracTF(self.T.num, self.T.den.shift(1))

@@ -19,7 +19,9 @@ PEAK_T_MIN = 0.01
 
 
 def _as_ty(resp, y=None) -> tuple[np.ndarray, np.ndarray]:
-    if y is None:
+    if y is None and hasattr(resp, "t") and hasattr(resp, "y"):
+        t, y = resp.t, resp.y  # TimeResponse, ClosedLoopResponse
+    elif y is None:
         try:
             t, y = resp
         except (TypeError, ValueError):
@@ -57,7 +59,7 @@ def step_info(resp, y=None, *, final_value: float | None = None,
 
     Parameters
     ----------
-    resp : TimeResponse, (t, y) pair, or t
+    resp : TimeResponse, ClosedLoopResponse (its ``y``), (t, y) pair, or t
         The response; or the times, with ``y`` given as second argument.
     y : array_like, optional
         Values when ``resp`` is the time vector.

@@ -46,3 +46,10 @@ def test_peak_effort_window_and_errors():
         fa.step_info(t, t, final_value=0.0)
     with pytest.raises(TypeError):
         fa.step_info(3.0)
+
+
+def test_accepts_closed_loop_response():
+    G = control.tf([1.0], [1.0, 1.0, 0.0])
+    r = fa.closed_loop(G, control.tf([2.0, 1.0], [0.1, 1.0])).step(np.linspace(0, 15, 1501))
+    assert fa.step_info(r) == fa.step_info(r.t, r.y)
+    assert fa.peak_effort(r) == fa.peak_effort(r.t, r.u)
