@@ -26,6 +26,8 @@ violations at the solver's tolerance are clipped to zero after the solve.
 from __future__ import annotations
 
 import time
+import warnings
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,7 +78,9 @@ class FitResult:
     info: dict
 
 
-_CACHE: dict = {}
+#: Compiled problems by shape, least recently used dropped beyond ``CACHE_SIZE``.
+_CACHE: OrderedDict = OrderedDict()
+CACHE_SIZE = 32
 #: Lower bound on ``gain_sign * H~(0)`` for sign-constrained fits with negative residues,
 #: relative to ``|H|`` at the first grid point (out of band, so harmless to the fit).
 MP_DC_MARGIN = 1e-4
@@ -162,6 +166,9 @@ def fit_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarray
         if key not in _CACHE:
             _CACHE[key] = _build(kind, s.size, basis.ncol, basis.real.size, *key[4:])
             info["compiled"] = True
+            while len(_CACHE) > CACHE_SIZE:
+                _CACHE.popitem(last=False)
+        _CACHE.move_to_end(key)
         prob, par, x, t = _CACHE[key]
         m = s.size
         par["Mre"].value, par["Mim"].value = Mr[:m], Mr[m:]
@@ -181,7 +188,11 @@ def fit_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarray
             par["hf"].value = float(hf_bound) * cs[-1]
         import cvxpy as cp
 
-        prob.solve(solver=cp.CLARABEL)
+        with warnings.catch_warnings():
+            # "Solution may be inaccurate": recorded in info["status"]; the error the
+            # user sees is recomputed from the exact target anyway
+            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+            prob.solve(solver=cp.CLARABEL)
         if prob.status not in ("optimal", "optimal_inaccurate") or x.value is None:
             raise ValueError(
                 f"the convex {kind} fit failed ({prob.status}); the constraints may be "

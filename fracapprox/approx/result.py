@@ -13,7 +13,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 import scipy.linalg
@@ -21,6 +21,9 @@ import scipy.linalg
 from ..exceptions import ImproperSystemError, UnstableFitWarning
 from ..fractf import FrequencyResponse
 from .grid import ERROR_POINTS, log_grid
+
+if TYPE_CHECKING:  # pragma: no cover
+    import control
 
 __all__ = ["Approximation", "ApproximationError", "ZPK", "approximation_error"]
 
@@ -284,7 +287,7 @@ class Approximation:
         z, p, k = self._zpk
         return ZPK(z.copy(), p.copy(), k)
 
-    def tf(self):
+    def tf(self) -> control.TransferFunction:
         """python-control ``TransferFunction`` (polynomial: ill-conditioned beyond ~15 states)."""
         import control
         import scipy.signal
@@ -293,7 +296,7 @@ class Approximation:
         num, den = scipy.signal.zpk2tf(z, p, k)
         return control.tf(np.real(num), np.real(den))
 
-    def ss(self, form: str = "balanced"):
+    def ss(self, form: str = "balanced") -> control.StateSpace:
         """python-control ``StateSpace`` realisation.
 
         Delegates to :func:`fracapprox.realize.ss_from_pole_residue` (forms
