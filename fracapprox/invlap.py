@@ -279,7 +279,9 @@ def principal_parts(
 
     Notes
     -----
-    Simple poles use ``residues`` when given (error ``~ 8 eps``). A cluster of
+    Simple poles use ``residues`` when given and finite (error ``~ 8 eps``);
+    a non-finite residue (``D'(p) = 0``: a multiple pole listed once) falls
+    back to quadrature. A cluster of
     ``m`` poles around its centroid ``c`` gets the Laurent coefficients
     ``a_j = (1 / 2 pi i) oint F(s) (s - c)**(j-1) ds``, ``j = 1..J``
     (``J = 2m + 10``, dropping negligible ones), by the trapezoidal rule on a
@@ -319,7 +321,7 @@ def principal_parts(
     centers, coefs, errs = [], [], []
     for lab in range(nlab):
         idx = np.nonzero(label == lab)[0]
-        if idx.size == 1 and r is not None:
+        if idx.size == 1 and r is not None and np.isfinite(r[idx[0]]):
             centers.append(p[idx[0]])
             coefs.append(np.array([r[idx[0]]]))
             errs.append(8 * _EPS)
@@ -336,7 +338,8 @@ def principal_parts(
                 f"origin; pass its residue (simple pole) or use method='talbot'"
             )
         m = idx.size
-        jmax = 2 * m + 10 if m > 1 else 1
+        jmax = 2 * m + 10  # negligible coefficients are dropped below (a multiple pole
+        # listed once is caught this way too)
         theta = 2 * math.pi * np.arange(circle_nodes) / circle_nodes
         z = rho * np.exp(1j * theta)
         vals = F(c + z)

@@ -76,3 +76,10 @@ def test_bad_poles_rejected():
         invlap.principal_parts(half, [np.nan])
     with pytest.raises(ValueError, match="residues"):
         invlap.principal_parts(half, [-1 + 1j, -1 - 1j], [1.0])
+
+
+def test_double_pole_listed_once_with_infinite_residue():
+    # a caller passing N(p)/D'(p) = inf for a double pole: quadrature takes over
+    F = lambda s: 1 / (s * (s + 1) ** 2)  # noqa: E731
+    parts = invlap.principal_parts(F, [-1.0], [np.inf], cut=False)
+    np.testing.assert_allclose(parts.coefs[0], [-1.0, -1.0], atol=1e-13)

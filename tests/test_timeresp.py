@@ -134,7 +134,9 @@ def stable_loops(draw):
             poles.append(complex(-draw(st.floats(0.05, 20.0)), 0))
     den = np.real(np.poly(poles))
     m = draw(st.integers(0, n - 1))
-    num = np.array([draw(st.floats(-3, 3)) for _ in range(m)] + [den[-1]])
+    # numerator coefficients 0 or of size >= 0.01 (subnormal ones break control's tf2ss itself)
+    coef = st.one_of(st.just(0.0), st.floats(0.01, 3.0), st.floats(-3.0, -0.01))
+    num = np.array([draw(coef) for _ in range(m)] + [den[-1]])
     return num, den
 
 
