@@ -15,9 +15,14 @@ array of times ``t > 0``:
     rule (``N = 16`` nodes, ``mu = pi N / (12 t)``, ``h = 3 / N``; error about
     ``exp(-2 pi N / 3)`` = 3e-15 relative to the size of the integrand) and the
     principal parts are added back in closed form,
-    ``sum_j a_{k,j} t**(j-1) exp(p_k t) / (j-1)!``. A singularity at ``s = 0``
-    (the step's ``1/s``, an integrator, a branch point) needs no subtraction:
-    the contour encloses the origin.
+    ``sum_j a_{k,j} t**(j-1) exp(p_k t) / (j-1)!``. For each ``t`` only the
+    poles the parabola does not safely enclose are subtracted (those deep
+    inside, next to the cut, are left to the contour: see
+    :func:`invert_subtracted`). A singularity at ``s = 0`` (the step's
+    ``1/s``, an integrator, a branch point) needs no subtraction: the contour
+    encloses the origin. Residues: ``N(p)/D'(p)`` from the caller for simple
+    poles, Laurent coefficients by the trapezoidal rule on a small circle for
+    clusters and multiple poles (:func:`principal_parts`).
 
 :func:`dehoog`
     The de Hoog-Knight-Stokes algorithm exactly as in ``invlap.m`` (the
