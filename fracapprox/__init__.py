@@ -39,5 +39,8 @@ from .export import export_c, load, save, to_sos
 from .compare import Comparison, compare
 from .choose import OrderChoice, choose_order
 from .exceptions import ZeroDenominatorError
+from .sweep import sweep
+from .design import Design, InfeasibleDesignWarning, design, evaluate_design, paper_design
+from .robustness import RobustnessCase, perturb_mode, robustness
 
 __version__ = "0.1.0"

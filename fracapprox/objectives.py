@@ -1,0 +1,129 @@
+"""Step-response metrics and objectives used by :func:`fracapprox.design`.
+
+Every metric is computed from the **exact** unit step response of the
+unity-feedback loop ``r -> C2 C1 -> G -> y`` (:func:`fracapprox.closed_loop`,
+pole subtraction + Weideman-Trefethen parabola, ~1e-13 absolute error) on the
+grid :func:`time_grid` over ``[0, horizon]``, against the reference ``r = 1``
+(error ``e = 1 - y``):
+
+``itae``
+    ``int_0^H t |e(t)| dt``, composite trapezoid rule on the uniform part of
+    the grid (``N_UNIFORM`` intervals); its quadrature error is estimated by
+    Richardson's rule ``|I_h - I_2h| / 3`` and returned as ``itae_error``.
+``iae``
+    ``int_0^H |e(t)| dt``, same rule, ``iae_error``.
+``undershoot``, ``overshoot``, ``settling_time``
+    :func:`fracapprox.step_info` with ``final_value = 1`` (fractions of the
+    reference, 2 % band). A response still outside the band at ``H`` has
+    ``settling_time = inf`` (not ``nan``, so that comparisons order it last).
+``peak_u``
+    :func:`fracapprox.peak_effort`: ``max |u(t)|`` over ``t >= PEAK_T_MIN``
+    (0.01 s). With an ideal PD and the canceller ``u(t) ~ t**(-1/v)`` is
+    unbounded at ``0+``, so the peak over ``t >= 0`` is infinite; over
+    ``t >= 0.01 s`` it is finite and compares designs fairly (the definition
+    of :mod:`fracapprox.stepinfo`, reused unchanged).
+
+The grid adds ``N_EARLY`` log-spaced points on ``[PEAK_T_MIN, min(1, H/10)]``
+to the uniform grid so that the early peak of ``u`` is resolved.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .stepinfo import PEAK_T_MIN, peak_effort, step_info
+
+__all__ = ["METRIC_KEYS", "OBJECTIVES", "N_UNIFORM", "N_EARLY", "time_grid", "step_metrics",
+           "objective_value"]
+
+#: The metric keys of :attr:`fracapprox.Design.metrics`.
+METRIC_KEYS = ("itae", "iae", "undershoot", "overshoot", "settling_time", "peak_u")
+#: Objectives :func:`fracapprox.design` can minimise.
+OBJECTIVES = ("itae", "iae", "settling_time")
+#: Uniform intervals on [0, H]: 1200 keeps the ITAE quadrature error below ~1e-4 relative on
+#: the paper's loops (measured by the Richardson estimate) at ~50 ms per exact step.
+N_UNIFORM = 1200
+#: Extra log-spaced samples on [PEAK_T_MIN, min(1, H/10)] for the early peak of u.
+N_EARLY = 120
+
+
+def time_grid(horizon: float, n_uniform: int = N_UNIFORM, n_early: int = N_EARLY
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """Evaluation grid on ``[0, horizon]``.
+
+    Returns
+    -------
+    t : ndarray
+        Sorted union of ``linspace(0, horizon, n_uniform + 1)`` and
+        ``geomspace(PEAK_T_MIN, min(1, horizon/10), n_early)``.
+    uniform : ndarray of bool
+        Mask of the uniform samples (used for the ITAE/IAE quadrature).
+    """
+    if not (isinstance(horizon, (int, float, np.floating)) and math.isfinite(horizon)
+            and horizon > 10 * PEAK_T_MIN):
+        raise ValueError(
+            f"horizon must be a finite time > {10 * PEAK_T_MIN} s (the window of the step "
+            f"metrics), got {horizon!r}"
+        )
+    if n_uniform < 4 or n_uniform % 2:
+        raise ValueError(f"n_uniform must be an even integer >= 4, got {n_uniform!r}")
+    tu = np.linspace(0.0, float(horizon), n_uniform + 1)
+    te = np.geomspace(PEAK_T_MIN, min(1.0, horizon / 10), n_early)
+    t = np.union1d(tu, te)
+    uniform = np.isin(t, tu)
+    return t, uniform
+
+
+def _trapz_richardson(t: np.ndarray, f: np.ndarray) -> tuple[float, float]:
+    """Trapezoid integral on a uniform grid and its Richardson error estimate."""
+    h = t[1] - t[0]
+    i1 = h * (0.5 * f[0] + f[1:-1].sum() + 0.5 * f[-1])
+    f2 = f[::2]
+    i2 = 2 * h * (0.5 * f2[0] + f2[1:-1].sum() + 0.5 * f2[-1])
+    return float(i1), float(abs(i1 - i2) / 3.0)
+
+
+def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarray
+                 ) -> dict[str, float]:
+    """The metrics of the module docstring from an exact step response.
+
+    Parameters
+    ----------
+    t, y, u : ndarray
+        Times (from :func:`time_grid`), output and control effort.
+    uniform : ndarray of bool
+        Mask of the uniform samples of ``t``.
+
+    Returns
+    -------
+    dict
+        ``METRIC_KEYS`` plus ``itae_error`` and ``iae_error`` (quadrature
+        error estimates).
+    """
+    tu, yu = t[uniform], y[uniform]
+    e = np.abs(1.0 - yu)
+    itae, itae_err = _trapz_richardson(tu, tu * e)
+    iae, iae_err = _trapz_richardson(tu, e)
+    info = step_info(t, y, final_value=1.0)
+    settle = info["settling_time"]
+    peak, _ = peak_effort(t, u)
+    return {
+        "itae": itae,
+        "iae": iae,
+        "undershoot": float(info["undershoot"]),
+        "overshoot": float(info["overshoot"]),
+        "settling_time": math.inf if not math.isfinite(settle) else float(settle),
+        "peak_u": float(peak),
+        "itae_error": itae_err,
+        "iae_error": iae_err,
+    }
+
+
+def objective_value(metrics: dict[str, float], objective: str, horizon: float) -> float:
+    """Scalar to minimise: the metric itself; for ``settling_time`` an unsettled response
+    scores ``horizon + iae`` (still ordered by how far it is from settling)."""
+    if objective == "settling_time" and not math.isfinite(metrics["settling_time"]):
+        return float(horizon + metrics["iae"])
+    return float(metrics[objective])

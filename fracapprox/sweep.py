@@ -1,0 +1,97 @@
+"""Map a function over items, serially or through any ``concurrent.futures`` executor.
+
+``sweep(fn, items, executor=None)`` is the one parallel primitive of
+:func:`fracapprox.design` and :func:`fracapprox.robustness`. ``executor`` is
+anything with the ``concurrent.futures.Executor`` interface (``submit``
+returning futures with ``.result()``):
+
+* ``concurrent.futures.ProcessPoolExecutor(max_workers=2)`` on one machine;
+* a Dask cluster, through ``dask.distributed.Client.get_executor()``, which
+  returns such an executor::
+
+      from dask.distributed import Client, LocalCluster
+      with LocalCluster(n_workers=2, threads_per_worker=1) as cluster, Client(cluster) as client:
+          rows = fa.robustness(d, zero_errors=(-0.1, 0.1), executor=client.get_executor())
+
+  (``pip install "dask[distributed]"``; Dask is optional, nothing here imports it.)
+
+``fn`` and the items must be picklable for process- and cluster-based
+executors (module-level functions, FracTF values are). Results come back in
+the order of ``items``. ``progress=True`` shows a ``tqdm`` bar as results
+arrive (silently skipped when tqdm is not installed).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from typing import Any
+
+__all__ = ["sweep"]
+
+
+def _bar(total: int, progress: bool, desc: str):
+    if not progress:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency of the dev environment
+        return None
+    return tqdm(total=total, desc=desc)
+
+
+def sweep(fn: Callable[[Any], Any], items: Iterable[Any], *, executor=None,
+          progress: bool = False, desc: str = "sweep") -> list[Any]:
+    """``[fn(x) for x in items]``, optionally in parallel through ``executor``.
+
+    Parameters
+    ----------
+    fn : callable
+        Function of one item (picklable when ``executor`` runs other processes).
+    items : iterable
+        Items to evaluate.
+    executor : concurrent.futures.Executor, optional
+        Anything with ``submit(fn, x) -> future``: ``ThreadPoolExecutor``,
+        ``ProcessPoolExecutor``, or ``dask.distributed.Client.get_executor()``.
+        ``None`` (default) evaluates serially in this process.
+    progress : bool
+        Show a tqdm progress bar.
+    desc : str
+        Label of the progress bar.
+
+    Returns
+    -------
+    list
+        The results, in the order of ``items``. An exception raised by ``fn``
+        propagates (the first one, in item order).
+    """
+    if not callable(fn):
+        raise TypeError(f"fn must be callable, got {type(fn).__name__}")
+    items = list(items)
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise TypeError(
+            "executor: expected a concurrent.futures.Executor (an object with submit()), e.g. "
+            "ProcessPoolExecutor() or dask.distributed.Client(...).get_executor(); got "
+            f"{type(executor).__name__}"
+        )
+    bar = _bar(len(items), progress, desc)
+    try:
+        if executor is None:
+            out = []
+            for x in items:
+                out.append(fn(x))
+                if bar is not None:
+                    bar.update(1)
+            return out
+        futures = [executor.submit(fn, x) for x in items]
+        if bar is not None:
+            from concurrent.futures import as_completed
+
+            try:
+                for _ in as_completed(futures):
+                    bar.update(1)
+            except TypeError:  # futures of an executor foreign to concurrent.futures
+                pass
+        return [f.result() for f in futures]
+    finally:
+        if bar is not None:
+            bar.close()
