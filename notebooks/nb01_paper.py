@@ -319,8 +319,8 @@ phase margins of about 70° for Example 1 (`v = 15, 20, 25`), 7.0 dB / 43° for 
 
 1. The figures above use the same public functions and grids as
    `benchmarks/paper_table.py`, which produces the README table
-   `docs/readme/time-responses.md`; when that file is found (an editable install from the
-   repository), each printed figure is checked against it to the printed digits.
+   `docs/readme/time-responses.md`; in a checkout of the repository (editable install) each
+   printed figure of that table is checked against this notebook to the printed digits.
 2. Independent recomputation: the loop with the canceller replaced by an integer-order fit
    (14 states, `fa.approximate`, 0.04-0.07° phase error), realised in state space and
    simulated by python-control (matrix exponential, no inverse Laplace, no code shared with
@@ -378,8 +378,11 @@ if table_md.is_file():
         checked += 1
     print(f"{table_md.name}: {checked} rows agree with this notebook to the printed digits")
     assert checked >= 7
+elif (table_md.parent.parent.parent / "pyproject.toml").is_file():
+    raise FileNotFoundError(f"{table_md}: the README table of the time responses is missing "
+                            f"from this checkout (python benchmarks/paper_table.py makes it)")
 else:
-    print(f"{table_md} not found (not an editable install?): README comparison skipped")
+    print(f"{table_md} not found (installed outside a checkout): README comparison skipped")
 """),
 ("code", r"""
 def approximated_step(c, order=14):

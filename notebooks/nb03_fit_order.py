@@ -30,6 +30,7 @@ import time
 import warnings
 from fractions import Fraction
 
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -171,29 +172,33 @@ def plot_errors(axes):
     for name, rows in canceller_rows.items():
         panels.append((name + ": frequency", rows, "max_deg", "max phase error (deg)"))
     for name, rows in canceller_rows.items():
-        panels.append((name + ": closed loop", rows, "err_y", "max |y_a - y| on the step"))
+        panels.append((name + ": closed loop", rows, "err_y", "max |y_a - y| (step)"))
+    last = list(canceller_rows)[-1]
+    panels.append(("fit time, " + last, canceller_rows[last], "time_s", "seconds (one run)"))
     for ax, (title, rows, key, ylabel) in zip(axes, panels):
         for m in METHODS:
             rr = [r for r in rows if r["method"] == m]
             x = [r["states"] for r in rr]
             y = [r[key] if np.isfinite(r[key]) else np.nan for r in rr]
             ax.loglog(x, y, "o-", color=colors[m], label=m, ms=4)
-        target = 0.1 if key == "max_deg" else 1e-3
-        ax.axhline(target, color="k", ls=":", lw=0.8)
+        if key != "time_s":
+            ax.axhline(0.1 if key == "max_deg" else 1e-3, color="k", ls=":", lw=0.8)
         ax.set(title=title, xlabel="states", ylabel=ylabel)
+        ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.grid(alpha=0.3, which="both")
     axes[0].legend(fontsize=8)
 
 
-fig, axes = plt.subplots(1, 5, figsize=(22, 4))
-plot_errors(axes)
+fig, axes = plt.subplots(2, 3, figsize=(15, 8))
+plot_errors(axes.ravel())
 plt.tight_layout()
 FIGDIR.mkdir(parents=True, exist_ok=True)
 fig.savefig(FIGDIR / "nb03_error_vs_order.png", dpi=80)
 plt.show()
 """),
 ("md", r"""
-Errors on log scales. The dotted lines are the targets of the table below (0.1° and 1e-3).
+Errors on log scales (bottom right: fit times for Example 2). The dotted lines are the targets of the table below (0.1° and 1e-3).
 Term-wise Oustaloup models of the cancellers sit far to the right (one Oustaloup filter per
 fractional term of `C1`) and their error is set by the band edges, not by `N`; a missing
 point in the closed-loop panels is an unstable approximated loop.
@@ -212,8 +217,8 @@ plt.show()
 """),
 ("md", r"""
 Fit times of a single run on this machine (medians of repeats are in the benchmark): the
-closed forms take milliseconds, the convex fits tenths of a second, `optimal` (pole
-relocation, then minimax) one to a few seconds.
+Oustaloup closed forms and `lsq` take milliseconds, `minimax` (an SOCP) and `optimal` (pole
+relocation, then the minimax step) are the slowest; all are far below a second here.
 
 ## States needed for 0.1° (frequency) and 1e-3 (closed-loop step)
 """),
