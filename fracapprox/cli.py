@@ -165,14 +165,19 @@ def _cmd_demo(args) -> int:
     bar.update()
     bar.close()
     exact_info = _info(t, exact.y, exact.u, cmp_.u_t_min)
-    print("Example 1 (paper eq. 7), v = 20, C2 = 0.1 + 0.5 s; t in [0, 40] s, dt = 0.01 s")
-    print(f"automatic fit band: [{band[0]:.3g}, {band[1]:.3g}] rad/s; method 'optimal'; "
-          f"du over t >= {cmp_.u_t_min:g} s")
-    print(_table(rows, exact_info))
-    print(f"exported order {chosen.order} (smallest with max|dy| <= {DEMO_TOL:g}): "
-          f"{out / 'canceller.json'}, {out / 'canceller.mat'}, {out / 'canceller.h'} "
-          f"(Tustin, dt = {DEMO_DT:g} s)")
-    print(f"figures: {out / 'step.png'}, {out / 'bode.png'}")
+    report = "\n".join([
+        "Example 1 (paper eq. 7), v = 20, C2 = 0.1 + 0.5 s; t in [0, 40] s, dt = 0.01 s",
+        f"automatic fit band: [{band[0]:.3g}, {band[1]:.3g}] rad/s; method 'optimal'; "
+        f"du over t >= {cmp_.u_t_min:g} s",
+        _table(rows, exact_info),
+        f"exported order {chosen.order} (smallest with max|dy| <= {DEMO_TOL:g}): "
+        f"{out / 'canceller.json'}, {out / 'canceller.mat'}, {out / 'canceller.h'} "
+        f"(Tustin, dt = {DEMO_DT:g} s)",
+        f"figures: {out / 'step.png'}, {out / 'bode.png'}",
+    ])
+    (out / "report.txt").write_text(report + "\n", encoding="utf-8")
+    print(report)
+    print(f"report: {out / 'report.txt'}")
     return 0
 
 

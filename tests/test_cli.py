@@ -41,8 +41,10 @@ def demo_dir(demo_run):
 
 @pytest.mark.slow
 def test_demo_outputs_load_back(demo_dir):
-    for name in ("canceller.json", "canceller.mat", "canceller.h", "step.png", "bode.png"):
+    for name in ("canceller.json", "canceller.mat", "canceller.h", "step.png", "bode.png",
+                 "report.txt"):
         assert (demo_dir / name).stat().st_size > 0
+    assert "exported order" in (demo_dir / "report.txt").read_text()
     a = fa.load(demo_dir / "canceller.json")
     b = fa.load(demo_dir / "canceller.mat")
     import json
