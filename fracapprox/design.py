@@ -30,13 +30,16 @@ Method
 * **Continuous parameters.** Nelder-Mead with bounds
   (:func:`scipy.optimize.minimize`, derivative-free, ``maxfev`` evaluations)
   on ``log`` of the gains (bounds: start / 1e3 .. start x 1e3) and on the FOPID
-  orders ``lam, mu`` in ``[0.05, 2]``; the orders are rounded to multiples of
+  orders ``lam, mu`` in ``[0.05, 2]``, from the best of a few seeds (the start
+  with its gains scaled by 1, 1/3, 1/10 and its ``kd`` by 1/10, 1/100), initial
+  simplex steps of a factor 3 in each gain and 0.2 in each order; the orders are
+  rounded to multiples of
   ``1/N_o`` (``N_o`` the smallest multiple of ``lcm(v_i)`` that is
   ``>= FOPID_ORDER_STEPS``) so that the loop stays commensurate with a
   small Matignon degree.
 * **Degrees.** ``v=None``: every uniform ``v`` in ``v_values`` is screened
-  (one Nelder-Mead run each, started from the better of the user's or
-  paper's design and the best so far); then, with several zeros and
+  (one Nelder-Mead run each, seeded from the user's or the paper's design,
+  independently per ``v`` so that the screening parallelises); then, with several zeros and
   ``dissimilar=True``, a coordinate search over the integer tuple
   (``v_i +- 1`` moves, ``1 <= v_i <= max(v_values)``) accepts any improving
   move; finally the best candidate is polished (``polish_maxfev``). The
@@ -93,6 +96,14 @@ _FLOORS = {"undershoot": 1e-3, "overshoot": 1e-3, "peak_u": 1e-9, "settling_time
 FOPID_ORDER_STEPS = 10
 #: Gains may move this factor away from their start (log bounds).
 GAIN_RANGE = 1e3
+#: Initial Nelder-Mead simplex: each log-gain lowered by log 3 (a factor 3; scipy's default 5 %
+#: of log-gain is far too small a move), each order moved by 0.2.
+SIMPLEX_LOG_STEP = math.log(3.0)
+SIMPLEX_ORDER_STEP = 0.2
+#: Seeds tried before each Nelder-Mead run: the start with its gains scaled by these factors
+#: (all gains, then the derivative gain alone), the best evaluated seed starts the run.
+SEED_GAIN_FACTORS = (1.0, 1 / 3, 1 / 10)
+SEED_KD_FACTORS = (1 / 10, 1 / 100)
 #: Bounds of the FOPID orders lam, mu.
 ORDER_BOUNDS = (0.05, 2.0)
 #: Uniform degrees screened when ``v=None``.
@@ -248,6 +259,14 @@ def _paper_start(G: FracTF) -> tuple[tuple[int, ...], dict, float] | None:
     return None
 
 
+def _seeds(start: dict) -> list[dict]:
+    """The start and scaled variants (``SEED_GAIN_FACTORS``, ``SEED_KD_FACTORS``)."""
+    gains = [k for k in start if k not in ("lam", "mu")]
+    out = [{k: (x * f if k in gains else x) for k, x in start.items()} for f in SEED_GAIN_FACTORS]
+    out += [{**start, "kd": start["kd"] * f} for f in SEED_KD_FACTORS]
+    return out
+
+
 def _full_start(kind: str, base: Mapping) -> dict:
     p = dict(base)
     if "kp" not in p or "kd" not in p:
@@ -357,8 +376,18 @@ class _Evaluator:
         def f(x):
             return self.evaluate(v, to_params(x)).value
 
-        minimize(f, np.asarray(x0), method="Nelder-Mead", bounds=bounds,
-                 options={"maxfev": maxfev, "xatol": 1e-3, "fatol": 1e-6, "adaptive": True})
+        x0 = np.asarray(x0)
+        simplex = [x0]
+        for i, sc in enumerate(scale):
+            xi = x0.copy()
+            if sc == "log":
+                xi[i] = max(xi[i] - SIMPLEX_LOG_STEP, bounds[i][0])
+            else:
+                xi[i] = xi[i] + (SIMPLEX_ORDER_STEP if xi[i] < 1.5 else -SIMPLEX_ORDER_STEP)
+            simplex.append(xi)
+        minimize(f, x0, method="Nelder-Mead", bounds=bounds,
+                 options={"maxfev": maxfev, "xatol": 1e-3, "fatol": 1e-6, "adaptive": True,
+                          "initial_simplex": np.array(simplex)})
         return self.best(v)
 
     def best(self, v=None) -> Candidate:
@@ -504,11 +533,11 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     ev.history.clear()
 
     if vfix is not None:
-        ev.optimise(vfix, [st], maxfev + polish_maxfev)
+        ev.optimise(vfix, _seeds(st), maxfev + polish_maxfev)
         return _finish(ev, H, zeros, controller, objective, cons)
 
     # 1. screen uniform degrees
-    jobs = [(ev, (vi,) * len(zeros), [st], maxfev) for vi in vals]
+    jobs = [(ev, (vi,) * len(zeros), _seeds(st), maxfev) for vi in vals]
     for hist in sweep(_screen, jobs, executor=executor, progress=progress, desc="design v"):
         for c in hist:
             key = (c.v, tuple(round(float(x), 12) for x in c.params.values()))
@@ -529,7 +558,7 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
                     vt = best.v[:i] + (vi,) + best.v[i + 1:]
                     if any(c.v == vt for c in ev.history):
                         continue
-                    cand = ev.optimise(vt, [best.params, st], maxfev)
+                    cand = ev.optimise(vt, [best.params] + _seeds(st), maxfev)
                     if _rank(cand) < _rank(best):
                         best, improved = cand, True
     # 3. polish

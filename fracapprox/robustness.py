@@ -115,7 +115,9 @@ def robustness(design, G_perturbations: Mapping | None = None, *,
             raise ValueError(f"zero_errors: relative errors must be finite and > -1, got {d!r}")
         zhat = [z * (1 + x) for z, x in zip(design.zeros, delta)]
         C = design.C2 * canceller(zhat, design.v)
-        if len(set(delta)) == 1:
+        if all(x == 0 for x in delta):
+            label = "nominal"
+        elif len(set(delta)) == 1:
             label = f"z {100 * delta[0]:+g}%"
         else:
             label = "z " + ", ".join(f"{100 * x:+g}%" for x in delta)

@@ -1,0 +1,205 @@
+"""Paper versus searched designs (Examples 1 and 2) and robustness to a mis-known zero.
+
+Runs :func:`fracapprox.design` on the paper's plants with the constraints
+undershoot <= 1 % and peak control effort (max |u| over t >= 0.01 s) <= the
+paper's design's, minimising ITAE on the paper's horizon (60 s / 10 s); the
+screening of uniform degrees runs through a ``ProcessPoolExecutor`` of
+``--workers`` processes. Then the robustness of Example 1 (paper and found
+designs) when the canceller is built with ``z_hat = z (1 + delta)``,
+``delta = +-5 %, +-10 %``, and when the flexible mode's frequency or damping is
+off by +-20 %.
+
+Writes ``benchmarks/results/design_table.csv``,
+``benchmarks/results/design_robustness.csv`` and the README section
+``docs/readme/design.md``; prints the tables. Timing is printed, never checked.
+
+Run: ``.venv/bin/python benchmarks/design_table.py [--workers 2] [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import platform
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import fracapprox as fa
+
+HERE = Path(__file__).resolve().parent
+RESULTS = HERE / "results"
+README = HERE.parent / "docs" / "readme" / "design.md"
+COLS = ("itae", "iae", "undershoot", "overshoot", "settling_time", "peak_u")
+
+
+def _row(example, label, d):
+    m = d.metrics
+    return {
+        "example": example, "design": label, "v": "(" + ", ".join(map(str, d.v)) + ")",
+        "controller": d.controller,
+        "params": ", ".join(f"{k}={float(x):.4g}" for k, x in d.params.items()),
+        **{k: m[k] for k in COLS}, "feasible": d.feasible, "horizon": d.horizon,
+        "evaluations": len(d.history),
+    }
+
+
+def _md_design(rows):
+    out = ["| example | design | v | C2 | ITAE | IAE | undershoot | overshoot | settling (2 %) "
+           "| peak u (t >= 0.01 s) |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        out.append(
+            f"| {r['example']} | {r['design']} | {r['v']} | {r['controller']} {r['params']} "
+            f"| {r['itae']:.4g} | {r['iae']:.4g} | {100 * r['undershoot']:.2f} % "
+            f"| {100 * r['overshoot']:.1f} % | {r['settling_time']:.3g} s | {r['peak_u']:.4g} |")
+    return "\n".join(out)
+
+
+def _md_robust(rows):
+    out = ["| design | perturbation | stable (Matignon margin) | undershoot | overshoot "
+           "| settling (2 %) | ITAE |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["stable"]:
+            out.append(f"| {r['design']} | {r['perturbation']} | yes ({r['margin']:.4f}) "
+                       f"| {100 * r['undershoot']:.2f} % | {100 * r['overshoot']:.1f} % "
+                       f"| {r['settling_time']:.3g} s | {r['itae']:.4g} |")
+        else:
+            out.append(f"| {r['design']} | {r['perturbation']} | **no** ({r['margin']:.4f}) "
+                       f"| - | - | - | - |")
+    return "\n".join(out)
+
+
+def _best_uniform(d):
+    pool = [c for c in d.history if c.status == "ok" and c.feasible and len(set(c.v)) == 1]
+    return min(pool, key=lambda c: c.value) if pool else None
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--workers", type=int, default=2, help="processes for the v screening")
+    ap.add_argument("--quick", action="store_true", help="small budget (smoke run)")
+    args = ap.parse_args(argv)
+    RESULTS.mkdir(exist_ok=True)
+    budget = dict(maxfev=15, polish_maxfev=20, v_values=(2, 5, 20)) if args.quick else {}
+    machine = (f"{platform.processor() or platform.machine()}, {os.cpu_count()} logical cores, "
+               f"Python {platform.python_version()}, {platform.system()}")
+    rows, timings = [], {}
+    with ProcessPoolExecutor(max_workers=args.workers) as ex:
+        found = {}
+        for example in (1, 2):
+            paper = fa.paper_design(example)
+            rows.append(_row(example, "paper", paper))
+            t0 = time.perf_counter()
+            d = fa.design(paper.G, "pd", constraints={"undershoot": 0.01,
+                                                      "peak_u": paper.metrics["peak_u"]},
+                          executor=ex, **budget)
+            timings[example] = time.perf_counter() - t0
+            found[example] = d
+            if example == 2:
+                bu = _best_uniform(d)
+                if bu is not None:
+                    u = fa.evaluate_design(paper.G, bu.v, bu.params)
+                    rows.append(_row(example, "search, best uniform v", u))
+                rows.append(_row(example, "search, dissimilar v allowed", d))
+            else:
+                rows.append(_row(example, "search (PD)", d))
+        # robustness, Example 1 (paper and found) and Example 2 (found)
+        G1 = found[1].G
+        plant_cases = {f"flexible-mode wn {100 * (a - 1):+.0f} %": fa.perturb_mode(G1, wn_scale=a)
+                       for a in (0.8, 1.2)}
+        plant_cases.update({f"flexible-mode zeta {100 * (a - 1):+.0f} %":
+                            fa.perturb_mode(G1, zeta_scale=a) for a in (0.8, 1.2)})
+        rob = []
+        deltas = (-0.10, -0.05, 0.0, 0.05, 0.10)
+        for label, d, cases in (("Ex. 1 paper", fa.paper_design(1), plant_cases),
+                                ("Ex. 1 found", found[1], plant_cases),
+                                ("Ex. 2 found", found[2], None)):
+            for c in fa.robustness(d, cases, zero_errors=deltas, executor=ex):
+                m = c.metrics or {}
+                rob.append({"design": label, "perturbation": c.label, "stable": c.stable,
+                            "margin": c.stability_margin, **{k: m.get(k, float("nan"))
+                                                             for k in COLS}})
+    with open(RESULTS / "design_table.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    with open(RESULTS / "design_robustness.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rob[0]))
+        w.writeheader()
+        w.writerows(rob)
+    t1, t2 = _md_design(rows), _md_robust(rob)
+    print(t1, "\n")
+    print(t2, "\n")
+    print(f"search time: Example 1 {timings[1]:.0f} s, Example 2 {timings[2]:.0f} s "
+          f"({args.workers} workers; {machine})")
+    if not args.quick:
+        README.parent.mkdir(parents=True, exist_ok=True)
+        README.write_text(_readme(t1, t2, timings, args.workers, machine, found))
+        print(f"wrote {README}")
+
+
+def _readme(t1, t2, timings, workers, machine, found) -> str:
+    return f"""## Design beyond the paper: automatic v and controller, dissimilar v, robustness
+
+The paper tunes `v` and the PD "by a simple trial and error" and notes that neither design is
+optimal. `fa.design` searches them on the **exact** fractional loop: every candidate is first
+checked by the exact stability test (Matignon on `w = s^(1/N)`; unstable candidates are rejected,
+not simulated), then its exact step response (pole subtraction + parabola contour) is scored.
+
+```python
+import fracapprox as fa
+paper = fa.paper_design(1)                       # v = 20, C2 = 0.1 + 0.5 s, exact metrics
+d = fa.design(fa.plants.example1(), "pd",        # or "pid", "fopid"
+              constraints={{"undershoot": 0.01, "peak_u": paper.metrics["peak_u"]}})
+print(d.v, d.params, d.metrics)                  # d.C2 is a FracTF, d.history the candidates
+rows = fa.robustness(d, zero_errors=(-0.1, -0.05, 0.05, 0.1))   # mis-known zero
+```
+
+Metrics (`fracapprox.objectives`): reference `r = 1`, horizon 60 s (Example 1) / 10 s (Example 2),
+1200 uniform steps plus 120 log-spaced points on [0.01, 1] s; ITAE = int t|1 - y| dt and
+IAE = int |1 - y| dt by the trapezoid rule (Richardson error estimate recorded); undershoot and
+overshoot as fractions of the reference; 2 % settling time; **peak u = max |u(t)| over
+t >= 0.01 s** (`fa.peak_effort`: with an ideal PD and the canceller `u(t) ~ t^(-1/v)` is infinite
+at 0+, so the window starts at 0.01 s). Search: uniform `v` in (1, 2, 3, 4, 5, 6, 8, 10, 12, 15,
+20, 25), one bounded Nelder-Mead run (40 evaluations, log-gains) per `v` started from the paper's
+gains; for several zeros a coordinate search on (v1, v2, v3) (+-1 moves); a final polish (120
+evaluations); constraints enter as an exact penalty and the result is the best **feasible**
+candidate. Constraints here: undershoot <= 1 %, peak u <= the paper design's.
+
+### Paper versus found designs
+
+{t1}
+
+Example 2: the dissimilar-degree search starts from the best uniform `v` and accepts any
+improving `v_i +- 1` move; "best uniform v" is the best feasible candidate with
+`v1 = v2 = v3` in the same run.
+
+### Robustness to a mis-known zero (and to the flexible mode)
+
+The canceller is built with `z_hat = z (1 + delta)` while the plant keeps its true zero (all
+three zeros scaled by the same `delta` for Example 2); flexible mode: the least damped pole pair
+of Example 1 with its natural frequency or damping off by +-20 % (`fa.perturb_mode`), controller
+unchanged. Stability by the exact test (Matignon margin > 1 means stable).
+
+{t2}
+
+Regenerate: `.venv/bin/python benchmarks/design_table.py` (writes
+`benchmarks/results/design_table.csv`, `design_robustness.csv` and this section). Search time on
+{machine}: Example 1 {timings[1]:.0f} s, Example 2 {timings[2]:.0f} s with {workers} worker
+processes (`executor=ProcessPoolExecutor(...)`).
+
+Parallel sweeps take any `concurrent.futures` executor; a Dask cluster works the same way
+(optional: `pip install "dask[distributed]"`):
+
+```python
+from dask.distributed import Client, LocalCluster
+with LocalCluster(n_workers=2, threads_per_worker=1) as cluster, Client(cluster) as client:
+    d = fa.design(fa.plants.example2(), executor=client.get_executor())
+    rows = fa.robustness(d, zero_errors=(-0.1, 0.1), executor=client.get_executor())
+```
+"""
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,308 @@
+"""Tests of fracapprox.design / objectives / robustness (issue 7).
+
+References are independent of the code under test: the paper's designs
+(v = 20 with 0.1 + 0.5 s; v = 5 with 5 + 2 s, Merrikh-Bayat & Bayat Section III)
+re-built here from the core API (partial_cancel / canceller, pid, closed_loop,
+step_info, peak_effort) and scored on a finer grid with our own quadrature;
+closed forms for the metrics; python-control for integer-order loops.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import control
+import numpy as np
+import pytest
+
+import fracapprox as fa
+from fracapprox.objectives import step_metrics, time_grid
+
+H1, H2 = 60.0, 10.0  # the documented horizons of Example 1 and 2
+
+
+def _ref_metrics(G, C, horizon):
+    """Exact step metrics from the core API on a grid 4x finer than design's (own quadrature)."""
+    t = np.union1d(np.linspace(0, horizon, 4801), np.geomspace(0.01, 1.0, 400))
+    cl = fa.closed_loop(G, C)
+    assert cl.stability.stable
+    r = cl.step(t)
+    e = np.abs(1 - r.y)
+    info = fa.step_info(t, r.y, final_value=1.0)
+    return {
+        "itae": float(np.trapezoid(t * e, t)),
+        "iae": float(np.trapezoid(e, t)),
+        "undershoot": info["undershoot"],
+        "overshoot": info["overshoot"],
+        "settling_time": info["settling_time"],
+        "peak_u": fa.peak_effort(t, r.u)[0],
+    }
+
+
+def _pd_from_params(d):
+    """C2 rebuilt from the formula kp + kd s, compared with d.C2 at test points."""
+    s = np.array([0.3j, 2.0 + 1j, 40j, 1e3j])
+    kp, kd = d.params["kp"], d.params["kd"]
+    np.testing.assert_allclose(d.C2(s), kp + kd * s, rtol=1e-13)
+    return fa.pid(kp, kd=kd)
+
+
+@pytest.fixture(scope="module")
+def paper1():
+    G = fa.plants.example1()
+    C1, _ = fa.partial_cancel(G, 20)
+    return G, _ref_metrics(G, fa.pid(0.1, kd=0.5) * C1, H1)
+
+
+@pytest.fixture(scope="module")
+def paper2():
+    G = fa.plants.example2()
+    C1, _ = fa.partial_cancel(G, 5)
+    return G, _ref_metrics(G, fa.pid(5.0, kd=2.0) * C1, H2)
+
+
+# --- must show: the search beats the paper -----------------------------------------------------
+
+def _check_beats(d, G, ref, horizon):
+    assert d.feasible
+    assert len(d.v) == len(fa.nmp_zeros(G))
+    C1 = fa.canceller(fa.nmp_zeros(G), d.v)  # independent canceller from the zeros
+    got = _ref_metrics(G, _pd_from_params(d) * C1, horizon)
+    # the improvement, on the independent evaluation
+    assert got["itae"] < 0.98 * ref["itae"]
+    assert got["settling_time"] < ref["settling_time"]
+    assert got["undershoot"] <= 0.01
+    assert got["peak_u"] <= ref["peak_u"]
+    # the design's own metrics agree with the independent evaluation
+    for k in ("itae", "iae"):
+        assert d.metrics[k] == pytest.approx(got[k], rel=2e-3)
+    for k in ("undershoot", "overshoot", "peak_u"):
+        assert d.metrics[k] == pytest.approx(got[k], rel=2e-3, abs=2e-5)
+    assert d.metrics["settling_time"] == pytest.approx(got["settling_time"], rel=2e-3)
+    return got
+
+
+def test_example1_search_beats_paper(paper1):
+    G, ref = paper1
+    # reference figures of the paper's loop (exact, horizon 60 s): ITAE ~ 40.6, settling ~ 30.4 s
+    assert ref["undershoot"] < 0.01 and 29 < ref["settling_time"] < 32
+    d = fa.design(G, "pd", v_values=(10, 20), objective="itae",
+                  constraints={"undershoot": 0.009, "peak_u": 0.99 * ref["peak_u"]},
+                  maxfev=25, polish_maxfev=30)
+    assert d.horizon == H1
+    _check_beats(d, G, ref, H1)
+
+
+def test_example2_search_beats_paper(paper2):
+    G, ref = paper2
+    # the paper's Example 2 design has a visible undershoot (~4.7 %) and settles in ~3.6 s
+    assert 0.03 < ref["undershoot"] < 0.06 and 3 < ref["settling_time"] < 4.5
+    # 0.0099: 1 % of the bound as margin for the independent re-evaluation on a finer grid
+    d = fa.design(G, "pd", v_values=(2, 3), dissimilar=False,
+                  constraints={"undershoot": 0.0099, "peak_u": 0.99 * ref["peak_u"]},
+                  maxfev=40, polish_maxfev=40)
+    assert d.horizon == H2
+    _check_beats(d, G, ref, H2)
+
+
+def test_dissimilar_degrees_are_searched(paper2):
+    """Fixed gains (maxfev=0): the coordinate search visits dissimilar tuples and keeps the best."""
+    G, _ = paper2
+    d = fa.design(G, "pd", v_values=(4, 5, 6), constraints={"undershoot": None},
+                  maxfev=0, polish_maxfev=0)
+    tuples = {c.v for c in d.history}
+    assert any(len(set(v)) > 1 for v in tuples)
+    assert d.feasible and d.params == {"kp": 5.0, "kd": 2.0}
+    zs = fa.nmp_zeros(G)
+    got = _ref_metrics(G, fa.pid(5.0, kd=2.0) * fa.canceller(zs, d.v), H2)
+    for vu in (4, 5, 6):  # beats every uniform degree with the same gains, independently scored
+        uni = _ref_metrics(G, fa.pid(5.0, kd=2.0) * fa.canceller(zs, vu), H2)
+        assert got["itae"] <= uni["itae"] * (1 + 1e-3)
+
+
+# --- stability first, constraints, controllers ------------------------------------------------
+
+def test_unstable_candidates_are_rejected_not_simulated(monkeypatch):
+    G = fa.plants.example1()
+    C = fa.pid(0.3, kd=3.0) * fa.canceller(fa.nmp_zeros(G), 20)
+    assert not fa.stability(fa.closed_loop(G, C).T).stable  # independent: this loop is unstable
+    calls = []
+    orig = fa.ClosedLoop.step
+
+    def counting(self, *a, **k):
+        calls.append(1)
+        return orig(self, *a, **k)
+
+    monkeypatch.setattr(fa.ClosedLoop, "step", counting)
+    d = fa.design(G, "pd", v=20, start={"kp": 0.3, "kd": 3.0}, maxfev=0, polish_maxfev=0,
+                  constraints={"undershoot": None})
+    status = [c.status for c in d.history]
+    assert "unstable" in status and "ok" in status
+    # one exact simulation per stable candidate, none for the unstable ones (the start, evaluated
+    # first to scale the penalty, is unstable here, so it adds no simulation either)
+    assert len(calls) == status.count("ok")
+    C1 = fa.canceller(fa.nmp_zeros(G), 20)
+    for c in d.history:
+        st = fa.stability(fa.closed_loop(G, fa.pid(c.params["kp"], kd=c.params["kd"]) * C1).T)
+        assert st.stable == (c.status == "ok")
+        assert (c.metrics is None) == (c.status == "unstable")
+
+
+def test_all_unstable_raises():
+    G = fa.plants.example1()
+    with pytest.raises(ValueError, match="unstable"):
+        fa.design(G, "pd", v=20, start={"kp": 1e3, "kd": 1e3}, maxfev=0, polish_maxfev=0)
+
+
+def test_infeasible_constraints_warn():
+    G = fa.plants.example1()
+    with pytest.warns(fa.InfeasibleDesignWarning, match="constraints"):
+        d = fa.design(G, "pd", v=20, constraints={"peak_u": 1e-6}, maxfev=4, polish_maxfev=0)
+    assert not d.feasible and d.metrics["peak_u"] > 1e-6
+
+
+def test_phase_margin_constraint_uses_exact_margins():
+    G = fa.plants.example1()
+    d = fa.design(G, "pd", v=20, constraints={"phase_margin": 30.0}, maxfev=6, polish_maxfev=0)
+    pm = fa.margins(d.C2 * fa.canceller(fa.nmp_zeros(G), 20) * G).pm_deg
+    assert d.metrics["phase_margin"] == pytest.approx(pm, rel=1e-9)
+    assert d.feasible == (pm >= 30.0 and d.metrics["undershoot"] <= 0.01)
+
+
+def test_fopid_orders_are_exact_and_commensurate():
+    G = fa.plants.example1()
+    d = fa.design(G, "fopid", v=20, maxfev=8, polish_maxfev=0)
+    p = d.params
+    for k in ("lam", "mu"):
+        assert isinstance(p[k], type(fa.frac(1).exponents[0]))  # Fraction
+        assert (p[k] * 20).denominator == 1  # multiples of 1/20 (lcm(v) = 20 >= 10)
+    s = np.array([0.5j, 3 + 4j, 100j])
+    ref = p["kp"] + p["ki"] * s ** (-float(p["lam"])) + p["kd"] * s ** float(p["mu"])
+    np.testing.assert_allclose(d.C2(s), ref, rtol=1e-12)
+
+
+def test_pid_design_integer_order_loop_against_python_control():
+    """v = 1 (no cancellation) gives an integer-order loop: check metrics against python-control."""
+    G = fa.plants.example1()
+    d = fa.evaluate_design(G, 1, {"kp": 0.02, "ki": 0.0005, "kd": 0.02}, "pid")
+    kp, ki, kd = 0.02, 0.0005, 0.02
+    Gc = control.tf([-4.906, -0.5884, 335.17], [1.0, 0.55437, 139.6, 27.91, 0.0])
+    Cc = control.tf([kd, kp, ki], [1.0, 0.0])
+    T = control.feedback(Cc * Gc, 1)
+    t = np.linspace(0, H1, 12001)
+    y = control.step_response(T, T=t).outputs
+    e = np.abs(1 - y)
+    assert d.metrics["itae"] == pytest.approx(np.trapezoid(t * e, t), rel=1e-3)
+    assert d.metrics["iae"] == pytest.approx(np.trapezoid(e, t), rel=1e-3)
+    assert d.metrics["overshoot"] == pytest.approx(max(0.0, y.max() - 1), rel=1e-3, abs=1e-5)
+
+
+# --- metrics against closed forms -----------------------------------------------------------
+
+def test_step_metrics_closed_form():
+    # y = 1 - exp(-t): ITAE = 1 - (1 + H) e^-H, IAE = 1 - e^-H, 2 % settling = ln 50
+    H = 12.0
+    t, uni = time_grid(H)
+    y = 1 - np.exp(-t)
+    u = 2 * np.exp(-3 * t)  # peak over t >= 0.01 s is u(0.01)
+    m = step_metrics(t, y, u, uni)
+    assert m["itae"] == pytest.approx(1 - (1 + H) * math.exp(-H), rel=1e-4)
+    assert m["iae"] == pytest.approx(1 - math.exp(-H), rel=1e-4)
+    assert m["itae_error"] < 1e-4 and abs(m["itae"] - (1 - (1 + H) * math.exp(-H))) < 3 * (
+        m["itae_error"] + 1e-12)
+    assert m["settling_time"] == pytest.approx(math.log(50), rel=1e-4)
+    assert m["undershoot"] == 0 and m["overshoot"] == 0
+    assert m["peak_u"] == pytest.approx(2 * math.exp(-0.03), rel=1e-12)
+    # never settling inside the window: inf, not nan
+    m2 = step_metrics(t, 1 - np.exp(-t / 10), u, uni)
+    assert m2["settling_time"] == math.inf
+
+
+# --- robustness ---------------------------------------------------------------------------------
+
+def test_robustness_misknown_zero_matches_manual_loop():
+    d = fa.paper_design(1)
+    rows = fa.robustness(d, zero_errors=(0.0, -0.1, 0.1))
+    assert [r.label for r in rows] == ["nominal", "z -10%", "z +10%"]
+    assert rows[0].metrics["itae"] == pytest.approx(d.metrics["itae"], rel=1e-12)
+    G = fa.plants.example1()
+    z = fa.nmp_zeros(G)[0]
+    for r, delta in zip(rows[1:], (-0.1, 0.1)):
+        C = fa.pid(0.1, kd=0.5) * fa.canceller(z * (1 + delta), 20)  # plant keeps its true zero
+        st = fa.stability(fa.closed_loop(G, C).T)
+        assert r.stable == st.stable and r.stability_margin == pytest.approx(st.margin)
+        ref = _ref_metrics(G, C, H1)
+        assert r.metrics["undershoot"] == pytest.approx(ref["undershoot"], rel=2e-3)
+        assert r.metrics["settling_time"] == pytest.approx(ref["settling_time"], rel=2e-3)
+
+
+def test_robustness_reports_unstable_without_simulating():
+    # the paper's loop has a ~9.4 dB gain margin: a plant gain x40 destabilises it
+    G = fa.plants.example1()
+    d = fa.evaluate_design(G, 20, {"kp": 0.1, "kd": 0.5})
+    bad = {"gain x40": fa.FracTF(list(40 * np.array([-4.906, -0.5884, 335.17])),
+                                 [1.0, 0.55437, 139.6, 27.91, 0.0])}
+    (row,) = fa.robustness(d, bad)
+    assert not fa.stability(fa.closed_loop(bad["gain x40"], d.C).T).stable
+    assert row.kind == "plant" and not row.stable and row.metrics is None
+
+
+def test_perturb_mode_moves_the_flexible_pair():
+    G = fa.plants.example1()
+    Gp = fa.perturb_mode(G, wn_scale=1.2, zeta_scale=0.8)
+    den = np.array([1.0, 0.55437, 139.6, 27.91, 0.0])
+    r = np.roots(den)
+    p = r[np.argmax(r.imag)]
+    wn, zeta = abs(p), -p.real / abs(p)
+    rp = fa.poles(fa.FracTF(1.0, Gp.den))
+    pp = rp[np.argmax(rp.imag)]
+    assert abs(pp) == pytest.approx(1.2 * wn, rel=1e-9)
+    assert -pp.real / abs(pp) == pytest.approx(0.8 * zeta, rel=1e-9)
+    # low-frequency behaviour (lim s G(s)) unchanged
+    s0 = 1e-7
+    assert (s0 * Gp(s0)).real == pytest.approx((s0 * G(s0)).real, rel=1e-6)
+
+
+# --- bad input ----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    ({"controller": "lqr"}, ValueError, "controller"),
+    ({"objective": "ise"}, ValueError, "objective"),
+    ({"constraints": {"bogus": 1}}, ValueError, "constraints"),
+    ({"constraints": {"undershoot": -0.1}}, ValueError, "undershoot"),
+    ({"constraints": [0.01]}, TypeError, "constraints"),
+    ({"v": 0}, ValueError, "v"),
+    ({"v": (2, 3)}, ValueError, "one degree per"),
+    ({"v_values": ()}, ValueError, "v_values"),
+    ({"maxfev": -1}, ValueError, "maxfev"),
+    ({"start": {"kp": 1.0}}, ValueError, "start"),
+    ({"start": {"kp": 1.0, "kd": 1.0, "ki": 1.0}}, ValueError, "start"),
+    ({"start": {"kp": -1.0, "kd": 1.0}}, ValueError, "start"),
+])
+def test_design_bad_input(kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        fa.design(fa.plants.example1(), **kwargs)
+
+
+def test_design_other_plant_needs_start_and_horizon():
+    G = fa.FracTF([-1.0, 2.0], [1.0, 3.0, 2.0, 0.0])  # zero at s = 2
+    with pytest.raises(ValueError, match="start"):
+        fa.design(G)
+    with pytest.raises(ValueError, match="horizon"):
+        fa.design(G, start={"kp": 0.5, "kd": 0.1})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        d = fa.design(G, v=3, start={"kp": 0.3, "kd": 0.05}, horizon=30.0, maxfev=10,
+                      polish_maxfev=0, constraints={"undershoot": None})
+    assert d.v == (3,) and d.metrics["itae"] > 0
+
+
+def test_robustness_bad_input():
+    d = fa.paper_design(1)
+    with pytest.raises(ValueError, match="zero_errors"):
+        fa.robustness(d)
+    with pytest.raises(ValueError, match="zero_errors"):
+        fa.robustness(d, zero_errors=(-1.5,))
+    with pytest.raises(ValueError, match="wn_scale"):
+        fa.perturb_mode(d.G, wn_scale=0)
