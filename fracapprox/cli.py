@@ -363,6 +363,10 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("number", type=int, choices=[1, 2])
     e.add_argument("--v", type=int, nargs="+", help="cancellation degrees (Fig. 3 / Fig. 5)")
     e.add_argument("--out", default="fracapprox-out", help="output directory")
+
+    from .cli_design import add_parser as _add_design  # issue 7: fracapprox design
+
+    _add_design(sub)
     return p
 
 
@@ -374,6 +378,9 @@ def main(argv=None) -> int:
         args.v = [20] if args.example == 1 else [5]
     handlers = {"demo": _cmd_demo, "fit": _cmd_fit, "compare": _cmd_compare,
                 "example": _cmd_example}
+    from .cli_design import run as _run_design
+
+    handlers["design"] = _run_design
     try:
         return handlers[args.command](args)
     except (ValueError, TypeError, OSError, ArithmeticError) as exc:

@@ -306,3 +306,19 @@ def test_robustness_bad_input():
         fa.robustness(d, zero_errors=(-1.5,))
     with pytest.raises(ValueError, match="wn_scale"):
         fa.perturb_mode(d.G, wn_scale=0)
+
+
+# --- CLI ------------------------------------------------------------------------------------
+
+def test_cli_design_prints_paper_and_found(capsys):
+    from fracapprox.cli import main
+
+    rc = main(["--quiet", "design", "--example", "1", "--v", "20", "--maxfev", "4",
+               "--polish-maxfev", "0"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    lines = out.splitlines()
+    assert lines[1].startswith("paper") and "kp=0.1, kd=0.5" in lines[1]
+    assert lines[2].startswith("found") and "v=(20,)" in lines[2]
+    assert main(["--quiet", "design"]) == 2
+    assert "exactly one of --example" in capsys.readouterr().err
