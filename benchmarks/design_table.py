@@ -70,9 +70,21 @@ def _md_robust(rows):
     return "\n".join(out)
 
 
-def _best_uniform(d):
-    pool = [c for c in d.history if c.status == "ok" and c.feasible and len(set(c.v)) == 1]
+def _best_of(d, keep):
+    pool = [c for c in d.history if c.status == "ok" and c.feasible and keep(c.v)]
     return min(pool, key=lambda c: c.value) if pool else None
+
+
+def _best_uniform(d):
+    return _best_of(d, lambda v: len(set(v)) == 1)
+
+
+def _best_dissimilar(d):
+    return _best_of(d, lambda v: len(set(v)) > 1)
+
+
+def _best_at(d, v):
+    return _best_of(d, lambda w: w == v)
 
 
 def main(argv=None) -> None:
@@ -96,14 +108,28 @@ def main(argv=None) -> None:
                           executor=ex, **budget)
             timings[example] = time.perf_counter() - t0
             found[example] = d
+            cons = {"undershoot": 0.01, "peak_u": paper.metrics["peak_u"]}
             if example == 2:
+                at5 = _best_at(d, paper.v)
+                if at5 is not None:
+                    rows.append(_row(example, "search, PD retuned at the paper's v",
+                                     fa.evaluate_design(paper.G, at5.v, at5.params)))
                 bu = _best_uniform(d)
                 if bu is not None:
-                    u = fa.evaluate_design(paper.G, bu.v, bu.params)
-                    rows.append(_row(example, "search, best uniform v", u))
-                rows.append(_row(example, "search, dissimilar v allowed", d))
+                    rows.append(_row(example, "search, best uniform v",
+                                     fa.evaluate_design(paper.G, bu.v, bu.params)))
+                bd = _best_dissimilar(d)
+                if bd is not None:
+                    rows.append(_row(example, "search, best dissimilar v tried",
+                                     fa.evaluate_design(paper.G, bd.v, bd.params)))
+                rows.append(_row(example, "search result (PD)", d))
             else:
                 rows.append(_row(example, "search (PD)", d))
+            t0 = time.perf_counter()
+            fo = fa.design(paper.G, "fopid", d.v, constraints=cons, **{
+                k: x for k, x in budget.items() if k != "v_values"})
+            timings[f"fopid{example}"] = time.perf_counter() - t0
+            rows.append(_row(example, "search (FOPID at the PD's v)", fo))
         # robustness, Example 1 (paper and found) and Example 2 (found)
         G1 = found[1].G
         plant_cases = {f"flexible-mode wn {100 * (a - 1):+.0f} %": fa.perturb_mode(G1, wn_scale=a)
@@ -172,8 +198,10 @@ candidate. Constraints here: undershoot <= 1 %, peak u <= the paper design's.
 {t1}
 
 Example 2: the dissimilar-degree search starts from the best uniform `v` and accepts any
-improving `v_i +- 1` move; "best uniform v" is the best feasible candidate with
-`v1 = v2 = v3` in the same run.
+improving `v_i +- 1` move; "best uniform v", "best dissimilar v tried" and "PD retuned at the
+paper's v" are the best feasible candidates of that kind in the same run (re-evaluated).
+FOPID rows: `kp + ki/s^lam + kd s^mu` searched at the PD's degrees, orders rounded to
+multiples of `1/N` (`N` a multiple of `lcm(v)`, at least 10) so the loop stays commensurate.
 
 ### Robustness to a mis-known zero (and to the flexible mode)
 
@@ -186,8 +214,9 @@ unchanged. Stability by the exact test (Matignon margin > 1 means stable).
 
 Regenerate: `.venv/bin/python benchmarks/design_table.py` (writes
 `benchmarks/results/design_table.csv`, `design_robustness.csv` and this section). Search time on
-{machine}: Example 1 {timings[1]:.0f} s, Example 2 {timings[2]:.0f} s with {workers} worker
-processes (`executor=ProcessPoolExecutor(...)`).
+{machine}: PD search (12 uniform degrees, then dissimilar moves) Example 1 {timings[1]:.0f} s,
+Example 2 {timings[2]:.0f} s with {workers} worker processes (`executor=ProcessPoolExecutor(...)`);
+FOPID at fixed v {timings["fopid1"]:.0f} s / {timings["fopid2"]:.0f} s (serial).
 
 Parallel sweeps take any `concurrent.futures` executor; a Dask cluster works the same way
 (optional: `pip install "dask[distributed]"`):

@@ -67,6 +67,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from . import plants
+from ._exponent import exponent
 from .canceller import _check_v, nmp_zeros, partial_cancel
 from .closedloop import closed_loop
 from .controllers import fopid, pid
@@ -221,9 +222,12 @@ def _controller(kind: str, params: Mapping, v: tuple[int, ...]) -> tuple[FracTF,
         p = {k: float(params[k]) for k in ("kp", "ki", "kd")}
         return pid(p["kp"], p["ki"], p["kd"]), p
     n = _order_steps(v)
-    p = {"kp": float(params["kp"]), "ki": float(params["ki"]),
-         "lam": _round_order(params["lam"], n), "kd": float(params["kd"]),
-         "mu": _round_order(params["mu"], n)}
+
+    def order(x):  # exact orders (Fraction) are kept; search values (float) go to the grid
+        return x if isinstance(x, Fraction) else _round_order(x, n)
+
+    p = {"kp": float(params["kp"]), "ki": float(params["ki"]), "lam": order(params["lam"]),
+         "kd": float(params["kd"]), "mu": order(params["mu"])}
     return fopid(p["kp"], p["ki"], p["lam"], p["kd"], p["mu"]), p
 
 
@@ -576,7 +580,9 @@ def evaluate_design(G, v, C2params: Mapping, controller: str = "pd", *,
     v : int or sequence of int
         Cancellation degrees.
     C2params : dict
-        Controller parameters, e.g. ``{"kp": 0.1, "kd": 0.5}``.
+        Controller parameters, exactly those of ``controller``, e.g.
+        ``{"kp": 0.1, "kd": 0.5}`` for ``"pd"``; FOPID orders ``lam``, ``mu``
+        are used exactly (``Fraction`` or a short decimal such as 0.5).
     controller, horizon, constraints
         As in :func:`design`.
 
@@ -598,9 +604,10 @@ def evaluate_design(G, v, C2params: Mapping, controller: str = "pd", *,
     hz = float(horizon) if horizon is not None else paper[2]
     cons = _check_constraints(constraints)
     ev = _Evaluator(H, zeros, controller, "itae", cons, hz, 10**9, 0.0)
-    p = dict(C2params)
-    if controller != "pd":
-        p = _full_start(controller, p) if all(k in p for k in ("kp", "kd")) else p
+    if not isinstance(C2params, Mapping) or set(C2params) != set(CONTROLLERS[controller]):
+        raise ValueError(f"C2params: controller {controller!r} needs exactly the parameters "
+                         f"{CONTROLLERS[controller]}, got {C2params!r}")
+    p = {k: (exponent(x) if k in ("lam", "mu") else float(x)) for k, x in C2params.items()}
     c = ev.evaluate(vt, p)
     if c.status == "unstable":
         loop = closed_loop(H, _controller(controller, p, vt)[0] * ev.canceller(vt))

@@ -322,3 +322,21 @@ def test_cli_design_prints_paper_and_found(capsys):
     assert lines[2].startswith("found") and "v=(20,)" in lines[2]
     assert main(["--quiet", "design"]) == 2
     assert "exactly one of --example" in capsys.readouterr().err
+
+
+def test_evaluate_design_keeps_exact_orders_and_checks_params():
+    from fractions import Fraction
+
+    G = fa.plants.example1()
+    # v = 5: the search grid of the orders is 1/10; 1/4 is off it and must be kept exactly
+    p = {"kp": 0.05, "ki": 0.001, "lam": Fraction(1, 4), "kd": 0.1, "mu": 0.9}
+    d = fa.evaluate_design(G, 5, p, "fopid")
+    assert d.params["lam"] == Fraction(1, 4) and d.params["mu"] == Fraction(9, 10)
+    ref = _ref_metrics(G, fa.fopid(0.05, 0.001, Fraction(1, 4), 0.1, Fraction(9, 10))
+                       * fa.canceller(fa.nmp_zeros(G), 5), H1)
+    assert d.metrics["itae"] == pytest.approx(ref["itae"], rel=2e-3)
+    assert d.metrics["undershoot"] == pytest.approx(ref["undershoot"], rel=2e-3)
+    with pytest.raises(ValueError, match="C2params"):
+        fa.evaluate_design(G, 20, {"kp": 0.1}, "pd")
+    with pytest.raises(fa.UnstableSystemError):
+        fa.evaluate_design(G, 20, {"kp": 0.3, "kd": 3.0})
