@@ -80,3 +80,77 @@ def test_paper_claims():
     under = [i["undershoot"] for i in infos]
     assert rise[0] < rise[1] < rise[2]
     assert under[0] > under[1] > under[2]
+
+
+def _mp_effort(example, v, kp, kd, poles0, ts_cut, ts_talbot):
+    """u(t) of the paper loop from the paper's printed coefficients, in mpmath (independent).
+
+    ``U/s = C2 D_G / (s (Q D_G + C2 N_G))`` with ``Q = prod Q_{z,v}`` (``C1 = 1/Q``). Large
+    t: residues at the poles (refined by ``mp.findroot``) plus the branch-cut integral;
+    small t: ``mp.invertlaplace`` Talbot (the cut integral is hard to resolve there).
+    """
+    import mpmath as mp
+    from mpref import (
+        EX1_DEN,
+        EX1_NUM,
+        EX2_DEN,
+        EX2_NUM,
+        mpf_list,
+        polyval,
+        positive_real_zeros,
+        q_factor,
+    )
+
+    num, den = (EX1_NUM, EX1_DEN) if example == 1 else (EX2_NUM, EX2_DEN)
+    N, D = mpf_list(num), mpf_list(den)
+    zs = positive_real_zeros(N)
+
+    def char(s):
+        q = mp.mpf(1)
+        for z in zs:
+            q *= q_factor(s, z, v)
+        return q * polyval(D, s) + (mp.mpf(kp) + mp.mpf(kd) * s) * polyval(N, s)
+
+    def Fu(s):
+        return (mp.mpf(kp) + mp.mpf(kd) * s) * polyval(D, s) / char(s) / s
+
+    poles = [mp.findroot(char, mp.mpc(complex(p)), verify=False) for p in poles0]
+    res = [(mp.mpf(kp) + mp.mpf(kd) * p) * polyval(D, p)
+           / (p * mp.diff(char, p)) for p in poles]
+    pts = {mp.mpf(0), mp.mpf(1), mp.mpf(10), mp.mpf(100), mp.mpf(1000), mp.inf}
+    for p in poles:
+        if p.real < 0:
+            for k in (-10, -1, 0, 1, 10):
+                if -p.real + k * abs(p.imag) > 0:
+                    pts.add(-p.real + k * abs(p.imag))
+    pts = sorted(pts)
+    out = {}
+    for t in ts_cut:  # D_G(0) = 0: no residue at s = 0 (u -> 0)
+        tt = mp.mpf(t)
+        y = sum((r * mp.exp(p * tt)).real for r, p in zip(res, poles))
+        out[t] = float(y - mp.quad(lambda x, tt=tt: mp.exp(-x * tt) * Fu(mp.mpc(-x, 0)).imag, pts)
+                       / mp.pi)
+    for t in ts_talbot:
+        out[t] = float(mp.invertlaplace(Fu, t, method="talbot", degree=80))
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("example, v, kp, kd, ts_cut, ts_talbot", [
+    (1, 20, 0.1, 0.5, [2.0, 40.0], [0.01]),
+    (2, 5, 5.0, 2.0, [0.5, 6.0], [0.01]),
+])
+def test_control_effort_against_mpmath(example, v, kp, kd, ts_cut, ts_talbot):
+    """The effort column of the README table: u of the paper's loops vs an mpmath reference."""
+    import mpmath as mp
+
+    mp.mp.dps = 20
+    G = fa.plants.example1() if example == 1 else fa.plants.example2()
+    loop = fa.closed_loop(G, fa.pid(kp, kd=kd) * fa.canceller(fa.nmp_zeros(G), v))
+    ref = _mp_effort(example, v, kp, kd, loop.stability.poles, ts_cut, ts_talbot)
+    t = np.array(sorted(ref))
+    r = loop.step(t)
+    u_ref = np.array([ref[x] for x in t])
+    np.testing.assert_allclose(r.u, u_ref, rtol=0, atol=1e-11)
+    assert np.all(np.abs(r.u - u_ref) <= r.error_u)
+    assert r.impulse_u == 0.0 and r.method == "contour"
