@@ -34,6 +34,7 @@ Applications, IMACS/IEEE-SMC, 1996, pp. 963-968.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import reduce
@@ -110,10 +111,16 @@ def _relative_residual(D: FracPoly, p: np.ndarray) -> np.ndarray:
     return np.abs(D(p)) / np.where(scale == 0, 1.0, scale)
 
 
-def _split_origin(D: FracPoly) -> tuple[FracPoly, bool]:
-    """``D = s**m D0`` with ``D0(0) != 0``; returns ``(D0, m > 0)``."""
+def _split_origin(D: FracPoly, N: FracPoly) -> tuple[FracPoly, bool]:
+    """``D = s**m D0`` with ``D0(0) != 0``; returns ``(D0, pole at s = 0)``.
+
+    Negative exponents of ``N`` and ``D`` are first cleared by a common factor
+    ``s**k``, ``k = max(0, -lowest(N), -lowest(D))``: ``T = s**(-1/2)`` (numerator
+    exponent -1/2, denominator 1) is ``1 / s**(1/2)`` and has a pole at the origin.
+    """
     m = D.lowest
-    return D.shift(-m), m > 0
+    k = max(Fraction(0), -m, -N.lowest if not N.is_zero else Fraction(0))
+    return D.shift(-m), m + k > 0
 
 
 def stability(T, *, max_degree: int = MAX_DEGREE, method: str = "auto") -> Stability:
@@ -140,13 +147,15 @@ def stability(T, *, max_degree: int = MAX_DEGREE, method: str = "auto") -> Stabi
         raise ValueError(
             f"method must be 'auto', 'matignon' or 'argument-principle', got {method!r}"
         )
-    if not isinstance(max_degree, int) or max_degree < 1:
+    if isinstance(max_degree, bool) or not isinstance(max_degree, numbers.Integral) \
+            or max_degree < 1:
         raise ValueError(f"max_degree must be a positive integer, got {max_degree!r}")
     H = frac(T)
-    D0, origin = _split_origin(H.den)
+    D0, origin = _split_origin(H.den, H.num)
     N = _lcm(e.denominator for e in D0.exponents)
     q = Fraction(1, N)
     degree = int(D0.degree * N)
+    max_degree = int(max_degree)
     use_ap = method == "argument-principle" or (method == "auto" and degree > max_degree)
     if degree == 0:
         poles, margin, used, deg_used = np.zeros(0, dtype=complex), math.inf, "matignon", 0

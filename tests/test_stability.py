@@ -172,3 +172,32 @@ def test_margin_is_matignon_ratio():
 def test_bad_arguments(kwargs, match_):
     with pytest.raises(ValueError, match=match_):
         fa.stability(ex2_loop(5), **kwargs)
+
+
+@pytest.mark.parametrize(
+    "T",
+    [fa.FracTF({-1: 1.0}, 1.0),            # 1/s written with a negative numerator exponent
+     fa.s ** Fraction(-1, 2),               # 1/s^(1/2): step response 2 sqrt(t/pi), unbounded
+     fa.FracTF({Fraction(-1, 3): 2.0, 0: 1.0}, [1, 1])],  # (1 + 2 s^(-1/3))/(s + 1)
+)
+def test_negative_numerator_exponent_is_a_pole_at_the_origin(T):
+    # regression: the pole at s = 0 hidden in a negative numerator exponent was ignored and
+    # these were reported stable
+    r = fa.stability(T)
+    assert not r.stable and r.margin == 0 and np.any(r.poles == 0)
+
+
+def test_negative_exponents_cleared_from_both_sides():
+    # 1/(1 + 1/s) = s/(s + 1) (python-control: one pole at -1) and
+    # s^-1/(1 + s^-1) = 1/(s + 1): stable, no pole at the origin
+    for T in (fa.FracTF(1.0, {-1: 1.0, 0: 1.0}), fa.FracTF({-1: 1.0}, {-1: 1.0, 0: 1.0})):
+        r = fa.stability(T)
+        assert r.stable
+        np.testing.assert_allclose(r.poles, control.poles(control.tf([1, 0], [1, 1])),
+                                   rtol=1e-14)
+
+
+def test_max_degree_accepts_numpy_integers():
+    assert fa.stability(ex2_loop(5), max_degree=np.int64(10)).method == "argument-principle"
+    with pytest.raises(ValueError, match="max_degree"):
+        fa.stability(ex2_loop(5), max_degree=True)
