@@ -246,6 +246,22 @@ def test_unstable_model_is_loud():
         ({"method": "pade"}, ValueError, "method"),
         ({"weight": np.ones(3)}, ValueError, "weight"),
         ({"widen": 0.5}, ValueError, "widen"),
+        ({"widen": "3"}, ValueError, "widen"),
+        ({"hf_bound": -1.0}, ValueError, "hf_bound"),
+        ({"hf_bound": float("nan")}, ValueError, "hf_bound"),
+        ({"hf_bound": "5"}, ValueError, "hf_bound"),
+        ({"dc_gain": "1"}, ValueError, "dc_gain"),
+        ({"method": "optimal", "vf_iterations": -1}, ValueError, "vf_iterations"),
+        ({"method": "optimal", "vf_iterations": 2.5}, ValueError, "vf_iterations"),
+        ({"method": "optimal", "lawson_iterations": "a"}, TypeError, "lawson_iterations"),
+        ({"band": (1e-300, 1e300)}, ValueError, "band"),
+        # options the method would ignore are refused, not silently dropped
+        ({"design_band": (1e-3, 1e3)}, ValueError, "design_band"),
+        ({"method": "oustaloup", "minimum_phase": True}, ValueError, "minimum_phase"),
+        ({"method": "oustaloup", "omega": W_ERR}, ValueError, "omega"),
+        ({"method": "refined-oustaloup", "dc_gain": 1.0}, ValueError, "dc_gain"),
+        ({"method": "oustaloup", "weight": np.ones(3)}, ValueError, "weight"),
+        ({"method": "oustaloup", "hf_bound": 1.0}, ValueError, "hf_bound"),
     ],
 )
 def test_bad_input(kwargs, exc, match):
@@ -265,6 +281,36 @@ def test_bad_target():
         approximate(lambda s_: s_**0.5, method="oustaloup", order=4, band=(1e-1, 1e1))
     with pytest.raises(TypeError, match="callable"):
         approximate(3.0, order=4, band=(1e-1, 1e1))
+
+
+def test_dc_gain_numpy_bool_means_true():
+    # regression: np.True_ was taken as the number 1.0 (a silent wrong DC gain)
+    H = 2 / (1 + s ** Fraction(1, 2))  # H(0) = 2
+    A = approximate(H, method="minimax", order=6, band=(1e-4, 1e2), dc_gain=np.True_)
+    assert A.is_stable
+    np.testing.assert_allclose(pr_response(A, np.array([0j]))[0].real, 2.0, atol=1e-7)
+    B = approximate(H, method="minimax", order=6, band=(1e-4, 1e2), dc_gain=np.False_)
+    assert abs(pr_response(B, np.array([0j]))[0].real - 2.0) > 1e-4
+
+
+def test_python_control_targets():
+    # a control.TransferFunction is a FracTF target: default band, term-wise methods
+    G = control.tf([1.0, 3.0], [1.0, 0.5, 4.0])  # lightly damped, resonance at 2 rad/s
+    w = np.geomspace(1e-2, 1e2, 400)
+    ref = np.asarray(G(1j * w)).ravel()  # python-control's own evaluation
+    A = approximate(G, method="optimal", order=2)
+    assert A.is_stable and A.order == 2 and A.band[0] <= 2e-2 and A.band[1] >= 2e2
+    np.testing.assert_allclose(pr_response(A, 1j * w), ref, rtol=1e-8)
+    T = approximate(G, method="oustaloup", order=3)  # nothing fractional: exact
+    np.testing.assert_allclose(T(1j * w), ref, rtol=1e-10)
+    S = approximate(control.ss(G), method="optimal", order=2, band=(1e-2, 1e2))
+    assert S.is_stable
+    np.testing.assert_allclose(pr_response(S, 1j * w), ref, rtol=1e-6)
+    with pytest.raises(ValueError, match="SISO"):
+        approximate(control.tf([[[1.0], [2.0]]], [[[1.0, 1.0], [1.0, 2.0]]]), order=2,
+                    band=(1e-2, 1e2))
+    with pytest.raises(ValueError, match="SISO"):
+        approximate(control.ss(-np.eye(2), np.eye(2), np.eye(2), 0), order=2, band=(1e-2, 1e2))
 
 
 def test_termwise_matches_definition():

@@ -147,6 +147,16 @@ def test_bad_input(kwargs, exc, match):
             refined_oustaloup(**args)
 
 
+@pytest.mark.parametrize(("kw", "exc"), [({"b": "10"}, TypeError), ({"d": None}, TypeError),
+                                         ({"b": 0.0}, ValueError), ({"d": -9.0}, ValueError),
+                                         ({"b": float("nan")}, ValueError)])
+def test_refined_bad_correction_parameters(kw, exc):
+    # regression: a non-number b or d gave a bare numpy "ufunc 'isfinite'" TypeError
+    name = next(iter(kw))
+    with pytest.raises(exc, match=f"^{name} must be"):
+        refined_oustaloup(0.5, BAND, order=3, **kw)
+
+
 def test_conversions_agree():
     A = oustaloup(0.5, (1e-2, 1e2), order=3)
     w = np.geomspace(1e-3, 1e3, 60)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 import time
 from collections.abc import Callable
 
@@ -42,17 +43,41 @@ def _weights(weight, omega: np.ndarray) -> np.ndarray:
     return w / np.max(w)
 
 
+def _real_option(value, name: str, minimum: float) -> float:
+    """A finite real number ``>= minimum`` (named in the error message)."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    v = float(value) if ok else float("nan")
+    if not (np.isfinite(v) and v >= minimum):
+        raise ValueError(f"{name} must be a finite real number >= {minimum:g}, got {value!r}")
+    return v
+
+
+def _as_target(H):
+    """A SISO python-control ``TransferFunction`` becomes a FracTF (default band, term-wise
+    methods); any other python-control system is rejected unless SISO (used as a callable)."""
+    try:
+        import control
+    except ImportError:  # pragma: no cover - control is a dependency
+        return H
+    if isinstance(H, control.TransferFunction):
+        return FracTF.from_control(H)
+    if isinstance(H, control.InputOutputSystem) and (H.ninputs != 1 or H.noutputs != 1):
+        raise ValueError(f"H: only SISO systems can be approximated, got "
+                         f"{H.noutputs}x{H.ninputs}; approximate one channel at a time")
+    return H
+
+
 def _dc_value(H, dc_gain) -> float | None:
-    if dc_gain is False or dc_gain is None:
+    if dc_gain is None or (isinstance(dc_gain, (bool, np.bool_)) and not dc_gain):
         return None
-    if dc_gain is True:
+    if isinstance(dc_gain, (bool, np.bool_)):
         with np.errstate(all="ignore"):
             h0 = complex(np.asarray(H(np.array([0j])))[0])
         if not np.isfinite(h0) or abs(h0.imag) > 1e-12 * max(abs(h0), 1.0):
             raise ValueError(f"dc_gain=True: H(0) = {h0} is not finite and real; pass "
                              f"dc_gain=<value> or leave it False")
         return h0.real
-    v = float(dc_gain)
+    v = float(dc_gain) if isinstance(dc_gain, numbers.Real) else float("nan")
     if not np.isfinite(v):
         raise ValueError(f"dc_gain must be True, False or a finite number, got {dc_gain!r}")
     return v
@@ -126,9 +151,24 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    H = _as_target(H)
     band = default_band(H) if band is None else check_band(band)
     if not callable(H):
         raise TypeError("H must be a FracTF or a callable H(s) of complex s")
+    termwise = method in ("oustaloup", "refined-oustaloup")
+    # options that the chosen method would silently ignore are refused
+    ignored = ({"design_band": design_band is not None} if not termwise else
+               {"omega": omega is not None, "weight": weight is not None,
+                "dc_gain": not (dc_gain is None or (isinstance(dc_gain, (bool, np.bool_))
+                                                    and not dc_gain)),
+                "minimum_phase": bool(minimum_phase), "hf_bound": hf_bound is not None})
+    bad_opts = [k for k, used in ignored.items() if used]
+    if bad_opts:
+        raise ValueError(f"{', '.join(bad_opts)}: not used by method={method!r}; "
+                         + ("design_band applies to the term-wise Oustaloup methods only"
+                            if not termwise else
+                            "the term-wise Oustaloup models have no fitting options; use "
+                            "method='optimal' or 'minimax'"))
     t0 = time.perf_counter()
     w_err = log_grid(band, ERROR_POINTS)
     h_err = evaluate_target(H, w_err)
@@ -143,8 +183,12 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
         approx.band = band
     else:
         n = check_order(11 if order is None else order)
-        if not (np.isfinite(widen) and widen >= 1):
-            raise ValueError(f"widen must be a finite number >= 1, got {widen!r}")
+        widen = _real_option(widen, "widen", 1.0)
+        if hf_bound is not None:
+            hf_bound = _real_option(hf_bound, "hf_bound", 0.0)
+        if method == "optimal":
+            vf_iterations = check_order(vf_iterations, "vf_iterations", minimum=0)
+            lawson_iterations = check_order(lawson_iterations, "lawson_iterations", minimum=0)
         w = fit_grid(band, omega, min_points=n + 1)
         h = evaluate_target(H, w)
         wt = _weights(weight, w) / np.abs(h)

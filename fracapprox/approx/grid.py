@@ -61,6 +61,9 @@ def check_band(band, name: str = "band") -> tuple[float, float]:
         raise ValueError(f"{name}: frequencies must be finite and positive, got {band!r}")
     if wb >= wh:
         raise ValueError(f"{name}: need wb < wh (low edge first), got {band!r}")
+    if not np.isfinite(wh / wb) or wh / wb > 1e100:
+        raise ValueError(f"{name}: wh/wb = {wh / wb:.3g} spans more than 100 decades; "
+                         f"choose a narrower band")
     return wb, wh
 
 

@@ -8,6 +8,7 @@ fits of :mod:`fracapprox.approx.api` are compared with.
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
@@ -159,6 +160,8 @@ def refined_oustaloup(alpha: float, band: tuple[float, float] = (1e-3, 1e3), ord
     band = check_band(band)
     N = check_order(order)
     for name, val in (("b", b), ("d", d)):
+        if isinstance(val, (bool, np.bool_)) or not isinstance(val, numbers.Real):
+            raise TypeError(f"{name} must be a finite positive real number, got {val!r}")
         if not (np.isfinite(val) and val > 0):
             raise ValueError(f"{name} must be finite and positive, got {val!r}")
     if a < 0:
