@@ -129,6 +129,8 @@ def canceller(z, v) -> FracTF:
 
 
 def _integer_coefficients(p: FracPoly, name: str) -> np.ndarray:
+    if p.is_zero:
+        raise ValueError(f"{name}: the plant is identically zero (G = 0), so it has no zeros")
     if not p.is_integer_order or (not p.is_zero and p.lowest < 0):
         raise ValueError(f"{name}: expected an integer-order polynomial, got {p.to_str()}")
     deg = int(p.degree)

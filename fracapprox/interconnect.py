@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import numpy as np
+
+from .exceptions import ZeroDenominatorError
 from .fractf import FracTF, frac
 
 __all__ = ["feedback", "series"]
@@ -27,11 +30,17 @@ def feedback(L, H=1, sign: int = -1) -> FracTF:
         common factors (its denominator is the characteristic pseudo-polynomial
         of the loop).
     """
-    if sign not in (-1, 1):
+    if isinstance(sign, (bool, np.bool_)) or sign not in (-1, 1):
         raise ValueError(f"sign must be -1 (negative feedback) or +1 (positive), got {sign!r}")
     Lf, Hf = frac(L), frac(H)
     num = Lf.num * Hf.den
-    den = Lf.den * Hf.den - sign * (Lf.num * Hf.num)
+    den = Lf.den * Hf.den - float(sign) * (Lf.num * Hf.num)
+    if den.is_zero:
+        raise ZeroDenominatorError(
+            f"L, H: the closed loop is undefined, 1 - sign*L*H is identically zero "
+            f"(L*H == {int(sign):+d} with sign={int(sign):+d}); change the loop gain or the "
+            f"feedback sign"
+        )
     return FracTF(num, den)
 
 

@@ -232,3 +232,24 @@ def test_margins_bad_input():
         margins(1 / s, omega_range=(-1, 10))
     with pytest.raises(TypeError, match=r"sys: cannot convert"):
         margins([1, 2, 3])
+
+
+def test_feedback_sign_bool_rejected():
+    # True == 1 passed the sign check and then failed deep inside with 'factor: ... boolean'
+    with pytest.raises(ValueError, match=r"sign must be -1 .* or \+1"):
+        feedback(1 / s, sign=True)
+
+
+@pytest.mark.parametrize("L,H,sign", [(1, 1, 1), (-1, 1, -1), (2 / s, s / 2, 1)])
+def test_feedback_algebraic_loop(L, H, sign):
+    # 1 - sign L H == 0 identically: was 'den: the denominator of a FracTF must not be zero'
+    with pytest.raises(ZeroDenominatorError, match=r"L, H: the closed loop is undefined"):
+        feedback(L, H, sign=sign)
+
+
+def test_zero_plant_has_no_zeros():
+    # was 'the zero pseudo-polynomial has no degree' (argument not named)
+    G0 = FracTF(0, [1, 1])
+    for call in (lambda: nmp_zeros(G0), lambda: partial_cancel(G0, 2)):
+        with pytest.raises(ValueError, match=r"G.num: the plant is identically zero"):
+            call()
