@@ -77,6 +77,7 @@ __all__ = [
     "talbot",
     "PARABOLA_NODES",
     "LEAVE_DEPTH",
+    "evaluate",
 ]
 
 #: Nodes of the parabolic contour: error about exp(-2 pi N / 3) = 3e-15 at N = 16.
@@ -175,6 +176,39 @@ class PrincipalParts:
         return y, err
 
 
+def evaluate(F: Callable, s: np.ndarray) -> np.ndarray:
+    """``F(s)`` as a complex array, checked: shaped like ``s`` and finite.
+
+    Raises
+    ------
+    TypeError
+        ``F`` is not vectorised (its result is not shaped like ``s``).
+    ValueError
+        ``F`` is not finite at a node (it overflows there, e.g. a high-degree
+        ``F`` at the huge ``|s|`` the contours reach for tiny ``t``, or has a
+        singularity on the contour): a silent ``nan`` response otherwise.
+    """
+    s = np.asarray(s)
+    with np.errstate(all="ignore"):
+        vals = np.asarray(F(s), dtype=complex)
+    if vals.shape != s.shape:
+        raise TypeError(
+            f"F: expected a vectorised F(s) returning an array shaped like s; called with shape "
+            f"{s.shape}, got shape {vals.shape} (use np.vectorize, or numpy operations on s)"
+        )
+    bad = ~np.isfinite(vals)
+    if bad.any():
+        sb = complex(s[bad].flat[0])
+        raise ValueError(
+            f"F: not finite (NaN or inf) at s = {sb:.4g} on the inversion contour "
+            f"(|s| = {abs(sb):.3g}): F overflows there or is singular on the contour. The "
+            f"contours reach |s| ~ 1/t: for times this small use t = 0 (the exact initial "
+            f"value) or larger t; for a callable F check it is finite off (-inf, 0] except at "
+            f"its poles"
+        )
+    return vals
+
+
 def parabola_contour(t: np.ndarray, n: int = PARABOLA_NODES) -> tuple[np.ndarray, np.ndarray]:
     """Nodes and weights of the Weideman-Trefethen parabola, one contour per time.
 
@@ -227,7 +261,7 @@ def invert_contour(F: Callable, t: np.ndarray, n: int = PARABOLA_NODES) -> Inver
     """
     t = np.asarray(t, dtype=float)
     s, w = parabola_contour(t, n)
-    terms = w * np.exp(s * t[:, None]) * F(s)
+    terms = w * np.exp(s * t[:, None]) * evaluate(F, s)
     y = np.imag(terms.sum(axis=1))
     scale = np.abs(terms).sum(axis=1)
     err = scale * (DISCRETISATION_CONSTANT * math.exp(-2 * math.pi * n / 3) + 8 * _EPS)
@@ -347,7 +381,7 @@ def principal_parts(
         # listed once is caught this way too)
         theta = 2 * math.pi * np.arange(circle_nodes) / circle_nodes
         z = rho * np.exp(1j * theta)
-        vals = F(c + z)
+        vals = evaluate(F, c + z)
         # a_j = mean(F z^j) over the circle (ds = i z dtheta)
         a = np.array([np.mean(vals * z**j) for j in range(1, jmax + 1)])
         # keep a_j above the quadrature's round-off level eps max|F| rho**j
@@ -408,7 +442,7 @@ def invert_subtracted(
     t = np.asarray(t, dtype=float)
     s, w = parabola_contour(t, n)
     mu = math.pi * n / (12.0 * t)
-    fvals = np.asarray(F(s), dtype=complex)
+    fvals = evaluate(F, s)
     vals = fvals
     yp = np.zeros(t.shape, dtype=complex)
     ep = np.zeros(t.shape)
@@ -452,8 +486,8 @@ def talbot(F: Callable, t: np.ndarray, m: int = 24) -> Inversion:
     cot = 1.0 / np.tan(theta)
     sk = r * theta * (cot + 1j)
     sigma = theta + (theta * cot - 1) * cot
-    body = np.real(np.exp(t * sk) * F(sk) * (1 + 1j * sigma)).sum(axis=1)
-    f0 = 0.5 * np.real(F(r[:, 0] + 0j)) * np.exp(r[:, 0] * t[:, 0])
+    body = np.real(np.exp(t * sk) * evaluate(F, sk) * (1 + 1j * sigma)).sum(axis=1)
+    f0 = 0.5 * np.real(evaluate(F, r[:, 0] + 0j)) * np.exp(r[:, 0] * t[:, 0])
     y = (r[:, 0] / m) * (f0 + body)
     return Inversion(y=y, error_estimate=np.full(y.shape, np.nan), evaluations=m)
 
@@ -489,7 +523,7 @@ def dehoog(F: Callable, t: np.ndarray, *, alpha: float = 0.0, tol: float = 1e-9,
         T = 2.0 * tb.max()
         gamma = alpha - math.log(tol) / (2 * T)
         run = np.arange(2 * m + 1)
-        a = np.asarray(F(gamma + 1j * math.pi * run / T), dtype=complex).copy()
+        a = evaluate(F, gamma + 1j * math.pi * run / T).copy()
         a[0] /= 2
         e = np.zeros((2 * m + 1, m + 1), dtype=complex)
         q = np.zeros((2 * m, m + 1), dtype=complex)
@@ -518,4 +552,9 @@ def dehoog(F: Callable, t: np.ndarray, *, alpha: float = 0.0, tol: float = 1e-9,
         A[2 * m + 1] = A[2 * m] + r2mz * A[2 * m - 1]
         B[2 * m + 1] = B[2 * m] + r2mz * B[2 * m - 1]
         y[sel] = np.exp(gamma * tb) * np.real(A[2 * m + 1] / B[2 * m + 1]) / T
+    if not np.all(np.isfinite(y)):
+        raise ValueError(
+            f"F: the de Hoog quotient-difference table broke down (a zero or non-finite "
+            f"coefficient) at t = {t[~np.isfinite(y)][0]:.4g}; use the default method"
+        )
     return Inversion(y=y, error_estimate=np.full(y.shape, np.nan), evaluations=2 * m + 1)

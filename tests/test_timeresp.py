@@ -270,3 +270,17 @@ def test_response_with_sinusoidal_input_poles_on_axis():
                                   method="talbot", degree=int(1.7 * tt + 60))) for tt in t]
     np.testing.assert_allclose(r.y, ref, atol=1e-13, rtol=0)
     assert np.all(np.abs(r.y - ref) <= r.error_estimate)
+
+
+def test_bad_callable_and_overflow_raise_instead_of_nan():
+    # regressions: these returned nan (or a near-zero number for a scalar F) silently
+    for m in ("auto", "dehoog", "talbot"):
+        with pytest.raises(TypeError, match="F: expected a vectorised"):
+            fa.response(lambda s: 1.0, [1.0], method=m)
+        with pytest.raises(ValueError, match="F: not finite"):
+            fa.response(lambda s: s * np.nan, [1.0], method=m)
+    # Example 2 (degree 9 + fractional) overflows at the |s| ~ 1e40 reached for t = 1e-40
+    _, P = fa.partial_cancel(fa.plants.example2(), 5)
+    T = fa.feedback(fa.pid(5, kd=2) * P)
+    with pytest.raises(ValueError, match="t = 0"):
+        fa.step(T, [1e-40, 1.0])
