@@ -73,7 +73,10 @@ def _as_arrays(poles, residues, direct):
         )
     if not (np.all(np.isfinite(p)) and np.all(np.isfinite(r))):
         raise ValueError("poles, residues: every value must be finite")
-    d = complex(direct)
+    try:
+        d = complex(direct)
+    except (TypeError, ValueError):
+        raise TypeError(f"direct must be a finite real number, got {direct!r}") from None
     if d.imag != 0 or not np.isfinite(d.real):
         raise ValueError(f"direct must be a finite real number, got {direct!r}")
     return p, r, d.real
@@ -173,8 +176,8 @@ def _balanced(A, B, C, D):
         dropped = hsv[nr:]
         warnings.warn(
             f"balanced realisation: {n - nr} of {n} states have Hankel singular values "
-            f"below n*eps*HSV_1 ({dropped.tolist()}) and were removed; the frequency response "
-            f"changes by at most {2 * dropped.sum():.1e}",
+            f"below n*eps*HSV_1 (largest {dropped.max(initial=0.0):.2e}) and were removed; the "
+            f"frequency response changes by at most {2 * dropped.sum():.1e}",
             UserWarning,
             stacklevel=3,
         )

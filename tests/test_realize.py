@@ -293,3 +293,20 @@ def test_approximation_ss_delegates(form):
     np.testing.assert_allclose(_freq(sys), a(1j * W), rtol=1e-10)
     with pytest.raises(ValueError, match="form must be one of"):
         a.ss(form="observable")
+
+
+def test_balanced_drops_redundant_states_with_short_warning():
+    # a pole repeated 30 times, each with residue 1, is one state: 30 / (s + 1) (closed form)
+    with pytest.warns(UserWarning, match="29 of 30 states") as rec:
+        sys = ss_from_pole_residue([-1.0] * 30, [1.0] * 30, 0.0, form="balanced")
+    # the warning states a count and a bound, not the list of every dropped value
+    assert all(len(str(w.message)) < 300 for w in rec if "states" in str(w.message))
+    assert sys.nstates == 1
+    s = 1j * W
+    np.testing.assert_allclose(_freq(sys), 30.0 / (s + 1.0), rtol=1e-12)
+
+
+@pytest.mark.parametrize("direct", ["x", None, [1.0, 2.0]])
+def test_bad_direct_names_argument(direct):
+    with pytest.raises(TypeError, match="direct must be a finite real number"):
+        ss_from_pole_residue([-1.0], [1.0], direct)
