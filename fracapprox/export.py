@@ -48,6 +48,11 @@ def _discrete_ss(sys_d) -> control.StateSpace:
             f"sys_d: expected a discrete control.StateSpace (see fracapprox.discretize), "
             f"got {type(sys_d).__name__}"
         )
+    if sys_d.ninputs != 1 or sys_d.noutputs != 1:
+        raise ValueError(
+            f"sys_d must be SISO (one input, one output), got {sys_d.ninputs} inputs and "
+            f"{sys_d.noutputs} outputs; export each channel separately"
+        )
     if sys_d.dt in (0, None) or sys_d.dt is True:
         raise ValueError(
             "sys_d must be discrete-time with a numeric dt; discretise first with "
@@ -304,7 +309,10 @@ def _read(path: Path) -> dict:
         raise FileNotFoundError(f"path: no such file {str(path)!r}")
     try:
         if suffix == ".json":
-            return json.loads(path.read_text())
+            data = json.loads(path.read_text())
+            if not isinstance(data, dict):
+                raise TypeError(f"expected a JSON object, got a {type(data).__name__}")
+            return data
         m = scipy.io.loadmat(path, squeeze_me=False)
         meta = json.loads(str(np.asarray(m["metadata"]).ravel()[0]))
         A = np.asarray(m["A"], float)
@@ -395,10 +403,18 @@ def export_c(sys_d, path, name: str = "canceller") -> Path:
         sos = np.atleast_2d(np.asarray(sys_d, dtype=float))
         if sos.ndim != 2 or sos.shape[1] != 6:
             raise ValueError(f"sos: expected an (n, 6) array, got shape {sos.shape}")
+        if np.all(np.isfinite(sos)) and not np.all(sos[:, 3] == 1.0):
+            raise ValueError("sos: every row must be normalised with a0 = 1 (column 3), "
+                             "as scipy.signal.zpk2sos / fracapprox.to_sos return them")
     else:
         sys_d = _discrete_ss(sys_d)
         dt = float(sys_d.dt)
         sos = to_sos(sys_d)
+    if not np.all(np.isfinite(sos)):
+        raise ValueError(
+            "sos: coefficients must be finite (NaN or inf found); check the discretisation "
+            "(fracapprox.discretize) of a stable model"
+        )
     up = name.upper()
     rows = ",\n".join(
         "    {" + ", ".join(f"{v:.17g}" for v in row) + "}" for row in sos

@@ -58,12 +58,21 @@ def test_prewarp_matches_at_prewarp_frequency(approx):
     assert abs(hd / hc - 1) <= 1e-9
 
 
-def test_zoh_matches_python_control(approx):
-    css = approx.ss()
-    ref = control.sample_system(css, DT, method="zoh")
+def test_zoh_closed_form_and_pole_map(approx):
+    # ZOH of a / (s + a): H(z) = (1 - e^(-a dt)) / (z - e^(-a dt))   (closed form)
+    a, dt = 3.0, 0.05
+    sd1 = fa.discretize(control.ss(control.tf([a], [1.0, a])), dt, method="zoh")
+    z = np.exp(1j * np.linspace(0.01, 3.0, 50))
+    e = np.exp(-a * dt)
+    np.testing.assert_allclose(np.asarray(sd1(z)).ravel(), (1 - e) / (z - e), rtol=1e-12)
+    # on the approximant: the discrete poles are exp(p dt) for the fit's poles, and the DC gain
+    # is kept (ZOH is exact for constant inputs)
     sd = fa.discretize(approx, DT, method="zoh")
-    z = np.exp(1j * np.geomspace(1e-3, 3.0, 40))
-    np.testing.assert_allclose(np.asarray(sd(z)).ravel(), np.asarray(ref(z)).ravel(), rtol=1e-10)
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(sd.A)),
+                               np.sort_complex(np.exp(np.asarray(approx.poles) * DT)), rtol=1e-10)
+    h1 = complex(np.asarray(sd(1.0)).ravel()[0])
+    h0 = complex(approx(np.array([0.0 + 0.0j]))[0])
+    assert abs(h1 / h0 - 1) <= 1e-9
 
 
 @pytest.mark.parametrize("dt", [0.0, -1e-3, float("nan")])
@@ -235,3 +244,25 @@ def test_c_header_compiles_and_filters(sys_d, tmp_path):
 def test_export_c_bad_name(sys_d, tmp_path):
     with pytest.raises(ValueError, match="C identifier"):
         fa.export_c(sys_d, tmp_path / "x.h", name="1bad-name")
+
+
+def test_to_sos_rejects_mimo():
+    sd = control.ss(np.diag([0.5, 0.2]), np.eye(2), np.eye(2), np.zeros((2, 2)), 0.1)
+    with pytest.raises(ValueError, match="SISO"):
+        fa.to_sos(sd)
+
+
+def test_export_c_rejects_non_finite_or_unnormalised_sos(tmp_path):
+    with pytest.raises(ValueError, match="finite"):
+        fa.export_c(np.full((1, 6), np.nan), tmp_path / "x.h")
+    with pytest.raises(ValueError, match="a0 = 1"):
+        fa.export_c(np.array([[1.0, 0.0, 0.0, 2.0, 0.5, 0.0]]), tmp_path / "x.h")
+    assert not (tmp_path / "x.h").exists()
+
+
+@pytest.mark.parametrize("text", ["[1, 2]", "3.5", '"approximation"', "null"])
+def test_load_json_that_is_not_an_object(tmp_path, text):
+    f = tmp_path / "x.json"
+    f.write_text(text)
+    with pytest.raises(FracApproxError, match="not a readable"):
+        fa.load(f)
