@@ -22,7 +22,8 @@ import warnings
 import control
 import numpy as np
 
-from .improper import approximant_ss
+from .fractf import FracTF
+from .improper import approximant_ss, to_ss
 
 __all__ = ["METHODS", "SamplingWarning", "discretize", "nyquist_frequency"]
 
@@ -44,9 +45,11 @@ def discretize(sys, dt: float, method: str = "tustin", prewarp: float | None = N
 
     Parameters
     ----------
-    sys : control.StateSpace, control.TransferFunction or Approximation
+    sys : control.StateSpace, control.TransferFunction, FracTF or Approximation
         Continuous-time SISO model (an ``Approximation`` is realised with
-        ``.ss("balanced")`` first).
+        ``.ss("balanced")`` first; a transfer function must be proper and of
+        integer order, and is realised as a cascade of first/second-order
+        sections, :func:`fracapprox.improper.to_ss`).
     dt : float
         Sampling period in seconds, ``> 0``.
     method : {"tustin", "bilinear", "zoh", "foh", "euler", "backward_diff"}
@@ -82,14 +85,26 @@ def discretize(sys, dt: float, method: str = "tustin", prewarp: float | None = N
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     band = getattr(sys, "band", None)
-    css = approximant_ss(sys)
+    if isinstance(sys, (FracTF, control.TransferFunction)):
+        css = to_ss(sys)  # integer-order, proper; otherwise a clear error (tau hint, approximate)
+    else:
+        try:
+            css = approximant_ss(sys)
+        except TypeError:
+            raise TypeError(
+                f"sys: expected an Approximation, a control.StateSpace/TransferFunction or an "
+                f"integer-order FracTF, got {type(sys).__name__}"
+            ) from None
     if css.dt not in (0, None):
         raise ValueError(f"sys is already discrete (dt = {css.dt}); give a continuous model")
     wn = nyquist_frequency(dt_f)
     if prewarp is not None:
         if method not in ("tustin", "bilinear"):
             raise ValueError(f"prewarp applies to 'tustin'/'bilinear' only, not {method!r}")
-        pw = float(prewarp)
+        try:
+            pw = float(prewarp)
+        except (TypeError, ValueError):
+            raise TypeError(f"prewarp must be a frequency in rad/s, got {prewarp!r}") from None
         if not (np.isfinite(pw) and 0 < pw < wn):
             raise ValueError(
                 f"prewarp must be in (0, Nyquist frequency {wn:.4g} rad/s), got {prewarp!r}"

@@ -266,3 +266,21 @@ def test_load_json_that_is_not_an_object(tmp_path, text):
     f.write_text(text)
     with pytest.raises(FracApproxError, match="not a readable"):
         fa.load(f)
+
+
+def test_discretize_transfer_functions_and_bad_sys():
+    # integer-order FracTF and python-control tf: same closed-form Tustin map as above
+    a, dt = 3.0, 0.05
+    z = np.exp(1j * np.linspace(0.01, 3.0, 50))
+    ref = dt * (z + 1) / ((2 + a * dt) * z - (2 - a * dt))
+    for sys in (fa.FracTF([1.0], [1.0, a]), control.tf([1.0], [1.0, a])):
+        sd = fa.discretize(sys, dt)
+        np.testing.assert_allclose(np.asarray(sd(z)).ravel(), ref, rtol=1e-12)
+    with pytest.raises(fa.ImproperSystemError, match="tau"):
+        fa.discretize(fa.pid(1.0, kd=2.0), dt)
+    with pytest.raises(fa.NotIntegerOrderError, match="approximate"):
+        fa.discretize(fa.canceller(8.2057, 20), dt)
+    with pytest.raises(TypeError, match="sys: expected"):
+        fa.discretize([1.0, 2.0], dt)
+    with pytest.raises(TypeError, match="prewarp"):
+        fa.discretize(control.tf([1.0], [1.0, a]), dt, prewarp="fast")
