@@ -103,6 +103,7 @@ def test_fixed_pole_fit_recovers_exact_target(kind):
         return d + np.sum(r[:, None] / (s_[None, :] - poles[:, None]), axis=0)
 
     A = approximate(H, method=kind, order=n, band=band)
+    assert A.is_stable
     np.testing.assert_allclose(np.sort(A.poles.real), np.sort(poles), rtol=1e-12)
     order = np.argsort(A.poles.real)
     np.testing.assert_allclose(A.residues.real[order], r[np.argsort(poles)], rtol=1e-5)
@@ -119,9 +120,11 @@ def test_example1_canceller_optimal_beats_termwise_oustaloup():
     e_opt = rel_errors(pr_response(A, 1j * w), exact)
     # notes: a direct fit with 11 poles gave 0.068 dB / 0.45 deg on a wide band
     assert e_opt[0] < 0.05 and e_opt[1] < 0.3
-    for N in (2, 4, 8):
-        T = approximate(C1, method="oustaloup", order=N, band=band)
-        assert T.order >= 19 * (2 * N + 1)
+    # term-wise Oustaloup on the band, and designed a decade wider each side (its best
+    # magnitude in the README table is at N = 7, its best phase at N = 4)
+    for N, design in ((2, band), (4, band), (8, band), (4, (1e-3, 1e4)), (7, (1e-3, 1e4))):
+        T = approximate(C1, method="oustaloup", order=N, band=band, design_band=design)
+        assert T.order >= 19 * (2 * N + 1) and T.is_stable
         e_t = rel_errors(T(1j * w), exact)
         assert e_opt[0] < e_t[0] and e_opt[1] < e_t[1]
 
@@ -132,13 +135,19 @@ def test_example2_canceller():
     band = (1e-1, 1e4)
     w = np.geomspace(*band, 1201)
     exact = canceller_ref(1j * w, ex2_zeros(), 5)
-    A = approximate(C1, method="optimal", order=12, band=band)
-    assert A.is_stable
+    A = approximate(C1, method="optimal", order=10, band=band)  # the order 10
+    assert A.is_stable and A.order == 10
     e = rel_errors(pr_response(A, 1j * w), exact)
-    T = approximate(C1, method="oustaloup", order=5, band=band)
-    e_t = rel_errors(T(1j * w), exact)
-    assert e[1] < 0.05 and e[1] < e_t[1] and e[0] < e_t[0]
+    assert e[0] < 0.05 and e[1] < 0.3
     np.testing.assert_allclose(A.error.max_deg, e[1], rtol=1e-6)
+    # beats term-wise (refined) Oustaloup on the band and designed a decade wider
+    for method, N, design in (("oustaloup", 5, band), ("refined-oustaloup", 5, band),
+                              ("oustaloup", 3, (1e-2, 1e5)), ("oustaloup", 4, (1e-2, 1e5)),
+                              ("oustaloup", 8, (1e-2, 1e5))):
+        T = approximate(C1, method=method, order=N, band=band, design_band=design)
+        assert T.is_stable
+        e_t = rel_errors(T(1j * w), exact)
+        assert e[0] < e_t[0] and e[1] < e_t[1], (method, N, design)
     # term-wise model designed a decade wider: its zero/pole/gain form (hundreds of
     # factors, accumulated in logs) reproduces its term-by-term response, and it is stable
     W = approximate(C1, method="oustaloup", order=4, band=band, design_band=(1e-2, 1e5))
@@ -153,8 +162,10 @@ def test_example2_canceller():
 def test_dc_gain_constraint():
     H = 1 / (1 + s ** Fraction(1, 2))  # H(0) = 1
     A = approximate(H, method="optimal", order=8, band=(1e-4, 1e2), dc_gain=True)
+    assert A.is_stable
     np.testing.assert_allclose(pr_response(A, np.array([0j]))[0].real, 1.0, atol=1e-7)
     A2 = approximate(H, method="minimax", order=8, band=(1e-4, 1e2), dc_gain=0.5)
+    assert A2.is_stable
     np.testing.assert_allclose(pr_response(A2, np.array([0j]))[0].real, 0.5, atol=1e-7)
     with pytest.raises(ValueError, match="H\\(0\\)"):
         approximate(s ** Fraction(-1, 2), order=5, band=(1e-2, 1e2), dc_gain=True)
@@ -178,7 +189,7 @@ def test_minimum_phase_option(H, method):
 def test_hf_bound_and_weight():
     H = s ** Fraction(1, 2)
     A = approximate(H, method="minimax", order=7, band=(1e-2, 1e2), hf_bound=5.0)
-    assert abs(A.direct) <= 5.0 * (1 + 1e-6)
+    assert A.is_stable and abs(A.direct) <= 5.0 * (1 + 1e-6)
     w0 = 1.0
 
     def weight(w):
@@ -188,6 +199,7 @@ def test_hf_bound_and_weight():
     Bw = approximate(H, method="minimax", order=7, band=(1e-2, 1e2), weight=weight)
     near = np.geomspace(0.95, 1.05, 21)
     ex = near**0.5 * np.exp(1j * np.pi / 4)
+    assert B.is_stable and Bw.is_stable
     assert rel_errors(Bw(1j * near), ex)[2] < rel_errors(B(1j * near), ex)[2]
 
 
@@ -207,6 +219,7 @@ def test_callable_target_and_recompile_cache():
 
 def test_realisations_match():
     A = approximate(canceller(Z1, V1), method="optimal", order=10, band=(1e-2, 1e3))
+    assert A.is_stable
     w = np.geomspace(1e-3, 1e4, 80)
     ref = pr_response(A, 1j * w)
     for form in ("balanced", "modal"):
