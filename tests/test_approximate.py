@@ -233,6 +233,19 @@ def test_realisations_match():
     np.testing.assert_allclose(fr.response, ref, rtol=1e-12)
 
 
+def test_error_against_independent_target():
+    A = approximate(s ** Fraction(1, 2), method="minimax", order=6, band=(1e-2, 1e2))
+    w = np.geomspace(1e-1, 1e1, 101)
+    e = A.error_against(lambda s_: np.sqrt(s_), omega=w)  # numpy principal sqrt
+    ref = rel_errors(pr_response(A, 1j * w), np.sqrt(1j * w))
+    np.testing.assert_allclose([e.max_db, e.max_deg, e.max_rel], ref, rtol=1e-10)
+    # regression: a target that vanishes gave a silent 45 deg "error" (inf / inf)
+    with pytest.raises(ValueError, match="not finite and non-zero"):
+        A.error_against(lambda s_: 0 * s_)
+    with pytest.raises(ValueError, match="omega"):
+        A.error_against(np.sqrt, omega=[0.0, 1.0])
+
+
 def test_unstable_model_is_loud():
     with pytest.warns(UnstableFitWarning):
         U = Approximation.from_pole_residue([1.0, -2.0], [1.0, 1.0], 0.0, band=(1e-1, 1e1),

@@ -271,9 +271,26 @@ class Approximation:
         return FrequencyResponse(omega=w, response=self(1j * w))
 
     def error_against(self, H, omega=None) -> ApproximationError:
-        """Error against a target ``H`` (callable of complex s) on ``omega`` (default band grid)."""
-        w = log_grid(self.band, ERROR_POINTS) if omega is None else np.asarray(omega, float)
-        return approximation_error(self(1j * w), np.asarray(H(1j * w), dtype=complex), w)
+        """Error against a target ``H`` (callable of complex s) on ``omega`` (default band grid).
+
+        Raises
+        ------
+        ValueError
+            ``omega`` not finite and positive, or ``H`` not finite and non-zero on it
+            (the relative error would be meaningless).
+        """
+        from .grid import evaluate_target
+
+        if omega is None:
+            w = log_grid(self.band, ERROR_POINTS)
+        else:
+            try:
+                w = np.asarray(omega, dtype=float).ravel()
+            except (TypeError, ValueError):
+                raise TypeError("omega: expected a 1-D array of frequencies in rad/s") from None
+            if w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
+                raise ValueError("omega: frequencies must be finite and positive (rad/s)")
+        return approximation_error(self(1j * w), evaluate_target(H, w), w)
 
     # ------------------------------------------------------------ conversions
     def zpk(self) -> ZPK:
