@@ -246,7 +246,8 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float = U_
     UnstableSystemError
         If the exact loop is unstable (no meaningful exact step response).
     ValueError
-        Times not equally spaced, negative, or too few.
+        Times not equally spaced, negative, or too few; ``u_t_min`` outside
+        ``[0, t[-1]]``; ``exact`` computed on other times.
     """
     from .closedloop import closed_loop
     from .timeresp import check_times
@@ -254,11 +255,25 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float = U_
     t = check_times(t)
     if t.size < 2:
         raise ValueError("t: give at least two equally spaced times")
-    if not u_t_min >= 0:
-        raise ValueError(f"u_t_min must be >= 0, got {u_t_min!r}")
+    try:
+        u_t_min = float(u_t_min)
+    except (TypeError, ValueError):
+        raise TypeError(f"u_t_min must be a time in seconds, got {u_t_min!r}") from None
+    if not 0 <= u_t_min <= t[-1]:
+        raise ValueError(
+            f"u_t_min must be in [0, t[-1]] = [0, {t[-1]:g}] s (u errors are taken over "
+            f"t >= u_t_min), got {u_t_min!r}"
+        )
     loop = approximated_loop(G, C2, approx, form=form)
     if exact is None:
         exact = closed_loop(G, frac(C2) * frac(C1)).step(t)
+    else:
+        et = getattr(exact, "t", None)
+        if et is None or np.shape(et) != t.shape or not np.allclose(et, t, rtol=1e-12, atol=0):
+            raise ValueError(
+                "exact: the precomputed exact response must be on the same times t "
+                "(closed_loop(G, C2 * C1).step(t)); omit exact= to compute it"
+            )
     stable_a = loop.is_stable
     if stable_a:
         y_a = _step(loop.T, t)

@@ -13,6 +13,7 @@ Example 2: v = 5, C2 = 5 + 2 s) are asserted with the automatic band.
 from __future__ import annotations
 
 import warnings
+from types import SimpleNamespace
 
 import control
 import numpy as np
@@ -230,6 +231,104 @@ def test_times_not_starting_at_zero_match_full_grid():
     c1 = control.tf([0.05, 1.0], [1.0, 1.0])
     t = np.linspace(0, 10, 1001)
     full = fa.compare(G, C2, fa.frac(c1), control.ss(c1), t)
-    part = fa.compare(G, C2, fa.frac(c1), control.ss(c1), t[300:])
+    # the exact response on the sub-grid is the full one sliced (closed_loop(...).step on a grid
+    # not starting at 0 takes ~20 s; the approximated loop is what this test is about)
+    ex = fa.closed_loop(G, C2 * fa.frac(c1)).step(t)
+    sl = SimpleNamespace(t=ex.t[300:], y=ex.y[300:], u=ex.u[300:], error_y=ex.error_y[300:],
+                         error_u=ex.error_u[300:])
+    part = fa.compare(G, C2, fa.frac(c1), control.ss(c1), t[300:], exact=sl)
+    np.testing.assert_allclose(part.y_exact, full.y_exact[300:], rtol=0, atol=0)
     np.testing.assert_allclose(part.y_approx, full.y_approx[300:], rtol=0, atol=1e-12)
     np.testing.assert_allclose(part.u_approx, full.u_approx[300:], rtol=0, atol=1e-12)
+
+
+def test_bad_u_t_min_and_mismatched_exact(ex1):
+    G, C1, C2, exact, _ = ex1
+    c1 = control.ss(control.tf([3.0], [1.0, 3.0]))
+    t = np.linspace(0, 5, 51)
+    with pytest.raises(TypeError, match="u_t_min"):
+        fa.compare(G, C2, C1, c1, t, u_t_min="late")
+    with pytest.raises(ValueError, match="u_t_min"):
+        fa.compare(G, C2, C1, c1, t, u_t_min=10.0)  # beyond t[-1]: no u window at all
+    with pytest.raises(ValueError, match="u_t_min"):
+        fa.compare(G, C2, C1, c1, t, u_t_min=-0.1)
+    with pytest.raises(ValueError, match="same times"):
+        fa.compare(G, C2, C1, c1, t, exact=exact)  # exact is on T1, not on t
+
+
+def _mp_loop_step(a, times, dps=40):
+    """y(t), u(t) (t > 0) of the loop (0.1 + 0.5 s) C1a(s) G1(s), unity feedback, by residues.
+
+    Independent of every state-space matrix: C1a = d + sum r_k/(s - p_k) is written as one
+    polynomial ratio in mpmath at ``dps`` digits from the fit's poles and residues, the plant
+    is the paper's eq. 7, the closed-loop poles are the roots of D + N (mpmath.polyroots), and
+    y(t) = T(0) + sum_p Res, u likewise (its impulse at t = 0 is not part of u(t > 0)).
+    """
+    mp = pytest.importorskip("mpmath")
+    mp.mp.dps = dps
+
+    def mul(a_, b_):  # descending coefficient lists
+        out = [mp.mpc(0)] * (len(a_) + len(b_) - 1)
+        for i, x in enumerate(a_):
+            for j, y in enumerate(b_):
+                out[i + j] += x * y
+        return out
+
+    def add(a_, b_):
+        n = max(len(a_), len(b_))
+        a_ = [mp.mpc(0)] * (n - len(a_)) + list(a_)
+        b_ = [mp.mpc(0)] * (n - len(b_)) + list(b_)
+        return [x + y for x, y in zip(a_, b_)]
+
+    def poly_from_roots(rts):
+        out = [mp.mpc(1)]
+        for r in rts:
+            out = mul(out, [mp.mpc(1), -r])
+        return out
+
+    p = [mp.mpc(complex(x)) for x in a.poles]
+    r = [mp.mpc(complex(x)) for x in a.residues]
+    den_c = poly_from_roots(p)
+    num_c = [mp.mpf(float(a.direct)) * c for c in den_c]
+    for k in range(len(p)):
+        num_c = add(num_c, [r[k] * c for c in poly_from_roots(p[:k] + p[k + 1:])])
+    pd = [mp.mpf("0.5"), mp.mpf("0.1")]
+    num_g = [mp.mpf("-4.906"), mp.mpf("-0.5884"), mp.mpf("335.17")]
+    den_g = [mp.mpf(1), mp.mpf("0.55437"), mp.mpf("139.6"), mp.mpf("27.91"), mp.mpf(0)]
+    n_l = mul(mul(pd, num_c), num_g)
+    d_l = mul(den_c, den_g)
+    char = add(d_l, n_l)
+    n_u = mul(mul(pd, num_c), den_g)  # U = C2 C1a / (1 + L) = pd num_c den_g / char
+    poles = mp.polyroots(char[::-1], maxsteps=200, extraprec=200, asc=True)
+    dchar = [c * (len(char) - 1 - i) for i, c in enumerate(char[:-1])]
+
+    def ev(c, x):  # Horner, descending coefficients
+        acc = mp.mpc(0)
+        for ck in c:
+            acc = acc * x + ck
+        return acc
+
+    y, u = [], []
+    for tk in times:
+        tk = mp.mpf(float(tk))
+        yk = ev(n_l, 0) / ev(char, 0)
+        uk = ev(n_u, 0) / ev(char, 0)
+        for q in poles:
+            e = mp.exp(q * tk) / (q * ev(dchar, q))
+            yk += ev(n_l, q) * e
+            uk += ev(n_u, q) * e
+        y.append(float(mp.re(yk)))
+        u.append(float(mp.re(uk)))
+    return np.array(y), np.array(u)
+
+
+def test_approximated_loop_against_mpmath_residues(ex1_order10):
+    # the python-control loop (balanced C1a, plant cascade, folded PD, forced_response) against
+    # the same rational loop inverted exactly by residues at 40 digits
+    a, c = ex1_order10
+    idx = np.arange(1, c.t.size, 160)
+    y_ref, u_ref = _mp_loop_step(a, c.t[idx])
+    np.testing.assert_allclose(c.y_approx[idx], y_ref, rtol=0, atol=1e-10)  # 1.3e-13 measured
+    np.testing.assert_allclose(c.u_approx[idx], u_ref, rtol=0, atol=1e-10)
+    # the impulse weight: U(s) ~ kd C1a(inf) s as s -> inf (L(inf) = 0)
+    assert c.u_impulse == pytest.approx(0.5 * float(a.direct), rel=1e-12)
