@@ -201,3 +201,47 @@ def test_max_degree_accepts_numpy_integers():
     assert fa.stability(ex2_loop(5), max_degree=np.int64(10)).method == "argument-principle"
     with pytest.raises(ValueError, match="max_degree"):
         fa.stability(ex2_loop(5), max_degree=True)
+
+
+def mp_newton_principal_poles(T: fa.FracTF, dps: int = 30) -> np.ndarray:
+    """Independent oracle, cheaper than polyroots for degrees ~100: every root of the
+    polynomial in w = s^(1/N) from numpy's unscaled companion matrix (np.polynomial, not
+    the scaled one of fracapprox), each refined by Newton's method in mpmath at ``dps``
+    digits; the refined roots must stay distinct (none lost to a neighbour)."""
+    D = T.den
+    N = math.lcm(*(e.denominator for e in D.exponents))
+    deg = int(D.degree * N)
+    asc = np.zeros(deg + 1)
+    for c, e in D.terms():
+        asc[int(e * N)] = c
+    w0 = np.polynomial.Polynomial(asc / np.max(np.abs(asc))).roots()
+    with mp.workdps(dps):
+        cm = [mp.mpf(float(c)) for c in asc]
+        ws = []
+        for w in w0:
+            w = mp.mpc(complex(w))
+            for _ in range(40):
+                f, fp = mp.polyval(cm, w, derivative=True, asc=True)
+                step = f / fp
+                w -= step
+                if abs(step) < mp.mpf(10) ** (3 - dps) * abs(w):
+                    break
+            ws.append(w)
+        distinct = min(abs(a - b) / abs(a) for i, a in enumerate(ws) for b in ws[i + 1:])
+        assert distinct > 1e-8, "two Newton runs converged to the same root"
+        return np.array([complex(w**N) for w in ws if abs(mp.arg(w)) <= mp.pi / N])
+
+
+@pytest.mark.parametrize(
+    "loop",
+    [lambda v=v, g=g: ex1_loop(v, g) for v, g in EX1 + [(1, (0.1, 0.5)), (1, (0.05, 0.05))]]
+    + [lambda v=v: ex2_loop(v) for v in EX2 + [1]],
+)
+def test_every_paper_loop_poles_agree_with_mpmath_newton(loop):
+    # all paper loops (Example 1: v = 15, 20, 25, 2 and v = 1; Example 2: v = 4, 5, 6,
+    # (3, 2, 4) and v = 1): same principal poles, both ways round, to 1e-12
+    T = loop()
+    r = fa.stability(T)
+    ref = mp_newton_principal_poles(T)
+    assert match(r.poles, ref) < 1e-12 and match(ref, r.poles) < 1e-12
+    assert r.stable == bool(np.all(ref.real < 0))
