@@ -125,7 +125,8 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     band : (wb, wh), optional
         Fit band; default :func:`loop_band` (automatic, from the loop).
     orders : iterable of int
-        Orders to try, in increasing order (default 4 .. 30).
+        Orders to try (default 4 .. 30); tried in increasing order whatever
+        order they are given in.
     u_t_min : float
         Start of the window for ``u`` errors.
     form : str
@@ -151,9 +152,19 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
 
     if not (isinstance(tol, (int, float)) and np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be a positive number (max abs error of y), got {tol!r}")
-    orders = [int(n) for n in orders]
-    if not orders or any(n < 1 for n in orders):
-        raise ValueError(f"orders must be a non-empty sequence of integers >= 1, got {orders!r}")
+    try:
+        given = list(orders)
+    except TypeError:
+        raise TypeError(f"orders must be a sequence of integers >= 1, got {orders!r}") from None
+    def _is_order(n) -> bool:
+        try:
+            return not isinstance(n, bool) and float(n).is_integer() and n >= 1
+        except (TypeError, ValueError):
+            return False
+
+    if not given or not all(_is_order(n) for n in given):
+        raise ValueError(f"orders must be a non-empty sequence of integers >= 1, got {given!r}")
+    orders = sorted({int(n) for n in given})  # tried smallest first: the result is the smallest
     t = check_times(t)
     if band is None:
         band = loop_band(G, C2, C1, t, u_t_min)

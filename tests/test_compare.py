@@ -332,3 +332,20 @@ def test_approximated_loop_against_mpmath_residues(ex1_order10):
     np.testing.assert_allclose(c.u_approx[idx], u_ref, rtol=0, atol=1e-10)
     # the impulse weight: U(s) ~ kd C1a(inf) s as s -> inf (L(inf) = 0)
     assert c.u_impulse == pytest.approx(0.5 * float(a.direct), rel=1e-12)
+
+
+@pytest.mark.parametrize("orders", [[2.5], [0], ["six"], [True]])
+def test_choose_order_bad_orders(ex1, orders):
+    G, C1, C2, _, _ = ex1
+    with pytest.raises((ValueError, TypeError), match="orders"):
+        fa.choose_order(G, C2, C1, T1, 1e-3, orders=orders)
+
+
+def test_choose_order_tries_smallest_first(ex1):
+    # given in decreasing order, the smallest order meeting tol is still the one returned
+    G, C1, C2, _, _ = ex1
+    t = np.linspace(0, 40, 801)
+    r = fa.choose_order(G, C2, C1, t, 1e-2, orders=(12, 6))
+    assert r.met and r.order == 6
+    assert [row["order"] for row in r.table] == [6]
+    assert r.comparison.max_abs_error["y"] <= 1e-2
