@@ -156,23 +156,58 @@ def _raise_unstable(poles: np.ndarray, what: str, allow: bool, strict: bool) -> 
         )
 
 
+def _expm_times(M: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``expm(M t_i)`` for every ``t_i``, vectorised: shape ``(t.size, n, n)``.
+
+    Scaling and squaring with a degree-16 Taylor polynomial (Moler-Van Loan
+    1978/2003, "method 3"): ``X_i = M t_i / 2**s_i`` with ``||X_i||_1 <= 1/4``
+    (truncation error ``< 0.25**17 / 17! ~ 1e-24`` relative), then ``s_i``
+    squarings, all points at once (batched matmul; per-point squaring counts).
+    """
+    n = M.shape[0]
+    theta = float(np.abs(M).sum(axis=0).max()) * t
+    with np.errstate(divide="ignore"):
+        sq = np.maximum(0, np.ceil(np.log2(theta / 0.25))).astype(int)
+    sq[theta == 0] = 0
+    X = M[None, :, :] * (t / 2.0**sq)[:, None, None]
+    eye = np.broadcast_to(np.eye(n), X.shape)
+    E = eye.copy()
+    for k in range(16, 0, -1):
+        E = eye + (X @ E) / k
+    for j in range(int(sq.max()) if sq.size else 0):
+        sel = sq > j
+        E[sel] = E[sel] @ E[sel]
+    return E
+
+
 def _control_response(sys, t: np.ndarray, kind: str) -> np.ndarray:
-    """python-control's exact simulation at arbitrary times ``t`` (from rest at 0)."""
+    """Exact simulation of an integer-order system at times ``t`` (from rest at 0).
+
+    A uniform grid starting at 0 goes to ``control.step_response`` /
+    ``control.impulse_response`` (zero-order hold by the matrix exponential,
+    exact for these inputs). Other times (non-uniform, or not starting at 0),
+    which python-control does not accept, use the same exact formulas on
+    python-control's state-space realisation ``(A, B, C, D)``, evaluated at
+    all times at once (:func:`_expm_times`): step ``y(t) = C Gamma(t) + D``
+    with ``[[e^(At), Gamma(t)], [0, 1]] = expm([[A, B], [0, 0]] t)``,
+    impulse ``y(t) = C e^(At) B``.
+    """
     import control
 
     fn = control.step_response if kind == "step" else control.impulse_response
     uniform = t.size > 2 and np.allclose(np.diff(t), (t[-1] - t[0]) / (t.size - 1))
-    if t[0] == 0 and (uniform or t.size <= 2):
-        if t.size == 1:
-            return np.atleast_1d(fn(sys, T=np.array([0.0, 1.0])).outputs)[:1]
+    if t[0] == 0 and (uniform or t.size == 2):
         return np.asarray(fn(sys, T=t).outputs, dtype=float).reshape(-1)
-    # non-uniform times: one exact two-point simulation [0, t_i] per point
-    out = np.empty(t.shape)
-    for i, ti in enumerate(t):
-        grid = np.array([0.0, ti]) if ti > 0 else np.array([0.0, 1.0])
-        y = np.asarray(fn(sys, T=grid).outputs, dtype=float).reshape(-1)
-        out[i] = y[1] if ti > 0 else y[0]
-    return out
+    ss = control.ss(sys)
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (ss.A, ss.B, ss.C, ss.D))
+    n = A.shape[0]
+    if n == 0:
+        return np.full(t.shape, float(D[0, 0]) if kind == "step" else 0.0)
+    if kind == "step":
+        M = np.zeros((n + 1, n + 1))
+        M[:n, :n], M[:n, n:] = A, B
+        return _expm_times(M, t)[:, :n, n] @ C[0] + float(D[0, 0])
+    return np.einsum("i,mij,j->m", C[0], _expm_times(A, t), B[:, 0])
 
 
 def invert_fractf(

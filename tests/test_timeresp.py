@@ -120,6 +120,29 @@ def test_integer_order_nonuniform_times():
     np.testing.assert_allclose(fa.step(G, t).y, ref, atol=1e-13, rtol=0)
 
 
+@pytest.mark.parametrize("num, den", [
+    ([2.0, 1.0], [1.0, 0.4, 9.0, 1.0]),
+    ([140.0], [1.0, 0.35, 140.0]),  # lightly damped
+    ([1.0, 0.0, 3.0], np.real(np.poly([-0.1 + 8j, -0.1 - 8j, -1 + 2j, -1 - 2j, -3, -0.2,
+                                       -0.05 + 1j, -0.05 - 1j]))),  # order 8
+])
+def test_integer_order_arbitrary_times_match_control_grid(num, den):
+    # regression: times not on a uniform grid from 0 took one python-control call per point
+    # (34 s for 4000 points); now one batched matrix exponential. Reference: python-control on
+    # a uniform grid, sampled at scattered (non-uniform, not starting at 0) grid points.
+    G = control.tf(num, den)
+    grid = np.linspace(0, 50, 5001)
+    idx = np.array([3, 17, 18, 250, 1999, 4000, 5000])
+    for fn, ref_fn in ((fa.step, control.step_response), (fa.impulse, control.impulse_response)):
+        ref = ref_fn(G, T=grid).outputs[idx]
+        r = fn(G, grid[idx])
+        assert r.method == "python-control"
+        np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-12 * max(1, np.max(np.abs(ref))))
+    r = fa.closed_loop(G, 0.5).step(grid[idx])
+    np.testing.assert_allclose(r.y, control.step_response(control.feedback(0.5 * G), T=grid)
+                               .outputs[idx], rtol=0, atol=1e-12)
+
+
 @st.composite
 def stable_loops(draw):
     n = draw(st.integers(1, 8))
