@@ -255,7 +255,8 @@ class ControllerRealization:
     sys : control.StateSpace
         The controller, input ``e = r - y``, output ``u``.
     exact : bool
-        True when ``sys`` equals ``C2 * C1a`` exactly (derivative folded, no filter).
+        True when ``sys`` equals ``C2 * C1a`` exactly (derivative folded, no filter);
+        False when a filter was added or a fractional ``C2`` was approximated.
     tau : float or None
         Derivative filter time constant used (None when exact).
     remainder : numpy.ndarray
@@ -336,15 +337,21 @@ def realize_controller(
                 "C2 is fractional and approx has no band: pass an Approximation of C1 (with "
                 ".band) or approximate C2 yourself and pass its realisation"
             )
+        if c2_order is not None and (isinstance(c2_order, bool) or not isinstance(
+                c2_order, (int, np.integer)) or c2_order < 1):
+            raise ValueError(f"c2_order must be an integer >= 1 (states of the fit of a "
+                             f"fractional C2), got {c2_order!r}")
         method = getattr(approx, "method", "optimal")
-        order = c2_order or getattr(approx, "order", None)
+        order = c2_order if c2_order is not None else getattr(approx, "order", None)
         c2_approx = approximate(H2, method=method, order=order, band=tuple(band))
         c2 = approximant_ss(c2_approx, form=form)
         sys = control.series(c1, c2)
+        # not exact: sys is C2a * C1a, C2 itself is replaced by its fit (error in c2_approximation)
         return ControllerRealization(
-            sys, True, None, np.array([0.0]),
+            sys, False, None, np.array([0.0]),
             f"fractional C2 approximated ({c2_approx.method}, order {c2_approx.order}, band "
-            f"{tuple(band)}) and connected in series with C1a; no filter",
+            f"{tuple(band)}) and connected in series with C1a; no filter; the controller "
+            f"differs from C2*C1a by the fit error of C2 (.c2_approximation.error)",
             c2_approx,
         )
     n2, inv_d2 = split_c2(H2)

@@ -248,6 +248,8 @@ def test_realize_controller_fopid_through_approximate():
         C2 = fa.fopid(0.5, 0.2, 0.5, 0.3, 0.5)
         res = fa.realize_controller(C2, a)
     assert res.c2_approximation is not None
+    assert not res.exact  # C2 was replaced by a fit
+    assert res.c2_approximation.order == a.order  # default: the order of C1's fit
     w = np.geomspace(1e-2, 1e3, 200)
     exact = C2(1j * w) * C1(1j * w)
     rel = np.abs(_freq(res.sys, w) / exact - 1)
@@ -310,3 +312,12 @@ def test_balanced_drops_redundant_states_with_short_warning():
 def test_bad_direct_names_argument(direct):
     with pytest.raises(TypeError, match="direct must be a finite real number"):
         ss_from_pole_residue([-1.0], [1.0], direct)
+
+
+@pytest.mark.parametrize("c2_order", [0, -3, 2.5, True])
+def test_realize_controller_bad_c2_order(c2_order):
+    import fracapprox as fa
+
+    p, r, _ = _ls_canceller_fit(6)
+    with pytest.raises(ValueError, match="c2_order"):
+        fa.realize_controller(fa.fopid(0.5, 0.2, 0.5, 0.3, 0.5), _PR(p, r, 0.0), c2_order=c2_order)
