@@ -23,7 +23,9 @@ Method
    phase crossover (-180 deg mod 360) is a sign change of
    ``sin(arg L) = Im L / |L|`` with ``Re L < 0``. Each is refined by
    :func:`scipy.optimize.brentq` on that (well-scaled) function to
-   ``xtol = 4 eps omega``; its residual is recorded.
+   ``xtol = 4 eps omega``; its residual is recorded. A finite negative DC gain
+   ``L(0) < 0`` is also a phase crossover, at ``omega = 0`` (python-control
+   counts it too; not when an explicit ``omega_range`` is given).
 4. **Margins** follow python-control's ``stability_margins``: at a phase
    crossover ``gm = 1 / |L|`` (reported in dB, ``-20 log10 |L|``), at a gain
    crossover ``pm = (arg L mod 360 deg) - 180 deg``. With several crossings
@@ -318,6 +320,15 @@ def margins(L, *, omega_range: tuple[float, float] | None = None,
             continue
         crossings.append(Crossing("phase", float(wp), float(-20.0 * np.log10(abs(v))),
                                   abs(v.imag) / abs(v)))
+    # omega = 0: with a finite negative DC gain L(0) = c_n0 / c_d0 (equal lowest exponents)
+    # the Nyquist curve crosses the negative real axis there (it is symmetric about it);
+    # python-control's stability_margins counts it as a phase crossover, gm = 1 / |L(0)|.
+    # A constant L has no isolated crossing (python-control: none) and is left out.
+    constant = len(H.num) == 1 and len(H.den) == 1
+    if omega_range is None and H.num.lowest == H.den.lowest and not constant:
+        dc = float(H.num.coefficients[0]) / float(H.den.coefficients[0])
+        if dc < 0:
+            crossings.append(Crossing("phase", 0.0, float(-20.0 * np.log10(-dc)), 0.0))
     crossings.sort(key=lambda c: c.omega)
     gains = [c for c in crossings if c.kind == "gain"]
     phases = [c for c in crossings if c.kind == "phase"]

@@ -244,3 +244,35 @@ def test_unresolved_grid_is_reported(monkeypatch):
     with pytest.warns(AccuracyWarning, match="not fully resolved"):
         m = margins(L)
     assert not m.resolved and m.grid_points > 0
+
+
+@pytest.mark.parametrize(
+    "num,den",
+    [([-0.5], [1, 1]),                                  # L(0) = -0.5: gm = +6.02 dB at w = 0
+     ([15.7897, -38.9194], [1.0, 27.6139, 4985.8314, 122703.1639]),
+     ([674.8037, -870.5281, -1478.4367], [1.0, 2.3979, 0.0246, 0.0452]),  # w = 0 wins
+     ([-1.1002, -7.9851, -7.9998], [1.0, 0.076, 0.0379, 0.0014])],
+)
+def test_negative_dc_gain_is_a_phase_crossover_at_zero(num, den):
+    # regression: python-control reports a phase crossover at w = 0 when L(0) < 0 (the
+    # Nyquist curve crosses the negative real axis there); margins() reported gm = inf or
+    # the larger margin of another crossing
+    L = control.tf(num, den)
+    gm, pm, _, wpc, wgc, _ = control.stability_margins(L, method="poly")
+    m = margins(L)
+    assert m.gm_db == pytest.approx(20 * math.log10(gm), rel=1e-9, abs=1e-9)
+    assert m.w_pc == pytest.approx(wpc, abs=1e-12)
+    assert m.pm_deg == pytest.approx(pm, rel=1e-9, abs=1e-9)
+    assert m.crossings[0].kind == "phase" and m.crossings[0].omega == 0.0
+
+
+def test_negative_dc_gain_fractional_closed_form():
+    # L = -0.5 / (s^(1/2) + 1): L(0) = -0.5, |L(jw)| < 1 everywhere, Im L(jw) != 0 for w > 0
+    m = margins(-0.5 / (s ** Fraction(1, 2) + 1))
+    assert m.w_pc == 0.0 and m.gm_db == pytest.approx(20 * math.log10(2), rel=1e-14)
+    assert math.isinf(m.pm_deg) and len(m.crossings) == 1
+
+
+def test_negative_dc_gain_not_added_outside_an_explicit_range():
+    m = margins(control.tf([-0.5], [1, 1]), omega_range=(1e-3, 1e3))
+    assert math.isinf(m.gm_db) and m.crossings == ()
