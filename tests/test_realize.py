@@ -149,11 +149,19 @@ def test_reduce_reports_dropped_hsv_and_respects_bound():
     rsys, dropped = red
     assert rsys.nstates == 8
     assert dropped.size == 8
-    hsv = control.hsvd(sys)
+    # independent reference: gramians from scipy's Lyapunov solver, hsv = sqrt(eig(Wc Wo))
+    import scipy.linalg
+
+    A, B, C = sys.A, sys.B, sys.C
+    Wc = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
+    Wo = scipy.linalg.solve_continuous_lyapunov(A.T, -C.T @ C)
+    hsv = np.sqrt(np.sort(np.abs(np.linalg.eigvals(Wc @ Wo)))[::-1])
     np.testing.assert_allclose(red.hsv, hsv, rtol=1e-8)
-    np.testing.assert_allclose(dropped, np.sort(hsv)[::-1][8:], rtol=1e-8)
+    np.testing.assert_allclose(dropped, hsv[8:], rtol=1e-8)
     err = np.max(np.abs(_freq(rsys) - _freq(sys)))
-    assert err <= red.error_bound * (1 + 1e-6)
+    # Glover: sigma_{r+1} <= ||H - H_r||_inf <= 2 sum(dropped)
+    assert dropped[0] <= err <= red.error_bound * (1 + 1e-6)
+    np.testing.assert_allclose(red.error_bound, 2 * hsv[8:].sum(), rtol=1e-8)
 
 
 @pytest.mark.parametrize(("order", "exc"), [(0, ValueError), (99, ValueError), (2.5, TypeError)])
@@ -321,3 +329,19 @@ def test_realize_controller_bad_c2_order(c2_order):
     p, r, _ = _ls_canceller_fit(6)
     with pytest.raises(ValueError, match="c2_order"):
         fa.realize_controller(fa.fopid(0.5, 0.2, 0.5, 0.3, 0.5), _PR(p, r, 0.0), c2_order=c2_order)
+
+
+@pytest.mark.parametrize("n", [10, 16])
+def test_balanced_and_modal_well_conditioned_over_eight_decades(n):
+    # poles over 8 decades: cond(A) cannot be below the spread max|p|/min|p| = 1e8; the modal
+    # and balanced forms stay at it (near-normal A, eigenvector condition ~1), the companion
+    # form does not (the reason for its ConditioningWarning)
+    p, r, d = _ls_canceller_fit(n)
+    spread = np.abs(p).max() / np.abs(p).min()
+    for form in ("modal", "balanced"):
+        A = ss_from_pole_residue(p, r, d, form=form).A
+        assert np.linalg.cond(A) <= 10 * spread
+        assert np.linalg.cond(np.linalg.eig(A)[1]) <= 10
+    with pytest.warns(ConditioningWarning):
+        Ac = ss_from_pole_residue(p, r, d, form="controllable").A
+    assert np.linalg.cond(Ac) >= 1e6 * spread
