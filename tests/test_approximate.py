@@ -246,6 +246,22 @@ def test_error_against_independent_target():
         A.error_against(np.sqrt, omega=[0.0, 1.0])
 
 
+def test_zeros_count_and_tf_for_a_near_real_zero():
+    # regression: the zero nearest the origin (-1.6e-5, rounding left Im ~ 1e-13) was
+    # taken as complex and its conjugate added: 26 zeros for 25 poles, .tf() wrong by 100%
+    A = approximate(s ** Fraction(19, 20), method="optimal", order=25, band=(1e-3, 1e3))
+    assert A.is_stable
+    z_ctl = control.zeros(A.ss(form="modal"))  # python-control's own zeros
+    assert A.zeros.size == z_ctl.size == 25
+    w = np.geomspace(1e-3, 1e3, 200)
+    np.testing.assert_allclose(np.asarray(A.tf()(1j * w)).ravel(), pr_response(A, 1j * w),
+                               rtol=1e-6)
+    z, p, k = A.zpk()
+    np.testing.assert_allclose(k * np.prod(1j * w[:, None] - z, axis=1) /
+                               np.prod(1j * w[:, None] - p, axis=1), pr_response(A, 1j * w),
+                               rtol=1e-8)
+
+
 def test_unstable_model_is_loud():
     with pytest.warns(UnstableFitWarning):
         U = Approximation.from_pole_residue([1.0, -2.0], [1.0, 1.0], 0.0, band=(1e-1, 1e1),

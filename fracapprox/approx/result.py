@@ -118,12 +118,27 @@ def _newton_polish(z, p, r, d, iters: int = 6):
 
 
 def _symmetrise(z: np.ndarray, tol: float = 1e-8) -> np.ndarray:
-    """Make a set of roots of a real function exactly conjugate-symmetric."""
-    z = np.asarray(z, dtype=complex)
+    """Make a set of roots of a real function exactly conjugate-symmetric (same count).
+
+    Roots with ``|Im| <= tol |z|`` become real; the others are matched upper with
+    lower half-plane by a minimum-distance assignment and each pair is replaced by
+    its mean and the mean's conjugate; a root left without a partner (rounding put a
+    real root just off the axis) becomes real. Never duplicates or drops a root.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    z = np.asarray(z, dtype=complex).ravel()
     small = np.abs(z.imag) <= tol * np.maximum(np.abs(z), 1e-300)
-    real = z[small].real.astype(complex)
+    real = [z[small].real]
     up = z[~small & (z.imag > 0)]
-    return np.concatenate([real, up, up.conj()])
+    lo = z[~small & (z.imag < 0)]
+    pairs = np.zeros(0, dtype=complex)
+    if up.size and lo.size:
+        i, j = linear_sum_assignment(np.abs(up[:, None] - lo.conj()[None, :]))
+        pairs = 0.5 * (up[i] + lo[j].conj())
+        up, lo = np.delete(up, i), np.delete(lo, j)
+    real += [up.real, lo.real]
+    return np.concatenate([np.concatenate(real).astype(complex), pairs, pairs.conj()])
 
 
 class Approximation:
