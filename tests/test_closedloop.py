@@ -66,7 +66,7 @@ def test_paper_claims():
     for v, (kp, kd) in [(15, (0.1, 0.5)), (20, (0.1, 0.5)), (25, (0.1, 0.5)), (2, (0.05, 0.05))]:
         loop = fa.closed_loop(G1, fa.pid(kp, kd=kd) * fa.canceller(fa.nmp_zeros(G1), v))
         assert loop.stability.stable
-        info = fa.step_info(loop.step(t1).t, loop.step(t1).y, final_value=1.0)
+        info = fa.step_info(loop.step(t1), final_value=1.0)
         assert info["undershoot"] < 0.02
     G2 = fa.plants.example2()
     t2 = np.linspace(0, 10, 4001)
@@ -154,3 +154,33 @@ def test_control_effort_against_mpmath(example, v, kp, kd, ts_cut, ts_talbot):
     np.testing.assert_allclose(r.u, u_ref, rtol=0, atol=1e-11)
     assert np.all(np.abs(r.u - u_ref) <= r.error_u)
     assert r.impulse_u == 0.0 and r.method == "contour"
+
+
+@pytest.mark.parametrize("example, kp, kd", [(1, 0.1, 0.5), (1, 0.05, 0.05), (2, 5.0, 2.0)])
+def test_without_canceller_loops_are_unstable(example, kp, kd):
+    """The README's v = 1 contrast rows: each PD loop without the canceller is unstable.
+
+    Reference: roots of D_G + C2 N_G from the paper's printed coefficients (mpmath, 40 digits).
+    """
+    import mpmath as mp
+    from mpref import EX1_DEN, EX1_NUM, EX2_DEN, EX2_NUM, mpf_list, polyroots
+
+    num, den = (EX1_NUM, EX1_DEN) if example == 1 else (EX2_NUM, EX2_DEN)
+    mp.mp.dps = 40
+    N, D = mpf_list(num), mpf_list(den)
+    CN = [mp.mpf(0)] * (len(N) + 1)
+    for i, c in enumerate(N):  # (kd s + kp) N(s), descending
+        CN[i] += mp.mpf(kd) * c
+        CN[i + 1] += mp.mpf(kp) * c
+    char = list(D)
+    for i in range(1, len(CN) + 1):
+        char[-i] += CN[-i]
+    ref = np.array([complex(r) for r in polyroots(char)])
+    ref_rhp = np.sort_complex(ref[ref.real > 0])
+    assert ref_rhp.size > 0
+    G = fa.plants.example1() if example == 1 else fa.plants.example2()
+    loop = fa.closed_loop(G, fa.pid(kp, kd=kd) * fa.canceller(fa.nmp_zeros(G), 1))
+    assert not loop.stability.stable
+    with pytest.raises(UnstableSystemError) as exc:
+        loop.step([0.0, 1.0])
+    np.testing.assert_allclose(np.sort_complex(exc.value.poles), ref_rhp, rtol=1e-6)
