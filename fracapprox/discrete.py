@@ -89,7 +89,7 @@ def discretize(sys, dt: float, method: str = "tustin", prewarp: float | None = N
         css = to_ss(sys)  # integer-order, proper; otherwise a clear error (tau hint, approximate)
     else:
         try:
-            css = approximant_ss(sys)
+            css = approximant_ss(sys, name="sys")
         except TypeError:
             raise TypeError(
                 f"sys: expected an Approximation, a control.StateSpace/TransferFunction or an "

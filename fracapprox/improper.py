@@ -185,16 +185,31 @@ def plant_ss(G) -> control.StateSpace:
     return sys
 
 
-def approximant_ss(approx, form: str = "balanced") -> control.StateSpace:
-    """State space of an ``Approximation`` (pole-residue) or of a python-control model."""
-    if isinstance(approx, control.StateSpace):
-        return approx
-    if isinstance(approx, control.TransferFunction):
+def approximant_ss(approx, form: str = "balanced", *, name: str = "approx") -> control.StateSpace:
+    """State space of an ``Approximation`` (pole-residue) or of a python-control model.
+
+    A python-control model must be SISO and continuous-time (``dt = 0``); ``name``
+    is the argument named in the error message.
+    """
+    if isinstance(approx, (control.StateSpace, control.TransferFunction)):
+        if approx.ninputs != 1 or approx.noutputs != 1:
+            raise ValueError(
+                f"{name}: expected a SISO model (one input, one output), got "
+                f"{approx.ninputs} inputs and {approx.noutputs} outputs"
+            )
+        if approx.dt not in (0, None):
+            raise ValueError(
+                f"{name}: expected a continuous-time model, got a discrete one (dt = "
+                f"{approx.dt}); give the continuous approximant and discretise the result "
+                f"(fracapprox.discretize)"
+            )
+        if isinstance(approx, control.StateSpace):
+            return approx
         return control.tf2ss(approx)
     if all(hasattr(approx, a) for a in ("poles", "residues", "direct")):
         return ss_from_pole_residue(approx.poles, approx.residues, approx.direct, form=form)
     raise TypeError(
-        f"approx: expected a fracapprox Approximation or a control.StateSpace, "
+        f"{name}: expected a fracapprox Approximation or a control.StateSpace, "
         f"got {type(approx).__name__}"
     )
 

@@ -345,3 +345,22 @@ def test_balanced_and_modal_well_conditioned_over_eight_decades(n):
     with pytest.warns(ConditioningWarning):
         Ac = ss_from_pole_residue(p, r, d, form="controllable").A
     assert np.linalg.cond(Ac) >= 1e6 * spread
+
+
+def test_discrete_or_mimo_approximant_rejected():
+    # a discrete approximant would have its "s" multiplied in the z domain: silently wrong
+    import fracapprox as fa
+
+    c1 = control.ss(control.tf([3.0], [1.0, 3.0]))
+    c1d = control.sample_system(c1, 0.1)
+    mimo = control.ss(-np.eye(2), np.eye(2), np.eye(2), np.zeros((2, 2)))
+    G, C2 = fa.plants.example1(), fa.pid(0.1, kd=0.5)
+    t = np.linspace(0, 1, 11)
+    for bad, match in ((c1d, "continuous-time"), (control.tf(c1d), "continuous-time"),
+                       (mimo, "SISO")):
+        with pytest.raises(ValueError, match=f"approx: .*{match}"):
+            fa.realize_controller(C2, bad)
+        with pytest.raises(ValueError, match=f"approx: .*{match}"):
+            fa.compare(G, C2, fa.FracTF([3.0], [1.0, 3.0]), bad, t)
+    with pytest.raises(ValueError, match="sys: .*continuous-time"):
+        fa.discretize(c1d, 0.01)
