@@ -51,6 +51,12 @@ __all__ = ["Stability", "stability", "is_stable", "poles"]
 #: Largest degree in w = s**q for which the Matignon polynomial is used; above it the
 #: argument principle is used (companion matrices of degree > 400 lose accuracy and time).
 MAX_DEGREE = 400
+#: A pole with ``|Re p| <= AXIS_TOL |p|`` lies on the imaginary axis to rounding (a
+#: marginally stable system, reported unstable): refined simple poles are accurate to
+#: ~1e-15 relative (a double pole on the axis splits by up to ~eps**0.5, but
+#: symmetrically, so one of the pair stays on or right of the axis: (s^2 + 1)^2 gives
+#: Re p = +2.6e-12); only damping ratios below 1e-10 are affected (conservatively).
+AXIS_TOL = 1e-10
 
 
 @dataclass(frozen=True)
@@ -60,7 +66,9 @@ class Stability:
     Attributes
     ----------
     stable : bool
-        True when every pole on the principal sheet has ``Re s < 0``.
+        True when every pole on the principal sheet has ``Re s < 0``, by more than
+        rounding: ``Re p < -AXIS_TOL |p|`` (poles on the imaginary axis, e.g. of
+        ``1/(s^2 + 1)``, are marginal and reported unstable).
     poles : numpy.ndarray
         Zeros of the characteristic pseudo-polynomial on the principal sheet
         (``|arg s| < pi``), refined by Newton's method; sorted by decreasing
@@ -93,8 +101,8 @@ class Stability:
 
     @property
     def unstable_poles(self) -> np.ndarray:
-        """Poles with ``Re s >= 0``."""
-        return self.poles[self.poles.real >= 0]
+        """Poles with ``Re s >= 0`` (to rounding: ``Re p >= -AXIS_TOL |p|``)."""
+        return self.poles[self.poles.real >= -AXIS_TOL * np.abs(self.poles)]
 
 
 def _lcm(values) -> int:
@@ -172,7 +180,7 @@ def stability(T, *, max_degree: int = MAX_DEGREE, method: str = "auto") -> Stabi
         margin = 0.0
     order = np.lexsort((-poles.imag, -poles.real))
     poles = poles[order]
-    stable = (not origin) and bool(np.all(poles.real < 0))
+    stable = (not origin) and bool(np.all(poles.real < -AXIS_TOL * np.abs(poles)))
     return Stability(
         stable=stable, poles=poles, q=q, margin=margin, method=used, degree=deg_used,
         residual=resid,

@@ -227,7 +227,8 @@ def mp_newton_principal_poles(T: fa.FracTF, dps: int = 30) -> np.ndarray:
                 if abs(step) < mp.mpf(10) ** (3 - dps) * abs(w):
                     break
             ws.append(w)
-        distinct = min(abs(a - b) / abs(a) for i, a in enumerate(ws) for b in ws[i + 1:])
+        distinct = min((abs(a - b) / abs(a) for i, a in enumerate(ws) for b in ws[i + 1:]),
+                       default=1.0)
         assert distinct > 1e-8, "two Newton runs converged to the same root"
         return np.array([complex(w**N) for w in ws if abs(mp.arg(w)) <= mp.pi / N])
 
@@ -245,3 +246,18 @@ def test_every_paper_loop_poles_agree_with_mpmath_newton(loop):
     ref = mp_newton_principal_poles(T)
     assert match(r.poles, ref) < 1e-12 and match(ref, r.poles) < 1e-12
     assert r.stable == bool(np.all(ref.real < 0))
+
+
+@pytest.mark.parametrize(
+    "den",
+    [{0: -1.7111726585356295, 2: -0.38399949737023115},   # -(0.384 s^2 + 1.71): +-2.11j
+     {0: 18.55785462530063, 2: 1.1892531633542947},
+     {0: 1.0, 1: 1.0, 2: 1.0, 3: 1.0},                      # (s + 1)(s^2 + 1)
+     {0: 1.0, 2: 2.0, 4: 1.0}],                             # (s^2 + 1)^2
+)
+def test_poles_on_the_imaginary_axis_are_not_stable(den):
+    # regression: the verdict followed the sign of the rounding error of Re p (-2.5e-32 gave
+    # "stable" for the first one); closed form: these have poles exactly on the axis
+    r = fa.stability(fa.FracTF(1.0, den))
+    assert not r.stable and r.unstable_poles.size >= 2
+    np.testing.assert_allclose(r.unstable_poles.real, 0, atol=1e-11)
