@@ -96,6 +96,22 @@ def test_double_pole_callable():
     np.testing.assert_allclose(r.y, ref, atol=1e-13, rtol=0)
 
 
+@pytest.mark.parametrize("den2", [[1.0, 2.0, 5.0], [1.0, 1.0]])
+def test_double_poles_of_a_fractf(den2):
+    # step of 1/((s^2+2s+5)^2 (s^0.5+1)) (double pair -1+-2j) and 1/((s+1)^2 (s^0.5+1))
+    # (double pole on the branch cut) through the public API (poles from fa.stability, the
+    # residue N/D' is infinite there); reference mpmath Talbot (enclosed at these |Im p| t)
+    T = fa.FracTF(1.0, den2) ** 2 * fa.FracTF(1.0, {Fraction(1, 2): 1.0, 0: 1.0})
+    t = np.array([0.3, 2.0, 7.0])
+    r = fa.step(T, t)
+    mp.mp.dps = 30
+    ref = [float(mp.invertlaplace(lambda s: 1 / (s * polyval(mpf_list(den2), s) ** 2
+                                              * (mp.sqrt(s) + 1)), tt, method="talbot",
+                                  degree=int(1.7 * 2 * tt + 60))) for tt in t]
+    np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-13)
+    assert np.all(np.abs(r.y - ref) <= r.error_estimate)
+
+
 # ---------------------------------------------------- integer orders: routing
 
 
