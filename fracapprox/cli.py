@@ -381,12 +381,22 @@ def main(argv=None) -> int:
     from .cli_design import run as _run_design
 
     handlers["design"] = _run_design
+    shown = warnings.showwarning
+    warnings.showwarning = _show_warning
     try:
         return handlers[args.command](args)
     except (ValueError, TypeError, OSError, ArithmeticError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"fracapprox: error: {msg}", file=sys.stderr)
         return 2
+    finally:
+        warnings.showwarning = shown
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """Warnings as one line ``fracapprox: warning: ...`` (no source line, no file path)."""
+    text = str(message).splitlines()[0] if str(message) else category.__name__
+    print(f"fracapprox: warning: {text} ({category.__name__})", file=sys.stderr)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -157,3 +157,31 @@ def test_console_script_bad_args_no_traceback(tmp_path):
     assert r.returncode == 2
     assert "Traceback" not in r.stderr
     assert "order" in r.stderr
+
+
+def test_example_1_writes_fig3_and_fig4(tmp_path, capsys):
+    assert main(["--quiet", "example", "1", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    for name in ("fig3.png", "fig4.png"):
+        assert (tmp_path / name).stat().st_size > 0
+        assert name in out
+
+
+def test_warnings_are_one_line(monkeypatch, capsys):
+    import warnings
+
+    import fracapprox.cli as cli
+
+    def noisy(args):
+        warnings.warn("first line of a long warning\nsecond line", fa.AccuracyWarning,
+                      stacklevel=2)
+        return 0
+
+    monkeypatch.setattr(cli, "_cmd_fit", noisy)
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        assert main(["fit", "--zero", "8", "--v", "2", "--out", "x.json"]) == 0
+    err = capsys.readouterr().err
+    assert err.splitlines() == [
+        "fracapprox: warning: first line of a long warning (AccuracyWarning)"]
+    assert warnings.showwarning is not cli._show_warning  # restored after main
