@@ -227,6 +227,8 @@ def invert_fractf(
     """
     y = np.empty(t.shape)
     err = np.zeros(t.shape)
+    if F.num.is_zero:  # e.g. 0 * T: the response is 0 (no relative degree to take)
+        return TimeResponse(t=t, y=np.zeros(t.shape), error_estimate=err, method=method)
     zero = t == 0
     if np.any(zero):
         y[zero] = _initial_value(F)

@@ -323,3 +323,12 @@ def test_bad_callable_and_overflow_raise_instead_of_nan():
     T = fa.feedback(fa.pid(5, kd=2) * P)
     with pytest.raises(ValueError, match="t = 0"):
         fa.step(T, [1e-40, 1.0])
+
+
+def test_zero_fractional_system_has_zero_response():
+    # regression: 0 * T with fractional exponents raised "the zero transfer function has no
+    # relative degree" (the integer-order zero worked)
+    Z = fa.FracTF(0.0, {Fraction(1, 2): 1.0, 0: 1.0})
+    for fn in (fa.step, fa.impulse, fa.response):
+        for m in ("auto", "dehoog", "talbot"):
+            np.testing.assert_array_equal(fn(Z, [0.0, 0.5, 3.0], method=m).y, 0.0)
