@@ -30,8 +30,13 @@ def _as_ty(resp, y=None) -> tuple[np.ndarray, np.ndarray]:
             ) from None
     else:
         t = resp
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float)
+    try:
+        t = np.asarray(t, dtype=float)
+        y = np.asarray(y, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(
+            "resp: t and y must be real numeric 1-D arrays (take y.real of a complex response)"
+        ) from None
     if t.ndim != 1 or y.shape != t.shape or t.size < 2:
         raise ValueError(
             f"resp: t and y must be 1-D arrays of the same length >= 2, got shapes "

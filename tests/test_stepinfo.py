@@ -53,3 +53,11 @@ def test_accepts_closed_loop_response():
     r = fa.closed_loop(G, control.tf([2.0, 1.0], [0.1, 1.0])).step(np.linspace(0, 15, 1501))
     assert fa.step_info(r) == fa.step_info(r.t, r.y)
     assert fa.peak_effort(r) == fa.peak_effort(r.t, r.u)
+
+
+def test_non_numeric_input_named():
+    # regression: complex or text input gave numpy's bare "float() argument must be ..."
+    with pytest.raises(TypeError, match="resp: t and y must be real"):
+        fa.step_info([0.0, 1.0, 2.0], [0.0, 1j, 1.0])
+    with pytest.raises(TypeError, match="resp"):
+        fa.step_info("ab")
