@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import re
+import warnings
 from pathlib import Path
 
 import control
@@ -25,7 +26,7 @@ import numpy as np
 import scipy.io
 import scipy.signal
 
-from .exceptions import FracApproxError
+from .exceptions import AccuracyWarning, FracApproxError
 from .improper import approximant_ss
 
 __all__ = ["to_sos", "save", "load", "export_c", "FORMAT_VERSION"]
@@ -147,6 +148,12 @@ def to_sos(sys_d) -> np.ndarray:
     Poles are ``eig(A)``, zeros the invariant zeros (python-control
     ``zeros``, SLICOT AB08ND), the gain is matched to the state-space
     response at a point of the unit circle away from poles and zeros.
+
+    Warns
+    -----
+    AccuracyWarning
+        If the SOS response deviates from ``sys_d`` by more than ``SOS_RTOL``
+        (relative, 40 log-spaced points of the unit circle, checked on every call).
     """
     sys_d = _discrete_ss(sys_d)
     A = np.asarray(sys_d.A, dtype=float)
@@ -164,7 +171,33 @@ def to_sos(sys_d) -> np.ndarray:
     # H(z) = k prod(z - z_i) / prod(z - p_i); in z^-1 sections the extra z^(n_p - n_z) is a delay
     ratio = np.exp(np.sum(np.log(z0 - z)) - np.sum(np.log(z0 - p)))
     k = (h0 / ratio).real
-    return _sections_from_zpk(z, p, k)
+    sos = _sections_from_zpk(z, p, k)
+    _check_sos(sos, sys_d)
+    return sos
+
+
+#: :func:`to_sos` warns when its sections deviate from the state space by more than this
+#: (pointwise relative error on the unit circle; measured 2e-12 .. 7e-9 for canceller fits of
+#: order 6 .. 20 at dt = 1e-2 .. 1e-5).
+SOS_RTOL = 1e-6
+
+
+def _check_sos(sos: np.ndarray, sys_d) -> float:
+    """Max relative deviation of the SOS response from ``sys_d`` on 40 points of the unit circle."""
+    theta = np.geomspace(1e-6, 3.1, 40)
+    _, h = scipy.signal.sosfreqz(sos, worN=theta)
+    ref = np.asarray(sys_d(np.exp(1j * theta))).ravel()
+    floor = 1e-12 * max(float(np.max(np.abs(ref))), 1e-300)
+    err = float(np.max(np.abs(h - ref) / np.maximum(np.abs(ref), floor)))
+    if not err <= SOS_RTOL:
+        warnings.warn(
+            f"to_sos: the second-order sections deviate from the state space by {err:.2e} "
+            f"(relative, on the unit circle); the zeros/poles of sys_d are ill-conditioned "
+            f"(check its minimality, e.g. fracapprox.reduce before discretising)",
+            AccuracyWarning,
+            stacklevel=3,
+        )
+    return err
 
 
 # ------------------------------------------------------------------- save / load

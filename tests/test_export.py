@@ -284,3 +284,22 @@ def test_discretize_transfer_functions_and_bad_sys():
         fa.discretize([1.0, 2.0], dt)
     with pytest.raises(TypeError, match="prewarp"):
         fa.discretize(control.tf([1.0], [1.0, a]), dt, prewarp="fast")
+
+
+def test_to_sos_warns_when_sections_do_not_reproduce_the_model(sys_d, monkeypatch):
+    import fracapprox.export as ex
+
+    real = ex._sections_from_zpk
+
+    def perturbed(z, p, k):
+        sos = real(z, p, k)
+        sos[-1, 4] *= 1 + 1e-4  # move one pole: the cascade no longer equals sys_d
+        return sos
+
+    monkeypatch.setattr(ex, "_sections_from_zpk", perturbed)
+    with pytest.warns(fa.AccuracyWarning, match="deviate"):
+        fa.to_sos(sys_d)
+    monkeypatch.setattr(ex, "_sections_from_zpk", real)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fa.to_sos(sys_d)  # the real sections: no warning
