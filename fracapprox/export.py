@@ -373,8 +373,9 @@ def load(path):
     -------
     Approximation or control.StateSpace
         An ``Approximation`` (same poles, residues, direct term, band, method,
-        error, info) for approximation files, a ``StateSpace`` otherwise (with
-        ``dt`` for discrete models).
+        error, info; the saved ``target`` description is in ``info["target"]``,
+        so saving it again keeps it) for approximation files, a ``StateSpace``
+        otherwise (with ``dt`` for discrete models).
 
     Raises
     ------
@@ -390,10 +391,13 @@ def load(path):
         if kind == "approximation":
             from .approx.result import Approximation
 
+            info = dict(data.get("info") or {})
+            if data.get("target") is not None:
+                info.setdefault("target", data["target"])  # so that save(load(f)) keeps it
             return Approximation.from_pole_residue(
                 _uc(data["poles"]), _uc(data["residues"]), float(data["direct"]),
                 band=tuple(data["band"]), method=data["method"],
-                error=_error_obj(data.get("error")), info=data.get("info", {}),
+                error=_error_obj(data.get("error")), info=info,
             )
         if kind == "statespace":
             return _ss_from(data["ss"])

@@ -303,3 +303,15 @@ def test_to_sos_warns_when_sections_do_not_reproduce_the_model(sys_d, monkeypatc
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         fa.to_sos(sys_d)  # the real sections: no warning
+
+
+@pytest.mark.parametrize("suffix", [".json", ".mat"])
+def test_target_survives_load_and_save_again(approx, tmp_path, suffix):
+    first = fa.save(approx, tmp_path / f"a{suffix}", target="C1 = 1/Q(8.2057, 20)")
+    back = fa.load(first)
+    assert back.info["target"] == "C1 = 1/Q(8.2057, 20)"
+    again = fa.load(fa.save(back, tmp_path / f"b{suffix}"))
+    assert again.info["target"] == "C1 = 1/Q(8.2057, 20)"
+    np.testing.assert_array_equal(again.error.omega, approx.error.omega)
+    for key, value in approx.info.items():  # the fitter's own info is kept as well
+        assert str(again.info[key]) == str(value)
