@@ -306,8 +306,9 @@ def reduce(sys, order: int) -> ReducedModel:
 
     Parameters
     ----------
-    sys : control.StateSpace or control.TransferFunction
-        Stable continuous-time SISO model.
+    sys : control.StateSpace, control.TransferFunction or Approximation
+        Stable continuous-time SISO model (an ``Approximation`` is realised in
+        modal form first).
     order : int
         Number of states to keep, ``1 <= order <= sys.nstates``.
 
@@ -326,8 +327,12 @@ def reduce(sys, order: int) -> ReducedModel:
     """
     if isinstance(sys, control.TransferFunction):
         sys = control.tf2ss(sys)
+    elif all(hasattr(sys, a) for a in ("poles", "residues", "direct")):  # an Approximation
+        sys = ss_from_pole_residue(sys.poles, sys.residues, sys.direct, form="modal")
     if not isinstance(sys, control.StateSpace):
-        raise TypeError(f"sys: expected a control.StateSpace, got {type(sys).__name__}")
+        raise TypeError(
+            f"sys: expected a control.StateSpace or an Approximation, got {type(sys).__name__}"
+        )
     if sys.dt not in (0, None):
         raise ValueError("sys: reduce() handles continuous-time models; reduce before discretising")
     n = sys.nstates

@@ -364,3 +364,15 @@ def test_discrete_or_mimo_approximant_rejected():
             fa.compare(G, C2, fa.FracTF([3.0], [1.0, 3.0]), bad, t)
     with pytest.raises(ValueError, match="sys: .*continuous-time"):
         fa.discretize(c1d, 0.01)
+
+
+def test_reduce_accepts_an_approximation():
+    import fracapprox as fa
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        a = fa.approximate(fa.canceller(8.2057, 20), order=12, band=(1e-2, 1e3))
+        red = reduce(a, 6)
+    assert red.sys.nstates == 6 and red.dropped.size == 6
+    err = np.max(np.abs(_freq(red.sys) - a(1j * W)))  # against the fit's own pole-residue sum
+    assert red.dropped[0] <= err <= red.error_bound * (1 + 1e-6)
