@@ -195,7 +195,10 @@ def _control_response(sys, t: np.ndarray, kind: str) -> np.ndarray:
     import control
 
     fn = control.step_response if kind == "step" else control.impulse_response
-    uniform = t.size > 2 and np.allclose(np.diff(t), (t[-1] - t[0]) / (t.size - 1))
+    # strictly uniform only (np.allclose's absolute tolerance 1e-8 let tiny non-uniform grids
+    # through, and python-control then silently simulated them as uniform)
+    uniform = t.size > 2 and bool(np.max(np.abs(t - np.linspace(t[0], t[-1], t.size)))
+                                  <= 16 * np.finfo(float).eps * t[-1])
     if t[0] == 0 and (uniform or t.size == 2):
         return np.asarray(fn(sys, T=t).outputs, dtype=float).reshape(-1)
     ss = control.ss(sys)

@@ -136,6 +136,14 @@ def test_integer_order_nonuniform_times():
     np.testing.assert_allclose(fa.step(G, t).y, ref, atol=1e-13, rtol=0)
 
 
+def test_integer_order_tiny_nonuniform_times_not_taken_as_uniform():
+    # regression: np.allclose's atol = 1e-8 called [0, 1e-9, 5e-9, 6e-9] uniform and
+    # python-control simulated it on a uniform grid (y(1e-9) reported as 2e-9)
+    t = np.array([0.0, 1e-9, 5e-9, 6e-9])
+    np.testing.assert_allclose(fa.step(control.tf([1.0], [1.0, 1.0]), t).y, -np.expm1(-t),
+                               rtol=1e-12, atol=0)
+
+
 @pytest.mark.parametrize("num, den", [
     ([2.0, 1.0], [1.0, 0.4, 9.0, 1.0]),
     ([140.0], [1.0, 0.35, 140.0]),  # lightly damped
