@@ -91,8 +91,9 @@ def approximated_loop(G, C2, approx, *, form: str = "balanced") -> ApproximatedL
     """
     if not frac(C2).is_integer_order:
         raise NotIntegerOrderError(
-            "C2: compare() needs an integer-order C2 (PD/PID); for a FOPID approximate it "
-            "and pass C2 = approximate(C2, ...).tf() or use realize_controller"
+            "C2: compare() needs an integer-order C2 (PD/PID); for a FOPID, realise the whole "
+            "controller with fracapprox.realize_controller(C2, approx) and close the loop "
+            "with python-control (control.feedback)"
         )
     c1 = approximant_ss(approx, form=form)
     g = plant_ss(G)
