@@ -26,6 +26,7 @@ import warnings
 
 import numpy as np
 from scipy.optimize import brentq
+from scipy.special import logsumexp
 
 from .exceptions import AccuracyWarning
 from .fracpoly import FracPoly
@@ -38,6 +39,8 @@ MAX_PHASE_STEP = 0.3
 GRID_SIZES = (160, 320, 640, 1280)
 #: Half-width added to the strip |Im zeta| <= pi so that zeros on the cut are found.
 EDGE = 1e-3
+#: Largest |log |s|| searched (exp(-700) ~ 1e-304: smaller or larger moduli are not doubles).
+LOG_LIMIT = 700.0
 
 
 def newton_refine(D: FracPoly, s0: np.ndarray, iters: int = 40) -> np.ndarray:
@@ -85,29 +88,40 @@ def _exp_poly(D: FracPoly):
     a = np.array([float(e) for e in D.exponents])
     c = np.asarray(D.coefficients, dtype=float)
 
+    # Newton iterates that wander far out overflow exp: inf/nan there, never a warning
     def F(z):
         z = np.asarray(z, dtype=complex)
-        return np.exp(np.multiply.outer(z, a)) @ c
+        with np.errstate(over="ignore", invalid="ignore"):
+            return np.exp(np.multiply.outer(z, a)) @ c
 
     def dF(z):
         z = np.asarray(z, dtype=complex)
-        return np.exp(np.multiply.outer(z, a)) @ (c * a)
+        with np.errstate(over="ignore", invalid="ignore"):
+            return np.exp(np.multiply.outer(z, a)) @ (c * a)
 
     return F, dF
 
 
 def _annulus(D: FracPoly) -> tuple[float, float]:
     a = np.array([float(e) for e in D.exponents])
-    c = np.abs(np.asarray(D.coefficients, dtype=float))
+    logc = np.log(np.abs(np.asarray(D.coefficients, dtype=float)))
     n = len(a) - 1
 
-    def outer(logR):
-        return np.sum(c[:n] / c[n] * np.exp((a[:n] - a[n]) * logR)) - 1.0
+    # the dominant-term equations in log form (logsumexp: no overflow for any log|s|)
+    def outer(logR):  # log sum_{k<n} |c_k/c_n| R^(a_k - a_n); decreasing
+        return logsumexp((a[:n] - a[n]) * logR + logc[:n] - logc[n])
 
-    def inner(logr):
-        return np.sum(c[1:] / c[0] * np.exp(a[1:] * logr)) - 1.0
+    def inner(logr):  # log sum_{k>0} |c_k/c_0| r^(a_k); increasing
+        return logsumexp(a[1:] * logr + logc[1:] - logc[0])
 
+    # widen the bracket until it holds (it was fixed at [-50, 50], which silently left out
+    # zeros with |s| < 2e-22, e.g. the RHP pole 1e-42 of 1/(s + s^(1/7) - 1e-6)); beyond
+    # LOG_LIMIT |s| is not representable anyway
     lo, hi = -50.0, 50.0
+    while lo > -LOG_LIMIT and not (inner(lo) < 0 and outer(lo) > 0):
+        lo = max(2 * lo, -LOG_LIMIT)
+    while hi < LOG_LIMIT and not (outer(hi) < 0 and inner(hi) > 0):
+        hi = min(2 * hi, LOG_LIMIT)
     logR = brentq(outer, lo, hi) if outer(lo) > 0 > outer(hi) else hi
     logr = brentq(inner, lo, hi) if inner(lo) < 0 < inner(hi) else lo
     return logr - 0.01, logR + 0.01
@@ -145,6 +159,10 @@ def principal_zeros_argument_principle(D: FracPoly) -> np.ndarray:
     """
     if len(D) < 2:
         return np.zeros(0, dtype=complex)
+    # balance first: s = rho t, rho = |c_0 / c_n|**(1 / a_n) (the geometric mean of the zero
+    # moduli), coefficients rescaled in logs and normalised, so that F = D(exp(zeta)) neither
+    # over- nor underflows for extreme coefficients (1e-200 + s + 1e200 s^2)
+    D, log_rho = _balanced(D)
     F, dF = _exp_poly(D)
     x0, x1 = _annulus(D)
     y = math.pi + EDGE
@@ -155,7 +173,8 @@ def principal_zeros_argument_principle(D: FracPoly) -> np.ndarray:
     abs_c = np.abs(np.asarray(D.coefficients, dtype=float))
 
     def is_zero(z):
-        scale = np.exp(np.multiply.outer(z.real, scale_exps)) @ abs_c
+        with np.errstate(over="ignore", invalid="ignore"):
+            scale = np.exp(np.multiply.outer(z.real, scale_exps)) @ abs_c
         inside = (np.abs(z.imag) < y) & (z.real > x0) & (z.real < x1)
         return np.isfinite(z) & inside & (np.abs(F(z)) <= 1e-9 * scale)
 
@@ -195,8 +214,20 @@ def principal_zeros_argument_principle(D: FracPoly) -> np.ndarray:
             stacklevel=3,
         )
     principal = found[np.abs(found.imag) <= math.pi * (1 + 1e-12)]
-    s_vals = np.exp(principal)
-    return _unique(s_vals, tol=1e-9)
+    # duplicates (one zero on the cut seen from both lips) merged relatively: a close pair
+    # -1.5e-4 +- 1.7e-12j (relative gap 2e-8) was merged by an absolute tolerance
+    return _unique(np.exp(principal), tol=1e-9, relative=True) * math.exp(log_rho)
+
+
+def _balanced(D: FracPoly) -> tuple[FracPoly, float]:
+    """``D(rho t)`` with ``rho = |c_0 / c_n|**(1 / (a_n - a_0))``, scaled to max |coef| 1."""
+    a = np.array([float(e) for e in D.exponents])
+    c = np.asarray(D.coefficients, dtype=float)
+    logc = np.log(np.abs(c))
+    log_rho = (logc[0] - logc[-1]) / (a[-1] - a[0])
+    logs = logc + a * log_rho
+    coefs = np.sign(c) * np.exp(logs - np.max(logs))
+    return FracPoly._from_dict(dict(zip(D.exponents, coefs.tolist()))), float(log_rho)
 
 
 def _newton_zeta(F, dF, z, known: np.ndarray, iters: int = 60) -> np.ndarray:
@@ -212,9 +243,9 @@ def _newton_zeta(F, dF, z, known: np.ndarray, iters: int = 60) -> np.ndarray:
     return z
 
 
-def _unique(z: np.ndarray, tol: float = 1e-7) -> np.ndarray:
+def _unique(z: np.ndarray, tol: float = 1e-7, relative: bool = False) -> np.ndarray:
     out: list[complex] = []
     for v in z:
-        if all(abs(v - u) > tol * max(1.0, abs(u)) for u in out):
+        if all(abs(v - u) > tol * (abs(u) if relative else max(1.0, abs(u))) for u in out):
             out.append(complex(v))
     return np.array(out, dtype=complex)

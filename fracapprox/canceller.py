@@ -16,6 +16,7 @@ phase zero: application to flexible-link robots" (``shared/paper.md``).
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Sequence
 from fractions import Fraction
@@ -168,9 +169,13 @@ def polynomial_roots(coefs: np.ndarray) -> np.ndarray:
     n = len(c) - 1
     if n < 1:
         return np.zeros(nzero, dtype=complex)
-    rho = (abs(c[-1]) / abs(c[0])) ** (1.0 / n)
-    scaled = c * rho ** np.arange(n, -1, -1)
-    r = np.roots(scaled / np.max(np.abs(scaled))) * rho
+    # in logs, so that extreme coefficients (1e-200 s^2 + s + 1e200) neither under- nor
+    # overflow: log|c_k rho^(n-k)| normalised by its maximum before exponentiating
+    log_rho = (math.log(abs(c[-1])) - math.log(abs(c[0]))) / n
+    with np.errstate(divide="ignore"):
+        logs = np.log(np.abs(c)) + log_rho * np.arange(n, -1, -1)
+    scaled = np.sign(c) * np.exp(logs - np.max(logs))
+    r = np.roots(scaled) * math.exp(log_rho)
     r = _polish(c, r)
     return np.concatenate([r, np.zeros(nzero, dtype=complex)])
 

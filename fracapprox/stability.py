@@ -114,9 +114,10 @@ def _relative_residual(D: FracPoly, p: np.ndarray) -> np.ndarray:
         return np.zeros(0)
     absp = np.abs(p)
     scale = np.zeros(p.shape)
-    for c, e in D.terms():
-        scale = scale + abs(c) * absp ** float(e)
-    return np.abs(D(p)) / np.where(scale == 0, 1.0, scale)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for c, e in D.terms():
+            scale = scale + abs(c) * absp ** float(e)
+        return np.abs(D(p)) / np.where(scale == 0, 1.0, scale)
 
 
 def _split_origin(D: FracPoly, N: FracPoly) -> tuple[FracPoly, bool]:

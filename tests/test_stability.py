@@ -8,6 +8,7 @@ orders, and mpmath.polyroots at 40 digits on the polynomial in w = s^q.
 from __future__ import annotations
 
 import math
+import warnings
 from fractions import Fraction
 
 import control
@@ -261,3 +262,28 @@ def test_poles_on_the_imaginary_axis_are_not_stable(den):
     r = fa.stability(fa.FracTF(1.0, den))
     assert not r.stable and r.unstable_poles.size >= 2
     np.testing.assert_allclose(r.unstable_poles.real, 0, atol=1e-11)
+
+
+@pytest.mark.parametrize(
+    "den",
+    [{0: -1e-6, Fraction(1, 7): 1.0, 1: 1.0},    # RHP pole ~1e-42: outside the old [e^-50, e^50]
+     {0: 1e-200, 1: 1.0, 2: 1e200},              # poles 1e-200 exp(+-2 pi i / 3)
+     {0: 1e200, 1: 1.0, 2: 1e-200},              # poles 1e200 exp(+-2 pi i / 3)
+     {0: 0.010558365169183048, 1: 69.633029945315,
+      Fraction(11, 5): -0.029878184407751262, Fraction(14, 5): -4.073997772616587}],
+)
+def test_argument_principle_wide_scales_and_close_pairs(den):
+    # regressions of the argument principle: a zero with |s| < 2e-22 was outside its annulus
+    # (reported stable), extreme coefficients overflowed exp (warnings, lost zeros), and a
+    # close pair -1.5e-4 +- 1.7e-12j was merged by an absolute tolerance
+    T = fa.FracTF(1.0, den)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = fa.stability(T, method="argument-principle")
+    if abs(math.log10(abs(den[0]))) < 100:
+        ref = mp_newton_principal_poles(T, dps=60)
+    else:  # c (t^2 + t + 1) with t = s / rho, rho = sqrt(c0 / c2): closed form
+        rho = math.sqrt(den[0]) / math.sqrt(den[2])
+        ref = rho * np.exp(2j * math.pi / 3 * np.array([1, -1]))
+    assert match(r.poles, ref) < 1e-9 and match(ref, r.poles) < 1e-9
+    assert r.stable == bool(np.all(ref.real < 0))
