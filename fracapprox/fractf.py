@@ -37,7 +37,7 @@ def _as_poly(x, name: str, exponent_tol: float | None) -> FracPoly:
     if isinstance(x, Mapping):
         return FracPoly(x, exponent_tol=exponent_tol, name=name)
     if isinstance(x, numbers.Number) and not isinstance(x, (bool, np.bool_)):
-        return FracPoly.constant(x) if x != 0 else FracPoly()
+        return FracPoly({0: x}, name=name)  # names num/den in errors (NaN, inf, complex)
     if isinstance(x, (list, tuple, np.ndarray)):
         arr = np.asarray(x)
         if arr.ndim == 1 and arr.size and all(

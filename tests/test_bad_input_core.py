@@ -253,3 +253,13 @@ def test_zero_plant_has_no_zeros():
     for call in (lambda: nmp_zeros(G0), lambda: partial_cancel(G0, 2)):
         with pytest.raises(ValueError, match=r"G.num: the plant is identically zero"):
             call()
+
+
+def test_scalar_num_den_named_in_errors():
+    # were reported as 'constant: ...' (the helper's name, not the argument)
+    with pytest.raises(ValueError, match=r"^num: coefficients must be finite"):
+        FracTF(NAN)
+    with pytest.raises(ValueError, match=r"^den: coefficients must be finite"):
+        FracTF(1.0, INF)
+    with pytest.raises(TypeError, match=r"^num: coefficients must be real"):
+        FracTF(1j)
