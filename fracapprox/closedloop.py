@@ -28,12 +28,12 @@ from .exceptions import ImproperSystemError
 from .fracpoly import FracPoly
 from .fractf import FracTF, frac
 from .timeresp import (
-    CONTROL_REL_ERROR,
     _check_method,
     _control_response,
     _poles,
     _raise_unstable,
     check_times,
+    control_error,
     invert_fractf,
 )
 
@@ -143,8 +143,7 @@ class ClosedLoop:
         if integer and method in ("auto", "python-control"):
             y = _control_response(self.T.to_control(), t, "step")
             u = _control_response(FU.to_control(), t, "impulse")
-            ey = CONTROL_REL_ERROR * np.max(np.abs(y)) * np.ones(t.shape)
-            eu = CONTROL_REL_ERROR * np.max(np.abs(u)) * np.ones(t.shape)
+            ey, eu = control_error(y), control_error(u)
             return ClosedLoopResponse(t, y, u, k, ey, eu, "python-control")
         m = "contour" if method == "auto" else method
         ry = invert_fractf(FY, t, method=m, poles=poles, cut=cut)

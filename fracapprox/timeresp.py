@@ -49,6 +49,18 @@ METHODS = ("auto", "contour", "python-control", "dehoog", "talbot")
 CONTROL_REL_ERROR = 1e3 * np.finfo(float).eps
 
 
+def control_error(y: np.ndarray) -> np.ndarray:
+    """Error estimate of an exact (matrix-exponential) simulation: round-off only.
+
+    ``eps (1000 + n) max|y|`` per point: ``CONTROL_REL_ERROR`` plus ``eps`` per
+    time step of python-control's recursion ``x_(k+1) = Ad x_k + Bd u_k``, whose
+    round-off accumulates over the ``n`` steps (measured: 6e-12 after 4e5 steps
+    of a mode with damping 1e-5, where ``1000 eps max|y|`` alone gave 4e-13).
+    """
+    n = y.size
+    return (CONTROL_REL_ERROR + n * np.finfo(float).eps) * np.max(np.abs(y)) * np.ones(y.shape)
+
+
 @dataclass(frozen=True)
 class TimeResponse:
     """A time response with its error estimate.
@@ -296,7 +308,7 @@ def _route(F: FracTF, t: np.ndarray, method: str, kind: str, sys_for_control, wh
     _raise_unstable(poles, what, allow_unstable, strict)
     if integer and method in ("auto", "python-control"):
         y = _control_response(sys_for_control(), t, kind)
-        err = CONTROL_REL_ERROR * np.max(np.abs(y)) * np.ones(t.shape)
+        err = control_error(y)
         return TimeResponse(t=t, y=y, error_estimate=err, method="python-control")
     m = "contour" if method == "auto" else method
     # the nonzero poles of F are those of pole_source (F = T/s, T or F itself)

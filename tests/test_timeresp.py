@@ -340,3 +340,23 @@ def test_zero_fractional_system_has_zero_response():
     for fn in (fa.step, fa.impulse, fa.response):
         for m in ("auto", "dehoog", "talbot"):
             np.testing.assert_array_equal(fn(Z, [0.0, 0.5, 3.0], method=m).y, 0.0)
+
+
+def test_python_control_error_estimate_covers_long_recursions():
+    # regression: the estimate was 1000 eps max|y| whatever the grid; python-control's
+    # recursion accumulates round-off: 6e-12 after 4e5 steps of this mode (estimate was 4e-13)
+    wn, z = 100.0, 1e-5
+    G = control.tf([wn**2], [1.0, 2 * z * wn, wn**2])
+    t = np.linspace(0, 2000, 400001)
+    r = fa.step(G, t)
+    assert r.method == "python-control"
+    mp.mp.dps = 30
+    W, Z = mp.mpf(wn), mp.mpf("1e-5")
+    WD = W * mp.sqrt(1 - Z * Z)
+    idx = np.arange(t.size - 4000, t.size, 97)
+    ref = np.array([float(1 - mp.exp(-Z * W * tt) * (mp.cos(WD * tt) + Z / mp.sqrt(1 - Z * Z)
+                                                      * mp.sin(WD * tt)))
+                    for tt in (mp.mpf(x) for x in t[idx])])
+    err = np.abs(r.y[idx] - ref)
+    assert np.all(err <= r.error_estimate[idx])
+    assert np.max(err) < 1e-10
