@@ -186,6 +186,23 @@ def test_minimum_phase_option(H, method):
     assert np.all(np.real(control.poles(1 / control.ss2tf(inv))) < 0)
 
 
+def test_minimum_phase_fit_is_optimal_when_free_fit_is_feasible():
+    # regression: with column scaling only, Clarabel returned "optimal" at 0.44 relative
+    # error (26 deg) while the free minimax fit (0.028) satisfies every sign constraint
+    H, band = s ** Fraction(1, 2), (1e-4, 1e4)
+    w = np.geomspace(*band, 1201)  # the default fit grid of this band
+    exact = w**0.5 * np.exp(1j * np.pi / 4)
+    B = approximate(H, method="minimax", order=11, band=band)
+    A = approximate(H, method="minimax", order=11, band=band, minimum_phase=True)
+    assert A.is_stable and A.is_minimum_phase and B.is_stable
+    # B is feasible for A's constraints (negative residues, d >= 0, B(0) > 1e-4 |H(j wb)|)
+    assert np.all(B.residues.real < 0) and B.direct >= 0
+    assert pr_response(B, np.array([0j]))[0].real > 1e-4 * band[0] ** 0.5
+    e_a = rel_errors(pr_response(A, 1j * w), exact)[2]
+    e_b = rel_errors(pr_response(B, 1j * w), exact)[2]
+    assert e_b < 0.05 and e_a <= e_b * (1 + 1e-3)
+
+
 def test_hf_bound_and_weight():
     H = s ** Fraction(1, 2)
     A = approximate(H, method="minimax", order=7, band=(1e-2, 1e2), hf_bound=5.0)

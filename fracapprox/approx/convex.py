@@ -125,6 +125,53 @@ def _build(kind: str, m: int, ncol: int, n_real: int, dc: bool, mp: bool, hf: bo
     return prob, par, x, t
 
 
+def _solve_once(compiled, A, y, cs, basis, h, dc_gain, residue_sign, gain_sign, hf_bound):
+    """Solve the compiled problem with column scaling ``cs``; (status, scaled x or None)."""
+    import cvxpy as cp
+
+    prob, par, x, _ = compiled
+    As = A / cs
+    par["Mre"].value, par["Mim"].value = As.real, As.imag
+    par["bre"].value, par["bim"].value = y.real, y.imag
+    a0 = basis.matrix(np.zeros(1))[0].real / cs
+    if dc_gain is not None:
+        par["a0"].value = a0
+        par["h0"].value = float(dc_gain)
+    if residue_sign is not None:
+        par["sgn"].value = gain_sign * residue_sign * np.ones(basis.real.size)
+        par["gsgn"].value = float(gain_sign)
+        par["a0mp"].value = gain_sign * a0 if residue_sign < 0 else np.zeros(basis.ncol)
+        # H~(0) strictly positive (MP_DC_MARGIN |H(s_0)|) keeps the zero nearest the
+        # origin strictly in the left half-plane
+        par["mp0"].value = MP_DC_MARGIN * abs(h[0]) if residue_sign < 0 else 0.0
+    if hf_bound is not None:
+        par["hf"].value = float(hf_bound) * cs[-1]
+    with warnings.catch_warnings():
+        # "Solution may be inaccurate": recorded in info["status"]; the error the
+        # user sees is recomputed from the exact target anyway
+        warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+        try:
+            prob.solve(solver=cp.CLARABEL)
+        except cp.error.SolverError:
+            return "solver_error", None
+    if prob.status not in ("optimal", "optimal_inaccurate") or x.value is None:
+        return prob.status, None
+    return prob.status, np.asarray(x.value, dtype=float)
+
+
+def _clip_signs(x_full, basis, residue_sign, gain_sign):
+    """Remove sign violations at the solver's tolerance so the constraints hold exactly."""
+    if residue_sign is None:
+        return x_full
+    x_full = x_full.copy()
+    nr = basis.real.size
+    bad = gain_sign * residue_sign * x_full[:nr] < 0
+    x_full[:nr][bad] = 0.0
+    if gain_sign * x_full[-1] < 0:
+        x_full[-1] = 0.0
+    return x_full
+
+
 def fit_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarray, *,
                  kind: str = "minimax", dc_gain: float | None = None,
                  residue_sign: int | None = None, gain_sign: int = 1,
@@ -159,6 +206,7 @@ def fit_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarray
     info = {"kind": kind, "grid_points": int(s.size), "unknowns": int(basis.ncol)}
     if kind == "lsq" and not constrained:
         xs, *_ = np.linalg.lstsq(Mr, br, rcond=None)
+        x_full = xs / cs
         info.update(solver="numpy.linalg.lstsq")
     else:
         key = (kind, s.size, basis.ncol, basis.real.size, dc_gain is not None,
@@ -169,45 +217,34 @@ def fit_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarray
             while len(_CACHE) > CACHE_SIZE:
                 _CACHE.popitem(last=False)
         _CACHE.move_to_end(key)
-        prob, par, x, t = _CACHE[key]
-        m = s.size
-        par["Mre"].value, par["Mim"].value = Mr[:m], Mr[m:]
-        par["bre"].value, par["bim"].value = br[:m], br[m:]
-        a0 = basis.matrix(np.zeros(1))[0].real / cs
-        if dc_gain is not None:
-            par["a0"].value = a0
-            par["h0"].value = float(dc_gain)
-        if residue_sign is not None:
-            par["sgn"].value = gain_sign * residue_sign * np.ones(basis.real.size)
-            par["gsgn"].value = float(gain_sign)
-            par["a0mp"].value = gain_sign * a0 if residue_sign < 0 else np.zeros(basis.ncol)
-            # H~(0) strictly positive (MP_DC_MARGIN |H(s_0)|) keeps the zero nearest the
-            # origin strictly in the left half-plane
-            par["mp0"].value = MP_DC_MARGIN * abs(h[0]) if residue_sign < 0 else 0.0
-        if hf_bound is not None:
-            par["hf"].value = float(hf_bound) * cs[-1]
-        import cvxpy as cp
-
-        with warnings.catch_warnings():
-            # "Solution may be inaccurate": recorded in info["status"]; the error the
-            # user sees is recomputed from the exact target anyway
-            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-            prob.solve(solver=cp.CLARABEL)
-        if prob.status not in ("optimal", "optimal_inaccurate") or x.value is None:
+        # Variable scaling for the conic solver: first unknowns of the size of the
+        # unconstrained least-squares solution (O(1) for the solver), then, if that solve
+        # is not cleanly optimal, plain column scaling; the better fit is kept. With column
+        # scaling alone the direct term of a rising target (~1e5 in scaled units, cancelling
+        # the residues at low frequency) met Clarabel's regularisation: "optimal" fits 10-20x
+        # worse than a feasible point (s^0.5 on 8 decades with minimum_phase: 26 deg, not 1.5).
+        xl = np.linalg.lstsq(Mr, br, rcond=None)[0]
+        sc = np.maximum(np.abs(xl), 1e-6 * np.max(np.abs(xl)))
+        scalings = [cs / sc, cs] if np.all(np.isfinite(sc)) and np.all(sc > 0) else [cs]
+        best = None
+        for c in scalings:
+            status, xc = _solve_once(_CACHE[key], A, y, c, basis, h, dc_gain, residue_sign,
+                                     gain_sign, hf_bound)
+            if xc is not None:
+                xf = _clip_signs(xc / c, basis, residue_sign, gain_sign)
+                e = np.abs(A @ xf - y)
+                err = float(np.max(e)) if kind == "minimax" else float(np.sum(e**2))
+                if best is None or err < best[0]:
+                    best = (err, xf, status)
+            if status == "optimal":
+                break
+        if best is None:
             raise ValueError(
-                f"the convex {kind} fit failed ({prob.status}); the constraints may be "
+                f"the convex {kind} fit failed ({status}); the constraints may be "
                 f"infeasible for these poles (relax dc_gain / minimum_phase / hf_bound)")
-        xs = np.asarray(x.value)
-        info.update(solver="cvxpy+CLARABEL", status=prob.status)
+        x_full = best[1]
+        info.update(solver="cvxpy+CLARABEL", status=best[2])
     info["solve_time_s"] = time.perf_counter() - t0
-    x_full = xs / cs
-    if residue_sign is not None:
-        # remove sign violations at the solver's tolerance so the constraints hold exactly
-        nr = basis.real.size
-        bad = gain_sign * residue_sign * x_full[:nr] < 0
-        x_full[:nr][bad] = 0.0
-        if gain_sign * x_full[-1] < 0:
-            x_full[-1] = 0.0
     e = np.abs(A @ x_full - y)
     obj = float(np.max(e)) if kind == "minimax" else float(np.sqrt(np.mean(e**2)))
     poles_out, res, d = basis.unpack(x_full)

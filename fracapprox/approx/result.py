@@ -106,13 +106,14 @@ def _newton_polish(z, p, r, d, iters: int = 6):
     if z.size == 0:
         return z
     for _ in range(iters):
-        dz = z[:, None] - p[None, :]
-        f = d + np.sum(r / dz, axis=1)
-        fp = -np.sum(r / dz**2, axis=1)
+        # a zero on a pole of zero residue (a sign-clipped residue) gives 0/0: not moved
         with np.errstate(all="ignore"):
+            dz = z[:, None] - p[None, :]
+            f = d + np.sum(r / dz, axis=1)
+            fp = -np.sum(r / dz**2, axis=1)
             cand = z - f / fp
-        fc = d + np.sum(r / (cand[:, None] - p[None, :]), axis=1)
-        ok = np.isfinite(cand) & (np.abs(fc) < np.abs(f))
+            fc = d + np.sum(r / (cand[:, None] - p[None, :]), axis=1)
+        ok = np.isfinite(cand) & np.isfinite(fc) & (np.abs(fc) < np.abs(f))
         z = np.where(ok, cand, z)
     return z
 
