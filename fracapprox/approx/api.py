@@ -127,6 +127,12 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
     minimum_phase : bool
         Real poles only and residue-sign constraints that make the fit
         minimum-phase with a stable inverse (zeros interlace the poles).
+        Residues negative if ``|H|`` is larger at ``wh`` than at ``wb``, else positive.
+        Such models have a monotone magnitude and a phase within ``[0, 90]`` deg
+        (rising) or ``[-90, 0]`` deg (falling), up to an overall sign: targets like
+        ``s^alpha`` (``|alpha| < 1``) and Example 1's canceller fit as well as without
+        the option; targets outside that class (a FOPID, ``1/(1 + s^1.3)``, Example 2's
+        three-zero canceller) fit badly (tens of degrees) -- check ``.error``.
     hf_bound : float, optional
         Impose ``|A(inf)| = |direct| <= hf_bound``.
     vf_iterations, lawson_iterations : int
