@@ -60,26 +60,37 @@ def test_ideal_pd_impulse_split_and_unstable():
 
 def test_paper_claims():
     """Paper: Ex. 1 (v = 15, 20, 25; v = 2) no sensible undershoot; Ex. 2 stable, faster and
-    with larger undershoot as v decreases. 'Sensible' is read as >= 2% of the final value."""
+    with larger undershoot as v decreases. 'Sensible' is read as >= 2% of the final value.
+    Stability is also read off the response (settled in the 2% band of 1 by the end), and the
+    README's effort finding is pinned: with C2 fixed, peak |u| (t >= 0.01 s) falls as v grows."""
     G1 = fa.plants.example1()
     t1 = np.linspace(0, 60, 3001)
+    peaks1 = []
     for v, (kp, kd) in [(15, (0.1, 0.5)), (20, (0.1, 0.5)), (25, (0.1, 0.5)), (2, (0.05, 0.05))]:
         loop = fa.closed_loop(G1, fa.pid(kp, kd=kd) * fa.canceller(fa.nmp_zeros(G1), v))
         assert loop.stability.stable
-        info = fa.step_info(loop.step(t1), final_value=1.0)
+        r = loop.step(t1)
+        info = fa.step_info(r, final_value=1.0)
         assert info["undershoot"] < 0.02
+        assert np.isfinite(info["settling_time"]) and info["settling_time"] < 50
+        peaks1.append(fa.peak_effort(r)[0])
+    assert peaks1[0] > peaks1[1] > peaks1[2]
     G2 = fa.plants.example2()
     t2 = np.linspace(0, 10, 4001)
-    infos = []
+    infos, peaks2 = [], []
     for v in (4, 5, 6):
         loop = fa.closed_loop(G2, fa.pid(5, kd=2) * fa.canceller(fa.nmp_zeros(G2), v))
         assert loop.stability.stable
         r = loop.step(t2)
         infos.append(fa.step_info(r.t, r.y, final_value=1.0))
+        peaks2.append(fa.peak_effort(r)[0])
     rise = [i["rise_time"] for i in infos]
     under = [i["undershoot"] for i in infos]
+    settle = [i["settling_time"] for i in infos]
     assert rise[0] < rise[1] < rise[2]
+    assert settle[0] < settle[1] < settle[2] < 8
     assert under[0] > under[1] > under[2]
+    assert peaks2[0] > peaks2[1] > peaks2[2]
 
 
 def _mp_effort(example, v, kp, kd, poles0, ts_cut, ts_talbot):
