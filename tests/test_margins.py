@@ -276,3 +276,30 @@ def test_negative_dc_gain_fractional_closed_form():
 def test_negative_dc_gain_not_added_outside_an_explicit_range():
     m = margins(control.tf([-0.5], [1, 1]), omega_range=(1e-3, 1e3))
     assert math.isinf(m.gm_db) and m.crossings == ()
+
+
+def _random_integer_loops(n: int, seed: int):
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        nz = int(rng.integers(0, 3))
+        npo = int(rng.integers(nz + 1, 5))
+        poles: list[complex] = []
+        while len(poles) < npo:
+            if rng.random() < 0.4 and npo - len(poles) >= 2:
+                wn, zeta = 10 ** rng.uniform(-1, 2), 10 ** rng.uniform(-2.5, 0)
+                wd = wn * math.sqrt(1 - zeta**2)
+                poles += [complex(-zeta * wn, wd), complex(-zeta * wn, -wd)]
+            else:
+                poles.append(-(10 ** rng.uniform(-1.5, 2)) * (1 if rng.random() < 0.9 else -1))
+        k = 10 ** rng.uniform(-1, 3) * rng.choice([1, 1, 1, -1])
+        yield control.tf(k * np.real(np.poly(rng.normal(size=nz) * 3)), np.real(np.poly(poles)))
+
+
+@pytest.mark.parametrize("L", list(_random_integer_loops(40, seed=1)))
+def test_random_integer_loops_match_python_control(L):
+    # stable and unstable, minimum- and non-minimum-phase, lightly damped, negative gains
+    gm, pm, _, _, _, _ = control.stability_margins(L, method="poly")
+    m = margins(L)
+    gm_db = 20 * math.log10(gm) if np.isfinite(gm) and gm > 0 else math.inf
+    assert m.gm_db == pytest.approx(gm_db, rel=1e-6, abs=1e-6)
+    assert m.pm_deg == pytest.approx(pm, rel=1e-6, abs=1e-6)
