@@ -287,3 +287,30 @@ def test_argument_principle_wide_scales_and_close_pairs(den):
         ref = rho * np.exp(2j * math.pi / 3 * np.array([1, -1]))
     assert match(r.poles, ref) < 1e-9 and match(ref, r.poles) < 1e-9
     assert r.stable == bool(np.all(ref.real < 0))
+
+
+def _random_commensurate_dens(n: int, seed: int):
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        N = int(rng.integers(1, 9))
+        ks = sorted(set(rng.integers(0, 3 * N + 1, size=int(rng.integers(2, 6))).tolist()) | {0})
+        if len(ks) >= 2:
+            out.append({Fraction(k, N): float(rng.choice([1, -1, 1, 1]) * 10 ** rng.uniform(-2, 2))
+                        for k in ks})
+    return out
+
+
+@pytest.mark.parametrize("den", _random_commensurate_dens(30, seed=7))
+def test_random_commensurate_both_methods_match_mpmath(den):
+    # random signs and scales (stable and unstable, zeros near the cut and near 0)
+    T = fa.FracTF(1.0, den)
+    ref = mp_newton_principal_poles(T)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for method in ("matignon", "argument-principle"):
+            r = fa.stability(T, method=method)
+            assert len(r.poles) == len(ref), method
+            if len(ref):
+                assert match(r.poles, ref) < 1e-8, method
+            assert r.stable == bool(np.all(ref.real < -1e-10 * np.abs(ref))), method
