@@ -167,21 +167,50 @@ def plant_ss(G) -> control.StateSpace:
     k = num[0] / den[0]
     zs = _sections(polynomial_roots(num)) if num.size > 1 else []
     ps = _sections(polynomial_roots(den)) if den.size > 1 else []
-    zs.sort(key=len, reverse=True)
-    ps.sort(key=len, reverse=True)
-    sys = control.ss([], [], [], [[k]])
-    # pair the numerator factors with denominator factors of the same degree where possible
-    while ps:
-        dp = ps.pop(0)
-        dz = np.array([1.0])
-        if zs and len(zs[0]) <= len(dp):
-            dz = zs.pop(0)
-        elif zs and len(dp) == 2 and len(zs[-1]) == 2:
-            dz = zs.pop()
-        sect = control.tf2ss(control.tf(dz, dp))
-        sys = control.series(sys, sect)
-    if zs:
+    zq = [z for z in zs if len(z) == 3]
+    zl = [z for z in zs if len(z) == 2]
+    pq = [q for q in ps if len(q) == 3]
+    pl = [q for q in ps if len(q) == 2]
+    one = np.array([1.0])
+    pairs = []  # (numerator, denominator) of each proper section
+    # a complex zero pair needs a quadratic denominator: a complex pole pair, else two real poles
+    for z in zq:
+        if pq:
+            pairs.append((z, pq.pop(0)))
+        elif len(pl) >= 2:
+            pairs.append((z, np.polymul(pl.pop(0), pl.pop(0))))
+        else:  # cannot happen when deg num <= deg den
+            raise ImproperSystemError("G: could not pair numerator factors (improper plant)")
+    quad = [[q, [zl.pop(0)] if zl else []] for q in pq]  # one real zero per quadratic first
+    lin = [(zl.pop(0) if zl else one, q) for q in pl]  # then one per real pole
+    for sec in quad:  # the rest: a second real zero per quadratic
+        if zl:
+            sec[1].append(zl.pop(0))
+    if zl:
         raise ImproperSystemError("G: could not pair numerator factors (improper plant)")
+    for q, z in quad:
+        pairs.append((np.polymul(z[0], z[1]) if len(z) == 2 else (z[0] if z else one), q))
+    pairs += lin
+    sys = control.ss([], [], [], [[k]])
+    for dz, dp in pairs:
+        sys = control.series(sys, control.tf2ss(control.tf(dz, dp)))
+    # multiple roots are found only to ~eps^(1/m): then the companion form of the (exact)
+    # coefficients can be the better realisation; keep whichever reproduces G better
+    roots = np.concatenate([polynomial_roots(den) if den.size > 1 else [],
+                            polynomial_roots(num) if num.size > 1 else []])
+    scale = float(np.max(np.abs(roots))) if roots.size else 1.0
+    s = 1j * np.geomspace(1e-3, 1e3, 25) * max(scale, 1e-300)
+    ref = np.polyval(num, s) / np.polyval(den, s)
+
+    def err(m):
+        h = np.asarray(m(s)).ravel()
+        return float(np.max(np.abs(h - ref) / np.maximum(np.abs(ref), 1e-300)))
+
+    e_cascade = err(sys)
+    if e_cascade > 1e-10:
+        companion = control.tf2ss(control.tf(num, den))
+        if err(companion) < e_cascade:
+            return companion
     return sys
 
 

@@ -376,3 +376,26 @@ def test_reduce_accepts_an_approximation():
     assert red.sys.nstates == 6 and red.dropped.size == 6
     err = np.max(np.abs(_freq(red.sys) - a(1j * W)))  # against the fit's own pole-residue sum
     assert red.dropped[0] <= err <= red.error_bound * (1 + 1e-6)
+
+
+@pytest.mark.parametrize(
+    ("num", "den"),
+    [
+        ([1.0, 3.0, 2.0], [1.0, 1.0, 1.0]),  # two real zeros over a complex pole pair
+        ([1.0, 1.0, 1.0], [1.0, 3.0, 2.0]),  # a complex zero pair over two real poles
+        ([1.0, 6.0, 11.0, 6.0], [1.0, 1.0, 1.0, 1.0]),
+        ([1.0, 1.0, 1.0, 0.0], [1.0, 3.0, 3.0, 1.0]),  # triple pole: roots only to eps^(1/3)
+        ([-4.0, 1.0], [1.0, 0.0, 0.0]),  # double integrator
+    ],
+)
+def test_plant_ss_biproper_and_repeated_poles(num, den):
+    # these proper plants raised "could not pair numerator factors (improper plant)", or were
+    # realised with a 7e-6 error (triple pole); reference: numpy polyval of the coefficients
+    import fracapprox as fa
+    from fracapprox.improper import plant_ss
+
+    sys = plant_ss(fa.FracTF(num, den))
+    assert sys.nstates == len(den) - 1
+    s = 1j * np.geomspace(1e-2, 1e2, 200)
+    np.testing.assert_allclose(_freq(sys, s.imag), np.polyval(num, s) / np.polyval(den, s),
+                               rtol=1e-12)
