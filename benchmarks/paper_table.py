@@ -81,7 +81,7 @@ def main() -> list[dict]:
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         head = (f"| Ex. {r['example']} | {r['v']} | {r['C2']} | "
-                f"{'yes' if r['stable'] else 'no'} ({r['margin']:.3f}) |")
+                f"{'yes' if r['stable'] else 'no'} ({r['margin']:.4f}) |")
         if not r["stable"]:
             print(head + f" {r['note']} | | | | | | |")
             continue
