@@ -70,6 +70,8 @@ def test_ex1_order_10_within_1e3(ex1_order10):
     assert a.order <= 10
     assert c.stable == {"exact": True, "approx": True}
     assert c.max_abs_error["y"] <= 1e-3
+    sel = c.t >= 0.01
+    assert np.max(np.abs(c.u_approx[sel] - c.u_exact[sel])) <= 1e-2  # u after t = 0.01 s
     # the dict is what it says: max over t of |y_a - y|
     assert c.max_abs_error["y"] == pytest.approx(np.max(np.abs(c.y_approx - c.y_exact)), rel=0)
 
