@@ -409,6 +409,15 @@ def test_termwise_shared_filter_cancels_only_its_poles():
     H = (1 + s ** Fraction(1, 2)) / (2 + s ** Fraction(1, 2))
     T = approximate(H, method="oustaloup", order=3, band=(1e-2, 1e2))
     assert T.order == 7 and T.is_stable
+    k = np.arange(-3, 4)
+    wz = 1e-2 * 1e4 ** ((k + 3 + 0.25) / 7)  # Oustaloup's formula, alpha = 0.5, N = 3
+    wp = 1e-2 * 1e4 ** ((k + 3 + 0.75) / 7)
+    jw = 1j * np.geomspace(1e-3, 1e3, 40)
+    O = 1e2**0.5 * np.prod((jw[:, None] + wz) / (jw[:, None] + wp), axis=1)
+    np.testing.assert_allclose(T(jw), (1 + O) / (2 + O), rtol=1e-10)
+    z, p, g = T.zpk()
+    np.testing.assert_allclose(g * np.prod(jw[:, None] - z, axis=1) /
+                               np.prod(jw[:, None] - p, axis=1), (1 + O) / (2 + O), rtol=1e-8)
     G = approximate((s + 2) / ((s + 1) * (s + 2)), method="oustaloup", order=3,
                     band=(1e-2, 1e2))
     np.testing.assert_allclose(np.sort(G.poles.real), [-2.0, -1.0], rtol=1e-12)

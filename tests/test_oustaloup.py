@@ -86,12 +86,16 @@ def test_reproduces_notes(alpha, design, db, deg):
 def test_integer_part_split_off():
     w = np.geomspace(1e-2, 1e2, 30)
     A = oustaloup(1.5, BAND, order=4)
-    B = oustaloup(0.5, BAND, order=4)
-    np.testing.assert_allclose(A(1j * w), 1j * w * B(1j * w), rtol=1e-12)
+    ref = closed_form(0.5, *BAND, 4, 1j * w)  # the paper's formula, not the code under test
+    np.testing.assert_allclose(A(1j * w), 1j * w * ref, rtol=1e-12)
+    assert A.is_stable and A.order == 9
     with pytest.warns(UnstableFitWarning):
         C = oustaloup(-1.5, BAND, order=4)  # exact integrator: pole at the origin
     assert not C.is_stable
-    np.testing.assert_allclose(C(1j * w), oustaloup(-0.5, BAND, 4)(1j * w) / (1j * w),
+    np.testing.assert_allclose(C(1j * w), closed_form(-0.5, *BAND, 4, 1j * w) / (1j * w),
+                               rtol=1e-12)
+    D = oustaloup(2.25, BAND, order=4)  # trunc: s^2 times the filter of s^0.25
+    np.testing.assert_allclose(D(1j * w), (1j * w) ** 2 * closed_form(0.25, *BAND, 4, 1j * w),
                                rtol=1e-12)
 
 
