@@ -254,6 +254,11 @@ def _payload(obj, target=None) -> dict:
         }
     if isinstance(obj, (control.StateSpace, control.TransferFunction)):
         sys = control.ss(obj) if isinstance(obj, control.TransferFunction) else obj
+        if sys.ninputs != 1 or sys.noutputs != 1:
+            raise ValueError(
+                f"save: expected a SISO model, got {sys.ninputs} inputs and {sys.noutputs} "
+                f"outputs; save each channel separately"
+            )
         out = {"kind": "statespace", "ss": _ss_dict(sys)}
         if sys.dt not in (0, None) and sys.dt is not True:
             out["sos"] = to_sos(sys).tolist()

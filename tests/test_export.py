@@ -315,3 +315,13 @@ def test_target_survives_load_and_save_again(approx, tmp_path, suffix):
     np.testing.assert_array_equal(again.error.omega, approx.error.omega)
     for key, value in approx.info.items():  # the fitter's own info is kept as well
         assert str(again.info[key]) == str(value)
+
+
+@pytest.mark.parametrize("suffix", [".json", ".mat"])
+def test_save_rejects_mimo(tmp_path, suffix):
+    # the .mat writer reshaped B and C to one column/row: a garbled file, or a ValueError from
+    # numpy; the layout (A, B, C, D, sos) is SISO
+    mimo = control.ss(-np.eye(2), np.eye(2), np.eye(2), np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="SISO"):
+        fa.save(mimo, tmp_path / f"m{suffix}")
+    assert not (tmp_path / f"m{suffix}").exists()
