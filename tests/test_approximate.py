@@ -279,6 +279,22 @@ def test_zeros_count_and_tf_for_a_near_real_zero():
                                rtol=1e-8)
 
 
+def test_relocation_iterates_stay_stable_for_an_unstable_target():
+    # VF would place a pole at +1 (the target's); every iterate is reflected into the LHP
+    from fracapprox.approx.relocate import initial_poles, vf_step
+
+    w = np.geomspace(1e-2, 1e2, 400)
+    jw = 1j * w
+    h = 1 / (jw - 1) + 1 / (jw + 3)
+    p = initial_poles((1e-2, 1e2), 4, 3.0)
+    for _ in range(4):
+        p = vf_step(p, jw, h, 1 / np.abs(h))
+        assert np.all(p.real < 0)
+    assert np.min(np.abs(p - (-1.0))) < 1e-6 and np.min(np.abs(p - (-3.0))) < 1e-6
+    A = approximate(lambda s_: 1 / (s_ - 1) + 1 / (s_ + 3), order=4, band=(1e-2, 1e2))
+    assert A.is_stable and A.error.max_db > 3  # a stable model cannot match it: said so
+
+
 def test_unstable_model_is_loud():
     with pytest.warns(UnstableFitWarning):
         U = Approximation.from_pole_residue([1.0, -2.0], [1.0, 1.0], 0.0, band=(1e-1, 1e1),
