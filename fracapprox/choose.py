@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .compare import U_T_MIN, Comparison, compare
-from .exceptions import AccuracyWarning
+from .exceptions import AccuracyWarning, UnstableFitWarning
 from .fractf import frac
 
 __all__ = ["OrderChoice", "choose_order", "loop_band", "crossover_frequency"]
@@ -185,7 +185,9 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
             if progress:
                 progress(row)
             continue
-        c = compare(G, C2, C1, a, t, form=form, u_t_min=u_t_min, exact=exact)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UnstableFitWarning)  # recorded as stable=False
+            c = compare(G, C2, C1, a, t, form=form, u_t_min=u_t_min, exact=exact)
         err = a.error
         row = {"order": a.order, "err_y": c.max_abs_error["y"], "err_u": c.max_abs_error["u"],
                "max_db": float(err.max_db) if err is not None else float("nan"),

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from .exceptions import ImproperSystemError, NotIntegerOrderError
+from .exceptions import ImproperSystemError, NotIntegerOrderError, UnstableFitWarning
 from .fractf import frac
 from .improper import approximant_ss, plant_ss, split_c2, times_polynomial
 
@@ -145,7 +145,9 @@ class Comparison:
     poles : ndarray
         Closed-loop poles of the approximated loop.
     stable : dict
-        ``{"exact": bool, "approx": bool}``.
+        ``{"exact": bool, "approx": bool}``. An unstable approximated loop gives
+        NaN ``y_approx`` / ``u_approx``, infinite errors and an
+        :class:`~fracapprox.exceptions.UnstableFitWarning`.
     order : int
         States of the canceller approximant.
     u_impulse : float
@@ -280,6 +282,15 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float = U_
         y_a = _step(loop.T, t)
         u_a = _step(loop.U, t)
     else:
+        bad = loop.poles[loop.poles.real >= 0]
+        warnings.warn(
+            f"the approximated closed loop is unstable ({bad.size} pole(s) with Re >= 0, e.g. "
+            f"{complex(bad[np.argmax(bad.real)]):.4g}) although the exact loop is stable: "
+            f"y_approx and u_approx are NaN and max_abs_error is inf; raise the order of the "
+            f"approximation or widen its band",
+            UnstableFitWarning,
+            stacklevel=2,
+        )
         y_a = np.full(t.shape, np.nan)
         u_a = np.full(t.shape, np.nan)
     sel = t >= u_t_min

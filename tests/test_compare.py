@@ -351,3 +351,18 @@ def test_choose_order_tries_smallest_first(ex1):
     assert r.met and r.order == 6
     assert [row["order"] for row in r.table] == [6]
     assert r.comparison.max_abs_error["y"] <= 1e-2
+
+
+def test_unstable_approximated_loop_warns_and_reports(ex1):
+    # a (deliberately wrong) static "approximant" of gain 50: the python-control loop is
+    # unstable (Routh on 1 + 50 C2 G), while the exact loop with C1 is stable
+    G, C1, C2, _, _ = ex1
+    t = np.linspace(0, 2, 201)
+    bad = control.ss([], [], [], [[50.0]])
+    L = control.tf([0.5, 0.1], [1.0]) * 50 * G.to_control()
+    assert np.max(control.feedback(L, 1).poles().real) > 0  # independent: python-control tf
+    with pytest.warns(fa.UnstableFitWarning, match="approximated closed loop is unstable"):
+        c = fa.compare(G, C2, C1, bad, t)
+    assert c.stable == {"exact": True, "approx": False}
+    assert np.all(np.isnan(c.y_approx)) and c.max_abs_error["y"] == float("inf")
+    assert np.max(c.poles.real) > 0
