@@ -300,7 +300,7 @@ class _Evaluator:
         self.G, self.zeros, self.kind = G, tuple(zeros), kind
         self.objective, self.constraints = objective, constraints
         self.horizon, self.max_degree, self.weight = horizon, max_degree, weight
-        self.t, self.uniform = time_grid(horizon)
+        self.grids = {flag: time_grid(horizon, integer_order=flag) for flag in (False, True)}
         self.cache: dict = {}
         self.cancellers: dict = {}
         self.history: list[Candidate] = []
@@ -340,10 +340,11 @@ class _Evaluator:
         elif not cl.stability.stable:
             cand = Candidate(v, p, "unstable", math.inf, False, None)
         else:
-            r = cl.step(self.t)
-            m = step_metrics(r.t, r.y, r.u, self.uniform)
+            t, uniform = self.grids[cl.is_integer_order]
+            r = cl.step(t)
+            m = step_metrics(r.t, r.y, r.u, uniform)
             m["stability_margin"] = float(cl.stability.margin)
-            m["response_error"] = float(max(np.max(r.error_y), np.max(r.error_u[self.t > 0])))
+            m["response_error"] = float(max(np.max(r.error_y), np.max(r.error_u[t > 0])))
             if self.constraints.get("phase_margin") is not None:
                 from .margins import margins
 

@@ -24,7 +24,11 @@ grid :func:`time_grid` over ``[0, horizon]``, against the reference ``r = 1``
     of :mod:`fracapprox.stepinfo`, reused unchanged).
 
 The grid adds ``N_EARLY`` log-spaced points on ``[PEAK_T_MIN, min(1, H/10)]``
-to the uniform grid so that the early peak of ``u`` is resolved.
+to the uniform grid so that the early peak of ``u`` is resolved. An
+integer-order loop (``v = 1`` everywhere) is simulated by python-control, which
+is exact and fast on a uniform grid but needs one simulation per point on a
+non-uniform one; it gets instead a uniform grid refined ``m`` times (step
+``<= INTEGER_DT``) whose every ``m``-th point forms the quadrature grid.
 """
 
 from __future__ import annotations
@@ -47,19 +51,33 @@ OBJECTIVES = ("itae", "iae", "settling_time")
 N_UNIFORM = 1200
 #: Extra log-spaced samples on [PEAK_T_MIN, min(1, H/10)] for the early peak of u.
 N_EARLY = 120
+#: Largest step of the uniform grid of an integer-order loop (s): a quarter of PEAK_T_MIN.
+INTEGER_DT = PEAK_T_MIN / 4
 
 
-def time_grid(horizon: float, n_uniform: int = N_UNIFORM, n_early: int = N_EARLY
-              ) -> tuple[np.ndarray, np.ndarray]:
+def time_grid(horizon: float, n_uniform: int = N_UNIFORM, n_early: int = N_EARLY, *,
+              integer_order: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Evaluation grid on ``[0, horizon]``.
+
+    Parameters
+    ----------
+    horizon : float
+        End of the window (s).
+    n_uniform, n_early : int
+        Uniform intervals and early log-spaced samples.
+    integer_order : bool
+        Grid for an integer-order loop (uniform, see the module docstring).
 
     Returns
     -------
     t : ndarray
         Sorted union of ``linspace(0, horizon, n_uniform + 1)`` and
-        ``geomspace(PEAK_T_MIN, min(1, horizon/10), n_early)``.
+        ``geomspace(PEAK_T_MIN, min(1, horizon/10), n_early)``; for
+        ``integer_order``: ``linspace(0, horizon, m n_uniform + 1)`` with
+        ``m = ceil(horizon / (n_uniform INTEGER_DT))``.
     uniform : ndarray of bool
-        Mask of the uniform samples (used for the ITAE/IAE quadrature).
+        Mask of the samples of ``linspace(0, horizon, n_uniform + 1)`` (used for
+        the ITAE/IAE quadrature).
     """
     if not (isinstance(horizon, (int, float, np.floating)) and math.isfinite(horizon)
             and horizon > 10 * PEAK_T_MIN):
@@ -69,6 +87,12 @@ def time_grid(horizon: float, n_uniform: int = N_UNIFORM, n_early: int = N_EARLY
         )
     if n_uniform < 4 or n_uniform % 2:
         raise ValueError(f"n_uniform must be an even integer >= 4, got {n_uniform!r}")
+    if integer_order:
+        m = max(1, math.ceil(horizon / (n_uniform * INTEGER_DT)))
+        t = np.linspace(0.0, float(horizon), m * n_uniform + 1)
+        uniform = np.zeros(t.shape, dtype=bool)
+        uniform[::m] = True
+        return t, uniform
     tu = np.linspace(0.0, float(horizon), n_uniform + 1)
     te = np.geomspace(PEAK_T_MIN, min(1.0, horizon / 10), n_early)
     t = np.union1d(tu, te)
@@ -103,6 +127,8 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
         error estimates).
     """
     tu, yu = t[uniform], y[uniform]
+    if np.ptp(np.diff(tu)) > 1e-9 * (tu[-1] - tu[0]):
+        raise ValueError("uniform: the masked samples must be equally spaced (from time_grid)")
     e = np.abs(1.0 - yu)
     itae, itae_err = _trapz_richardson(tu, tu * e)
     iae, iae_err = _trapz_richardson(tu, e)

@@ -66,7 +66,7 @@ def _case(job) -> RobustnessCase:
     st = cl.stability
     if not st.stable:
         return RobustnessCase(label, kind, delta, False, float(st.margin), None)
-    t, uniform = time_grid(horizon)
+    t, uniform = time_grid(horizon, integer_order=cl.is_integer_order)
     r = cl.step(t)
     m = step_metrics(r.t, r.y, r.u, uniform)
     return RobustnessCase(label, kind, delta, True, float(st.margin), m)
