@@ -24,7 +24,9 @@ Method
   :func:`fracapprox.margins` of ``L = C2 C1 G``). They enter the search as
   an exact penalty ``value = objective + W sum_k viol_k`` with relative
   violations ``viol_k = max(0, m_k - b_k) / max(b_k, floor_k)`` and ``W =
-  PENALTY_FACTOR x`` the objective of the starting design; the returned design
+  PENALTY_FACTOR x`` the objective of the starting design (``x horizon`` when
+  the start is unstable); a response still outside the settling band counts as
+  ``10 x horizon`` in a settling-time bound. The returned design
   is the best **feasible** candidate of the whole history (the penalty only
   steers the search).
 * **Continuous parameters.** Nelder-Mead with bounds
@@ -32,21 +34,23 @@ Method
   on ``log`` of the gains (bounds: start / 1e3 .. start x 1e3) and on the FOPID
   orders ``lam, mu`` in ``[0.05, 2]``, from the best of a few seeds (the start
   with its gains scaled by 1, 1/3, 1/10 and its ``kd`` by 1/10, 1/100), initial
-  simplex steps of a factor 3 in each gain and 0.2 in each order; the orders are
-  rounded to multiples of
-  ``1/N_o`` (``N_o`` the smallest multiple of ``lcm(v_i)`` that is
+  simplex steps of a factor 3 in each gain and 0.2 in each order; the orders
+  are rounded to multiples of ``1/N_o`` (``N_o`` the smallest multiple of ``lcm(v_i)`` that is
   ``>= FOPID_ORDER_STEPS``) so that the loop stays commensurate with a
   small Matignon degree.
 * **Degrees.** ``v=None``: every uniform ``v`` in ``v_values`` is screened
   (one Nelder-Mead run each, seeded from the user's or the paper's design,
-  independently per ``v`` so that the screening parallelises); then, with several zeros and
+  independently per ``v`` so that the screening parallelises); then, with
+  several zeros and
   ``dissimilar=True``, a coordinate search over the integer tuple
   (``v_i +- 1`` moves, ``1 <= v_i <= max(v_values)``) accepts any improving
   move; finally the best candidate is polished (``polish_maxfev``). The
   screening is parallel over ``v`` when an ``executor`` is given
   (:func:`fracapprox.sweep`).
-* **Cache.** Every evaluation is cached by ``(v, params rounded to 12
-  digits)``; cancellers ``C1`` are cached by ``v``.
+* **Cache and vectorisation.** Every evaluation is cached by ``(v, params
+  rounded to 12 digits)``; cancellers ``C1`` are cached by ``v``; each exact
+  response is evaluated for all ~1300 times at once (vectorised contour sums).
+  Cost: ~0.05-0.3 s per candidate on the paper's plants (one core).
 
 Reference: F. Merrikh-Bayat and F. Bayat, partial cancellation of NMP zeros
 (``shared/paper.md``): Example 1 (``v = 20``, ``C2 = 0.1 + 0.5 s``) and
@@ -532,7 +536,7 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
 
     ev = _Evaluator(H, zeros, controller, objective, cons, hz, max_degree, None)
     c0 = ev.evaluate(v0, st)
-    ref = abs(c0.metrics[objective]) if c0.status == "ok" else 1.0
+    ref = objective_value(c0.metrics, objective, hz) if c0.status == "ok" else math.nan
     ev.weight = PENALTY_FACTOR * (ref if math.isfinite(ref) and ref > 0 else hz)
     ev.cache.clear()
     ev.history.clear()
