@@ -69,6 +69,29 @@ def paper_case(example: int):
     return T, ts, ref, {"secs": mp_secs, "deg": int(np.mean(degs)), "agree": agree}
 
 
+def count_evaluations(F, poles, t: np.ndarray, method: str) -> str:
+    """Measured evaluations of ``F`` per time point (F wrapped in a counter, public API).
+
+    The contour gets the residues ``N(p)/D'(p)`` as ``fracapprox.step`` computes them (circle
+    quadrature only for clusters), so the count is that of the default path.
+    """
+    calls = [0]
+
+    def counted(s):
+        calls[0] += np.size(s)
+        return F(s)
+
+    p = np.asarray(poles, dtype=complex)
+    p = p[p != 0]
+    res = F.num(p) / F.den.derivative()(p)
+    if method == "contour":
+        fa.response(counted, t, poles=p, residues=res)
+    else:
+        fa.response(counted, t, method=method)
+    per = calls[0] / t.size
+    return f"{per:.3g}" + (" (41 per decade block)" if method == "dehoog" else "")
+
+
 def time_call(fn, repeat: int = 3) -> float:
     best = np.inf
     for _ in range(repeat):
@@ -100,7 +123,7 @@ def main() -> list[dict]:
             err = np.abs(r.y - ref) / scale
             dense = np.linspace(ts[0], ts[-1], 4000)
             secs = time_call(lambda m=method, F=F, d=dense: invert_fractf(F, d, method=m))
-            evals = {"contour": "17", "dehoog": "41 per decade block", "talbot": "24"}[method]
+            evals = count_evaluations(F, fa.stability(T).poles, dense, method)
             rows.append({
                 "case": name, "method": method, "max_rel_error": float(err.max()),
                 "times": " ".join(f"{x:g}" for x in ts),
