@@ -68,7 +68,10 @@ def exponent(x, exponent_tol: float | None = None) -> Fraction:
         xf = float(x)
         if not math.isfinite(xf):
             raise ExponentError(f"exponent must be finite, got {xf!r}")
-        text = repr(xf)
+        # the shortest decimal of the value at its own precision: np.float32(0.1) is "0.1"
+        # (as a float64 it would be 0.10000000149011612, not a short decimal)
+        text = (np.format_float_positional(x, unique=True, trim="-")
+                if isinstance(x, np.floating) and x.dtype.itemsize < 8 else repr(xf))
         if "e" not in text and "E" not in text:
             decimals = len(text.split(".")[1]) if "." in text else 0
             if decimals <= MAX_DECIMALS:

@@ -338,3 +338,15 @@ def test_example2_p_accuracy_against_mpmath(v):
     # measured: median 9e-16, max 2.1e-13 (on the positive real axis next to z = 20)
     assert np.median(err) < 5e-15, np.median(err)
     assert err.max() < 2e-12, err.max()
+
+
+@pytest.mark.parametrize(
+    "given_, expected",
+    [(np.float32(0.1), Fraction(1, 10)), (np.float16(0.05), Fraction(1, 20)),
+     (np.float32(1.25), Fraction(5, 4))],
+)
+def test_low_precision_numpy_floats_are_their_short_decimal(given_, expected):
+    # regression: np.float32(0.1) was widened to 0.10000000149011612 and rejected
+    assert exponent(given_) == expected
+    with pytest.raises(ExponentError, match="exponent_tol"):
+        exponent(np.float32(1 / 3))
