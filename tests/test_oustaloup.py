@@ -99,6 +99,21 @@ def test_integer_part_split_off():
                                rtol=1e-12)
 
 
+def test_integer_alpha_is_exact_without_filter_states():
+    # regression: alpha = 1 gave 7 states of cancelling pole/zero pairs (N = 3)
+    w = np.geomspace(1e-2, 1e2, 30)
+    A = oustaloup(1, BAND, order=3)
+    assert A.order == 0 and A.error.max_rel < 1e-14
+    np.testing.assert_allclose(A(1j * w), 1j * w, rtol=1e-14)
+    B = oustaloup(0.0, BAND, order=3)
+    assert B.order == 0 and B.ss().nstates == 0
+    np.testing.assert_allclose(B(1j * w), 1.0, rtol=1e-15)
+    with pytest.warns(UnstableFitWarning):
+        C = oustaloup(-2, BAND, order=3)
+    assert C.order == 2
+    np.testing.assert_allclose(C(1j * w), (1j * w) ** -2.0, rtol=1e-14)
+
+
 def refined_closed_form(alpha, wb, wh, N, s, b=10.0, d=9.0):
     """Xue's new_fod: (d wh/b)^a (d s^2 + b wh s)/(d(1-a)s^2 + b wh s + d a) * Oustaloup."""
     K = (d * wh / b) ** alpha

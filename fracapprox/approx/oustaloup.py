@@ -53,7 +53,8 @@ def oustaloup(alpha: float, band: tuple[float, float] = (1e-3, 1e3),
     alpha : float
         Any finite real exponent. For ``|alpha| >= 1`` the integer part
         ``n = trunc(alpha)`` is split off exactly (``n`` zeros or ``-n`` poles at
-        the origin) and the filter approximates ``s^(alpha - n)``.
+        the origin) and the filter approximates ``s^(alpha - n)``; an integer
+        ``alpha`` gives the exact ``s^alpha`` (no filter pairs).
     band : (wb, wh)
         Design band in rad/s (default ``(1e-3, 1e3)``, the peers' default).
     order : int
@@ -88,7 +89,10 @@ def oustaloup(alpha: float, band: tuple[float, float] = (1e-3, 1e3),
     band = check_band(band)
     N = check_order(order)
     n, f = _split(a)
-    z, p, k = oustaloup_zpk(f, band, N)
+    if f == 0:  # integer alpha: exact s^n (the filter would be 2N+1 cancelling pairs)
+        z, p, k = np.zeros(0, dtype=complex), np.zeros(0, dtype=complex), 1.0
+    else:
+        z, p, k = oustaloup_zpk(f, band, N)
     if n > 0:
         z = np.concatenate([z, np.zeros(n, dtype=complex)])
     elif n < 0:
