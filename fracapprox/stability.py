@@ -68,7 +68,9 @@ class Stability:
     stable : bool
         True when every pole on the principal sheet has ``Re s < 0``, by more than
         rounding: ``Re p < -AXIS_TOL |p|`` (poles on the imaginary axis, e.g. of
-        ``1/(s^2 + 1)``, are marginal and reported unstable).
+        ``1/(s^2 + 1)``, are marginal and reported unstable). The verdict is about
+        the poles only: an improper ``T`` (``not T.is_proper``, e.g. an ideal
+        differentiator) is not BIBO stable even when this is True.
     poles : numpy.ndarray
         Zeros of the characteristic pseudo-polynomial on the principal sheet
         (``|arg s| < pi``), refined by Newton's method; sorted by decreasing
