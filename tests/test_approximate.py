@@ -159,6 +159,23 @@ def test_example2_canceller():
     assert W.order == 4 * 9 + 2 and W.is_stable  # 4 fractional parts, s^2 s^0.4 on top
 
 
+def test_example2_dissimilar_degrees_default_band():
+    # one canceller factor per zero, v = (3, 2, 4) (descending zeros 400, 45, 20)
+    C1, _ = partial_cancel(plants.example2(), (3, 2, 4))
+    A = approximate(C1, method="optimal", order=12)
+    zs = ex2_zeros()
+    lo, hi = A.band
+    assert lo <= min(zs) / 50 and hi >= max(zs) * 50  # covers all three zeros amply
+    w = np.geomspace(lo, hi, 1201)
+    jw = 1j * w
+    exact = np.ones_like(jw)
+    for z, v in zip(zs, (3, 2, 4)):
+        exact = exact * canceller_ref(jw, [z], v)
+    e = rel_errors(pr_response(A, jw), exact)
+    assert A.is_stable and A.order == 12 and e[0] < 0.05 and e[1] < 0.3
+    np.testing.assert_allclose([A.error.max_db, A.error.max_deg], e[:2], rtol=1e-6)
+
+
 def test_dc_gain_constraint():
     H = 1 / (1 + s ** Fraction(1, 2))  # H(0) = 1
     A = approximate(H, method="optimal", order=8, band=(1e-4, 1e2), dc_gain=True)
