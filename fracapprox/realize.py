@@ -168,7 +168,10 @@ def _balanced(A, B, C, D):
     from slycot import ab09ad
 
     n = A.shape[0]
-    nr, Ar, Br, Cr, hsv = ab09ad("C", "B", EQUIL, n, 1, 1, A, B, C, nr=n, tol=0.0)
+    with warnings.catch_warnings():
+        # slycot's multi-line "order greater than minimal" warning: restated below in one line
+        warnings.filterwarnings("ignore", message=r"\s*The selected order")
+        nr, Ar, Br, Cr, hsv = ab09ad("C", "B", EQUIL, n, 1, 1, A, B, C, nr=n, tol=0.0)
     if nr < n:
         # AB09AD keeps at most the minimal order: states whose Hankel singular value is below
         # n * eps * HSV_1 are not observable/controllable in double precision. Dropping them
