@@ -58,9 +58,15 @@ def test_against_python_control(name):
         assert c.residual < 1e-10
 
 
-def test_accepts_control_tf_directly():
+def test_accepts_control_tf_and_ss_directly():
+    # python-control objects passed as they are; reference: python-control's own margins
     L = INTEGER_LOOPS["third_order"]
-    assert margins(L).pm_deg == pytest.approx(margins(frac(L)).pm_deg, rel=1e-12)
+    gm, pm, _, wpc, wgc, _ = control.stability_margins(L, method="poly")
+    for sys in (L, control.tf2ss(L)):
+        m = margins(sys)
+        assert m.pm_deg == pytest.approx(pm, rel=1e-9)
+        assert m.gm_db == pytest.approx(20 * math.log10(gm), rel=1e-9)
+        assert (m.w_pc, m.w_gc) == pytest.approx((wpc, wgc), rel=1e-9)
 
 
 @pytest.mark.parametrize("k", [0.3, 1.0, 7.5])
@@ -151,6 +157,19 @@ def test_partial_cancellation_margin_reports_every_crossing():
     kinds = {c.kind for c in m.crossings}
     assert kinds == {"gain", "phase"}
     assert m.gm_db == min((c.margin for c in m.crossings if c.kind == "phase"), key=abs)
+    # each crossing's margin from an independent naive evaluation of C2 C1 G at its frequency
+    zs = [float(z) for z in mpref.positive_real_zeros(mpref.mpf_list(mpref.EX2_NUM))]
+    num = np.array([float(c) for c in mpref.EX2_NUM])
+    den = np.array([float(c) for c in mpref.EX2_DEN])
+    direct = _direct_loop(5.0, 2.0, num, den, zs, [3, 2, 4])
+    for c in m.crossings:
+        h = complex(direct(np.array([c.omega]))[0])
+        if c.kind == "gain":
+            assert abs(h) == pytest.approx(1.0, rel=1e-9)
+            assert c.margin == pytest.approx(np.degrees(np.angle(h)) % 360 - 180, abs=1e-7)
+        else:
+            assert h.real < 0 and abs(h.imag / h.real) < 1e-9
+            assert c.margin == pytest.approx(-20 * math.log10(abs(h)), abs=1e-7)
 
 
 @pytest.mark.parametrize("bad", [(0, 10), (10, 1), (1, math.inf), (math.nan, 1)])
