@@ -40,7 +40,8 @@ def nyquist_frequency(dt: float) -> float:
     return float(np.pi / dt)
 
 
-def discretize(sys, dt: float, method: str = "tustin", prewarp: float | None = None):
+def discretize(sys, dt: float, method: str = "tustin",
+               prewarp: float | None = None) -> control.StateSpace:
     """Discrete-time version of a continuous approximant.
 
     Parameters

@@ -371,7 +371,7 @@ def _read(path: Path) -> dict:
         ) from None
 
 
-def load(path):
+def load(path: str | Path):
     """Read a file written by :func:`save`.
 
     Returns
