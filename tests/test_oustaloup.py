@@ -114,6 +114,19 @@ def test_integer_alpha_is_exact_without_filter_states():
     np.testing.assert_allclose(C(1j * w), (1j * w) ** -2.0, rtol=1e-14)
 
 
+def test_repeated_integrators_have_a_state_space_form():
+    # regression: oustaloup(-2.5).ss() raised "repeated poles have no simple pole/residue form"
+    w = np.geomspace(1e-3, 1e3, 60)
+    with pytest.warns(UnstableFitWarning):
+        A = oustaloup(-2.5, BAND, order=3)
+    with pytest.warns(UnstableFitWarning):
+        S = A.ss()
+    assert S.nstates == 9
+    ref = (1j * w) ** -2.0 * closed_form(-0.5, *BAND, 3, 1j * w)
+    np.testing.assert_allclose(np.asarray(S(1j * w)).ravel(), ref, rtol=1e-9)
+    assert np.count_nonzero(np.abs(control.poles(S)) < 1e-12) == 2
+
+
 def refined_closed_form(alpha, wb, wh, N, s, b=10.0, d=9.0):
     """Xue's new_fod: (d wh/b)^a (d s^2 + b wh s)/(d(1-a)s^2 + b wh s + d a) * Oustaloup."""
     K = (d * wh / b) ** alpha

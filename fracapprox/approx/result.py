@@ -335,17 +335,40 @@ class Approximation:
         Delegates to :func:`fracapprox.realize.ss_from_pole_residue` (forms
         ``"balanced"``, ``"modal"``, ``"controllable"``).
 
+        Repeated exact integrators (poles at the origin, e.g. ``oustaloup(alpha <= -2)``)
+        are realised as a chain of integrators in series with the rest (whose poles
+        must be simple).
+
         Warns
         -----
         UnstableFitWarning
             If the approximation has poles in the closed right half-plane.
+
+        Raises
+        ------
+        ImproperSystemError
+            More zeros than poles (no state-space form).
         """
+        import control
+
         from ..realize import ss_from_pole_residue
 
-        r, d = self._pole_residue()
         if not self.is_stable:
             warnings.warn(f"realising an unstable {self.method} approximation",
                           UnstableFitWarning, stacklevel=2)
+        origin = self._poles == 0
+        if self._native == "zpk" and np.count_nonzero(origin) > 1:
+            z, p, k = self._zpk
+            rest = Approximation.from_zpk(z, p[~origin], k, band=self.band,
+                                          method=self.method, warn=False)
+            if z.size > rest.order:
+                raise ImproperSystemError(
+                    f"this {self.method} approximation without its {origin.sum()} "
+                    f"integrators is improper; it has no state-space form, use .zpk()")
+            n0 = int(np.count_nonzero(origin))
+            chain = control.ss(np.eye(n0, k=-1), np.eye(n0, 1), np.eye(1, n0, n0 - 1), 0.0)
+            return control.series(chain, rest.ss(form=form))
+        r, d = self._pole_residue()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UnstableFitWarning)
             return ss_from_pole_residue(self._poles, r, d, form=form)
