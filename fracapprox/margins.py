@@ -42,6 +42,7 @@ which has no isolated phase crossover and is reported as none.
 from __future__ import annotations
 
 import math
+import numbers
 import warnings
 from dataclasses import dataclass
 
@@ -272,9 +273,10 @@ def margins(L, *, omega_range: tuple[float, float] | None = None,
     frequency response of :class:`fracapprox.FracTF` (principal branch).
     """
     H = frac(L)
-    if isinstance(points_per_decade, bool) or not isinstance(points_per_decade, int) \
-            or points_per_decade < 2:
+    if isinstance(points_per_decade, (bool, np.bool_)) \
+            or not isinstance(points_per_decade, numbers.Integral) or points_per_decade < 2:
         raise ValueError(f"points_per_decade must be an integer >= 2, got {points_per_decade!r}")
+    points_per_decade = int(points_per_decade)
     if omega_range is not None:
         lo, hi = _check_range(omega_range)
     elif H.num.is_zero:

@@ -322,3 +322,10 @@ def test_random_integer_loops_match_python_control(L):
     gm_db = 20 * math.log10(gm) if np.isfinite(gm) and gm > 0 else math.inf
     assert m.gm_db == pytest.approx(gm_db, rel=1e-6, abs=1e-6)
     assert m.pm_deg == pytest.approx(pm, rel=1e-6, abs=1e-6)
+
+
+def test_points_per_decade_accepts_numpy_integers():
+    # np.int64 (e.g. from an array of settings) was rejected as 'not an integer'
+    L = INTEGER_LOOPS["third_order"]
+    gm, pm, _, _, _, _ = control.stability_margins(L, method="poly")
+    assert margins(L, points_per_decade=np.int64(20)).pm_deg == pytest.approx(pm, rel=1e-9)
