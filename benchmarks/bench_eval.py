@@ -93,7 +93,7 @@ def bench_stability() -> list[dict]:
         T = fa.feedback(fa.pid(kp, kd=kd) * P)
         res = fa.stability(T)
         t = _median_time(lambda T=T: fa.stability(T), STAB_REPEATS)
-        rhp = res.poles[res.poles.real >= 0]
+        rhp = res.unstable_poles
         rows.append({
             "kind": "stability", "case": f"Example {example}, v={v}, C2={kp:g}+{kd:g}s",
             "seconds": t, "stable": bool(res.stable), "method": res.method,
