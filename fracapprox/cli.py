@@ -250,9 +250,11 @@ def _cmd_compare(args) -> int:
     else:
         G, C1, C2 = _loop(args.example, args.v if len(args.v) > 1 else args.v[0])
         if args.kp is not None or args.kd is not None:
-            C2 = pid(args.kp or 0.0, kd=args.kd or 0.0)
-    t_end = args.t_end if args.t_end else (40.0 if args.example == 1 else 6.0)
-    dt = args.dt if args.dt else t_end / 4000
+            # a gain not given keeps the paper's value for this example (not 0)
+            kp0, kd0 = (0.1, 0.5) if args.example == 1 else (5.0, 2.0)
+            C2 = pid(kp0 if args.kp is None else args.kp, kd=kd0 if args.kd is None else args.kd)
+    t_end = args.t_end if args.t_end is not None else (40.0 if args.example == 1 else 6.0)
+    dt = args.dt if args.dt is not None else t_end / 4000
     t = _time_grid(t_end, dt)
     if args.approx:
         a = load(args.approx)
@@ -350,8 +352,10 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--example", type=int, choices=[1, 2], default=1)
     c.add_argument("--plant", nargs="+", metavar="COEF", help="plant NUM... / DEN...")
     c.add_argument("--v", type=int, action="append", default=None)
-    c.add_argument("--kp", type=float)
-    c.add_argument("--kd", type=float)
+    c.add_argument("--kp", type=float,
+                   help="PD proportional gain (default: the paper's, 0.1 / 5 for Example 1 / 2)")
+    c.add_argument("--kd", type=float,
+                   help="PD derivative gain (default: the paper's, 0.5 / 2 for Example 1 / 2)")
     c.add_argument("--approx", help="saved approximation (.json/.mat); default: choose_order")
     c.add_argument("--tol", type=float, default=1e-3, help="max |dy| for choose_order")
     c.add_argument("--band", type=float, nargs=2, metavar=("WB", "WH"))

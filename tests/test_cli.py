@@ -131,6 +131,8 @@ def test_example_2_writes_fig5(tmp_path):
         (["fit", "--plant", "1", "2", "--v", "2", "--out", "x.json"], "'/'"),
         (["compare", "--approx", "does-not-exist.json"], "no such file"),
         (["compare", "--dt", "-1"], "--dt"),
+        (["compare", "--dt", "0"], "--dt"),  # 0 was taken as "not given" (default dt)
+        (["compare", "--t-end", "0"], "--t-end"),
         (["example", "3"], "invalid choice"),
     ],
 )
@@ -185,3 +187,16 @@ def test_warnings_are_one_line(monkeypatch, capsys):
     assert err.splitlines() == [
         "fracapprox: warning: first line of a long warning (AccuracyWarning)"]
     assert warnings.showwarning is not cli._show_warning  # restored after main
+
+
+def test_compare_single_gain_keeps_paper_value_for_the_other(tmp_path, capsys):
+    # --kd alone: kp stays 0.1 (paper eq. 10); it used to be set to 0 (another loop)
+    f = tmp_path / "c1.json"
+    assert main(["fit", "--zero", "8.205743818928291", "--v", "20", "--order", "10", "--band",
+                 "0.00724", "1000", "--out", str(f)]) == 0
+    capsys.readouterr()
+    base = ["compare", "--example", "1", "--approx", str(f), "--t-end", "10", "--dt", "0.01"]
+    assert main(base) == 0
+    ref = capsys.readouterr().out
+    assert main(base + ["--kd", "0.5"]) == 0
+    assert capsys.readouterr().out == ref  # same loop as the default C2 = 0.1 + 0.5 s
