@@ -27,7 +27,7 @@ import scipy.io
 import scipy.signal
 
 from .exceptions import AccuracyWarning, FracApproxError
-from .improper import approximant_ss
+from .improper import approximant_ss, check_finite_ss
 
 __all__ = ["to_sos", "save", "load", "export_c", "FORMAT_VERSION"]
 
@@ -156,6 +156,7 @@ def to_sos(sys_d) -> np.ndarray:
         (relative, 40 log-spaced points of the unit circle, checked on every call).
     """
     sys_d = _discrete_ss(sys_d)
+    check_finite_ss(sys_d, "sys_d")
     A = np.asarray(sys_d.A, dtype=float)
     p = np.linalg.eigvals(A) if A.size else np.zeros(0, dtype=complex)
     z = np.asarray(control.zeros(sys_d), dtype=complex) if A.size else np.zeros(0, dtype=complex)
@@ -259,6 +260,7 @@ def _payload(obj, target=None) -> dict:
                 f"save: expected a SISO model, got {sys.ninputs} inputs and {sys.noutputs} "
                 f"outputs; save each channel separately"
             )
+        check_finite_ss(sys, "obj")
         out = {"kind": "statespace", "ss": _ss_dict(sys)}
         if sys.dt not in (0, None) and sys.dt is not True:
             out["sos"] = to_sos(sys).tolist()

@@ -47,6 +47,7 @@ __all__ = [
     "to_ss",
     "plant_ss",
     "approximant_ss",
+    "check_finite_ss",
     "realize_controller",
 ]
 
@@ -214,6 +215,14 @@ def plant_ss(G) -> control.StateSpace:
     return sys
 
 
+def check_finite_ss(sys: control.StateSpace, name: str = "sys") -> None:
+    """Raise ``ValueError`` naming ``name`` if any of ``A, B, C, D`` is NaN or infinite."""
+    for m in ("A", "B", "C", "D"):
+        if not np.all(np.isfinite(np.asarray(getattr(sys, m), dtype=float))):
+            raise ValueError(f"{name}: the state-space matrix {m} contains NaN or inf; "
+                             f"give a model with finite coefficients")
+
+
 def approximant_ss(approx, form: str = "balanced", *, name: str = "approx") -> control.StateSpace:
     """State space of an ``Approximation`` (pole-residue) or of a python-control model.
 
@@ -232,9 +241,9 @@ def approximant_ss(approx, form: str = "balanced", *, name: str = "approx") -> c
                 f"{approx.dt}); give the continuous approximant and discretise the result "
                 f"(fracapprox.discretize)"
             )
-        if isinstance(approx, control.StateSpace):
-            return approx
-        return control.tf2ss(approx)
+        sys = approx if isinstance(approx, control.StateSpace) else control.tf2ss(approx)
+        check_finite_ss(sys, name)
+        return sys
     if all(hasattr(approx, a) for a in ("poles", "residues", "direct")):
         return ss_from_pole_residue(approx.poles, approx.residues, approx.direct, form=form)
     raise TypeError(

@@ -338,6 +338,9 @@ def reduce(sys, order: int) -> ReducedModel:
         )
     if sys.dt not in (0, None):
         raise ValueError("sys: reduce() handles continuous-time models; reduce before discretising")
+    if not all(np.all(np.isfinite(np.asarray(m, dtype=float))) for m in (sys.A, sys.B, sys.C,
+                                                                         sys.D)):
+        raise ValueError("sys: the state-space matrices contain NaN or inf; give a finite model")
     n = sys.nstates
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)):
         raise TypeError(f"order must be an integer, got {order!r}")

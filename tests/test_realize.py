@@ -399,3 +399,23 @@ def test_plant_ss_biproper_and_repeated_poles(num, den):
     s = 1j * np.geomspace(1e-2, 1e2, 200)
     np.testing.assert_allclose(_freq(sys, s.imag), np.polyval(num, s) / np.polyval(den, s),
                                rtol=1e-12)
+
+
+def test_non_finite_state_space_rejected_naming_the_argument(tmp_path):
+    import fracapprox as fa
+
+    nan_ss = control.ss([[np.nan]], [[1.0]], [[1.0]], [[0.0]])
+    G, C2 = fa.plants.example1(), fa.pid(0.1, kd=0.5)
+    cases = [
+        (lambda: fa.realize_controller(C2, nan_ss), "approx: .*NaN or inf"),
+        (lambda: fa.compare(G, C2, fa.FracTF([1.0], [1.0, 1.0]), nan_ss, np.linspace(0, 1, 11)),
+         "approx: .*NaN or inf"),
+        (lambda: fa.discretize(nan_ss, 1e-3), "sys: .*NaN or inf"),
+        (lambda: fa.reduce(nan_ss, 1), "sys: .*NaN or inf"),
+        (lambda: fa.save(nan_ss, tmp_path / "n.json"), "obj: .*NaN or inf"),
+        (lambda: fa.to_sos(control.ss([[np.nan]], [[1.0]], [[1.0]], [[0.0]], 0.1)),
+         "sys_d: .*NaN or inf"),
+    ]
+    for call, match in cases:
+        with pytest.raises(ValueError, match=match):
+            call()
