@@ -135,7 +135,10 @@ class ClosedLoop:
         FY = FracTF(self.T.num, self.T.den.shift(1))
         FU = FracTF(self.U.num, self.U.den.shift(1))
         k, FU = _split_direct(FU)
-        poles, cut = _poles(self.T.den)
+        if self.T.den.is_integer_order:
+            poles, cut = _poles(self.T.den)
+        else:  # the same zeros of D, already computed (and cached) by .stability
+            poles, cut = np.asarray(self.stability.poles, dtype=complex), True
         _raise_unstable(poles, "the closed loop", allow_unstable, True)
         integer = self.is_integer_order
         if method == "python-control" and not integer:
