@@ -9,8 +9,9 @@ Routing
 * Integer-order systems (every exponent an integer, or a
   ``control.TransferFunction``) go to python-control's exact simulation
   (``control.step_response`` / ``control.impulse_response``: zero-order-hold
-  discretisation by the matrix exponential, exact for these inputs), never
-  through a numerical inverse Laplace transform.
+  discretisation by the matrix exponential, exact for these inputs; at
+  non-uniform times the same formulas on python-control's realisation, all
+  times at once), never through a numerical inverse Laplace transform.
 * Fractional systems (``method="auto"`` or ``"contour"``): poles on the
   principal sheet from :func:`fracapprox.stability` (Matignon polynomial in
   ``w = s**q``, Newton-refined), residues ``N(p) / D'(p)`` analytically for
