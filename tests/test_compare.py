@@ -366,3 +366,20 @@ def test_unstable_approximated_loop_warns_and_reports(ex1):
     assert c.stable == {"exact": True, "approx": False}
     assert np.all(np.isnan(c.y_approx)) and c.max_abs_error["y"] == float("inf")
     assert np.max(c.poles.real) > 0
+
+
+def test_loop_band_rule_against_crossover_by_hand(ex1):
+    # the rule wb = min(wc/30, 2 pi/(10 t_end)), wh = max(300 wc, 10/u_t_min), with the
+    # crossover |L(j wc)| = 1 found here by scipy's brentq on the exact loop (independent of the
+    # module's bisection)
+    import scipy.optimize
+
+    G, C1, C2, _, band = ex1
+    L = fa.frac(C2) * fa.frac(C1) * fa.frac(G)
+    w = np.geomspace(1e-3, 1e4, 3000)
+    m = np.log(np.abs(L(1j * w)))
+    i = np.nonzero(np.sign(m[:-1]) != np.sign(m[1:]))[0][-1]
+    wc = scipy.optimize.brentq(lambda x: np.log(abs(L(np.array([1j * x]))[0])), w[i], w[i + 1],
+                               xtol=1e-14, rtol=1e-14)
+    np.testing.assert_allclose(band, (min(wc / 30, 2 * np.pi / 400), max(300 * wc, 1e3)),
+                               rtol=1e-9)
