@@ -312,6 +312,22 @@ def test_relocation_iterates_stay_stable_for_an_unstable_target():
     assert A.is_stable and A.error.max_db > 3  # a stable model cannot match it: said so
 
 
+def test_far_zero_of_a_tiny_direct_term_is_kept():
+    # regression: with d ~ 2e-10 the model has a zero near -1.5e11; it was discarded as
+    # "infinite", so .zpk()/.tf() had 8 zeros (wrong above ~1e10 rad/s) and
+    # is_minimum_phase ignored it
+    A = approximate(s ** Fraction(-1, 2), method="minimax", order=9, band=(1e-2, 1e2))
+    assert A.is_stable and 0 < abs(A.direct) < 1e-6
+    z_ctl = control.zeros(A.ss(form="modal"))
+    assert A.zeros.size == z_ctl.size == 9
+    np.testing.assert_allclose(np.max(np.abs(A.zeros)), np.max(np.abs(z_ctl)), rtol=1e-4)
+    w = np.geomspace(1e-2, 1e14, 100)
+    z, p, k = A.zpk()
+    np.testing.assert_allclose(k * np.prod(1j * w[:, None] - z, axis=1) /
+                               np.prod(1j * w[:, None] - p, axis=1), pr_response(A, 1j * w),
+                               rtol=1e-8)
+
+
 def test_unstable_model_is_loud():
     with pytest.warns(UnstableFitWarning):
         U = Approximation.from_pole_residue([1.0, -2.0], [1.0, 1.0], 0.0, band=(1e-1, 1e1),

@@ -95,8 +95,12 @@ def _zeros_from_pole_residue(p, r, d) -> np.ndarray:
     E = np.zeros_like(M)
     E[:n, :n] = np.eye(n)
     ev = scipy.linalg.eigvals(M, E)
-    scale = max(np.max(np.abs(p)), 1.0)
-    z = ev[np.isfinite(ev) & (np.abs(ev) < 1e8 * scale)]
+    z = ev[np.isfinite(ev)]
+    if d == 0:
+        # n - 1 finite zeros; QZ may return the infinite one as a huge finite value
+        z = z[np.abs(z) < 1e8 * max(np.max(np.abs(p)), 1.0)]
+    # d != 0: n finite zeros, however large (a tiny direct term puts one far out, and
+    # it counts for is_minimum_phase and .tf() as it does in .ss())
     return _symmetrise(_newton_polish(z, p, r, d))
 
 
