@@ -393,6 +393,10 @@ def response(
         Callable ``F`` only: its poles off the origin (both members of
         conjugate pairs) and optionally their residues (otherwise computed by
         circle quadrature, see :func:`fracapprox.invlap.principal_parts`).
+        **All** of them: a pole that is not passed is not detected, and one
+        outside the contour is silently dropped with a small error estimate
+        (``1/(s((s+0.1)**2+100))`` without its poles: 0.0100 instead of 0.0042
+        at ``t = 5``). Pass a ``FracTF`` instead to have the poles found.
     initial_value : float, optional
         Callable ``F`` only: ``f(0+)``, required when ``t`` contains 0.
     allow_unstable : bool
