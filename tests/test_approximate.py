@@ -328,6 +328,30 @@ def test_far_zero_of_a_tiny_direct_term_is_kept():
                                rtol=1e-8)
 
 
+def test_zpk_of_near_cancelled_poles_and_zeros():
+    # regression: a fit of a constant target (residues ~1e-15, d = 1) has zeros within
+    # rounding of its poles; Newton polish jumped to spurious zeros (+3.6e8, or 3e-4
+    # relative away): .zpk() wrong by up to 100 % in half of these random cases
+    p = np.array([-14.67, -7.064, -4.673, -3.1875, -0.6214 - 2.779j, -0.6214 + 2.779j,
+                  -0.1221 - 0.0628j, -0.1221 + 0.0628j, -0.01122 - 0.00532j,
+                  -0.01122 + 0.00532j])
+    rng = np.random.default_rng(0)
+    jw = 1j * np.geomspace(1e-2, 3e2, 100)
+    for _ in range(40):
+        x = rng.normal(size=10) * 1e-15
+        r = x.astype(complex)
+        for i in (4, 6, 8):
+            r[i], r[i + 1] = x[i] + 1j * x[i + 1], x[i] - 1j * x[i + 1]
+        A = Approximation.from_pole_residue(p, r, 1.0, band=(1e-2, 3e2), method="user")
+        z, pp, k = A.zpk()
+        np.testing.assert_allclose(k * np.prod(jw[:, None] - z, axis=1) /
+                                   np.prod(jw[:, None] - pp, axis=1), 1.0, rtol=1e-9)
+    H = (1 + s ** Fraction(-13, 20)) / (1 + s ** Fraction(-13, 20))  # exactly 1
+    B = approximate(H, method="optimal", order=10, band=(0.0175, 276.0))
+    assert B.is_stable and B.error.max_rel < 1e-12
+    np.testing.assert_allclose(np.asarray(B.tf()(jw)).ravel(), 1.0, rtol=1e-9)
+
+
 def test_unstable_model_is_loud():
     with pytest.warns(UnstableFitWarning):
         U = Approximation.from_pole_residue([1.0, -2.0], [1.0, 1.0], 0.0, band=(1e-1, 1e1),

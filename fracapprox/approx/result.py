@@ -105,7 +105,14 @@ def _zeros_from_pole_residue(p, r, d) -> np.ndarray:
 
 
 def _newton_polish(z, p, r, d, iters: int = 6):
-    """Newton steps on ``d + sum r/(z - p)``, each kept only if it reduces ``|f|``."""
+    """Newton steps on ``d + sum r/(z - p)``, each kept only if it reduces ``|f|``.
+
+    A step is also limited to ``1e-3 |z|`` and to half the distance to the nearest
+    pole: this only refines the pencil's zeros. Unlimited steps jumped from a zero
+    cancelling a pole of negligible residue (fit of a constant target: ``f`` there is
+    rounding noise) to a spurious one at ``+3.6e8`` or 3e-4 relative away, breaking
+    ``.zpk()`` / ``.tf()`` by up to 100 %.
+    """
     z = np.asarray(z, dtype=complex).copy()
     if z.size == 0:
         return z
@@ -117,7 +124,9 @@ def _newton_polish(z, p, r, d, iters: int = 6):
             fp = -np.sum(r / dz**2, axis=1)
             cand = z - f / fp
             fc = d + np.sum(r / (cand[:, None] - p[None, :]), axis=1)
-        ok = np.isfinite(cand) & np.isfinite(fc) & (np.abs(fc) < np.abs(f))
+        ok = (np.isfinite(cand) & np.isfinite(fc) & (np.abs(fc) < np.abs(f))
+              & (np.abs(cand - z) <= np.minimum(1e-3 * np.abs(z),
+                                                0.5 * np.min(np.abs(dz), axis=1))))
         z = np.where(ok, cand, z)
     return z
 
