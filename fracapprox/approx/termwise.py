@@ -140,7 +140,8 @@ def _polish(z, f, iters: int = 4):
         fp = (f(z + h) - f(z - h)) / (2 * h)
         with np.errstate(all="ignore"):
             cand = z - fz / fp
-        ok = np.isfinite(cand)
+        # refinement only: a step beyond 1e-3 |z| is a jump to another root or to noise
+        ok = np.isfinite(cand) & (np.abs(cand - z) <= 1e-3 * np.abs(z))
         ok[ok] = np.abs(f(cand[ok])) < np.abs(fz[ok])
         z = np.where(ok, cand, z)
     return z
