@@ -295,6 +295,14 @@ def _condition(F: FracTF) -> Callable:
     return cond
 
 
+def _clear_negative(T: FracTF) -> FracTF:
+    """``T`` with negative exponents cleared by ``s**k`` (``s**-1 / (s + 1)`` has a pole at 0)."""
+    if T.num.is_zero:
+        return T
+    k = max(0, -T.num.lowest, -T.den.lowest)
+    return FracTF(T.num.shift(k), T.den.shift(k)) if k > 0 else T
+
+
 def _route(F: FracTF, t: np.ndarray, method: str, kind: str, sys_for_control, what: str,
            pole_source: FracTF, strict: bool, allow_unstable: bool) -> TimeResponse:
     _check_method(method)
@@ -343,7 +351,7 @@ def step(T, t, *, method: str = "auto", allow_unstable: bool = False) -> TimeRes
     ImproperSystemError
         ``T`` is improper (its step response would contain impulses).
     """
-    T = frac(T)
+    T = _clear_negative(frac(T))
     t = check_times(t)
     F = FracTF(T.num, T.den.shift(1))
     return _route(F, t, method, "step", T.to_control if T.is_integer_order else None,
@@ -358,7 +366,7 @@ def impulse(T, t, *, method: str = "auto", allow_unstable: bool = False) -> Time
     :class:`ImproperSystemError`). At ``t = 0`` the value is
     ``lim s T(s)`` (``inf`` when the relative degree is below 1).
     """
-    T = frac(T)
+    T = _clear_negative(frac(T))
     t = check_times(t)
     return _route(T, t, method, "impulse", T.to_control if T.is_integer_order else None,
                   "T", T, True, allow_unstable)
@@ -412,7 +420,7 @@ def response(
             raise ValueError(
                 "poles/residues/initial_value are for a callable F only; a FracTF's are exact"
             )
-        H = frac(F)
+        H = _clear_negative(frac(F))
         return _route(H, t, method, "impulse", H.to_control if H.is_integer_order else None,
                       "F", H, False, allow_unstable)
     return _response_callable(F, t, method, poles, residues, initial_value, allow_unstable)

@@ -360,3 +360,16 @@ def test_python_control_error_estimate_covers_long_recursions():
     err = np.abs(r.y[idx] - ref)
     assert np.all(err <= r.error_estimate[idx])
     assert np.max(err) < 1e-10
+
+
+def test_negative_exponents_do_not_hide_a_pole_at_the_origin():
+    # regression: s**-1 / (s + 1) = 1 / (s (s + 1)) has a pole at 0 (fa.stability says so), but
+    # step() looked at the denominator only and returned the ramp without UnstableSystemError
+    with pytest.raises(UnstableSystemError):
+        fa.step(fa.FracTF({-1: 1.0}, [1.0, 1.0]), [0.0, 1.0])
+    t = np.array([0.5, 1.0, 3.0])  # s**-1 / (s + 1) with allow_unstable: t - 1 + e^-t
+    np.testing.assert_allclose(fa.step(fa.FracTF({-1: 1.0}, [1.0, 1.0]), t,
+                                       allow_unstable=True).y, t - 1 + np.exp(-t), atol=1e-13)
+    # s**(-1/2) / (1 + s**(-1/2)) = 1 / (s**(1/2) + 1): step 1 - erfcx(sqrt t)
+    T = fa.FracTF({Fraction(-1, 2): 1.0}, {0: 1.0, Fraction(-1, 2): 1.0})
+    np.testing.assert_allclose(fa.step(T, t).y, 1 - erfcx(np.sqrt(t)), atol=1e-13, rtol=0)
