@@ -150,7 +150,8 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     from .closedloop import closed_loop
     from .timeresp import check_times
 
-    if not (isinstance(tol, (int, float)) and np.isfinite(tol) and tol > 0):
+    if not (isinstance(tol, (int, float, np.integer, np.floating)) and not isinstance(tol, bool)
+            and np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be a positive number (max abs error of y), got {tol!r}")
     try:
         given = list(orders)

@@ -220,7 +220,7 @@ def test_choose_order_warns_when_unmet(ex1):
     assert not r.met and r.order in (3, 4)
 
 
-@pytest.mark.parametrize("tol", [0, -1.0, float("nan")])
+@pytest.mark.parametrize("tol", [0, -1.0, float("nan"), True, "1e-3"])
 def test_choose_order_bad_tol(ex1, tol):
     G, C1, C2, _, _ = ex1
     with pytest.raises(ValueError, match="tol"):
@@ -383,3 +383,10 @@ def test_loop_band_rule_against_crossover_by_hand(ex1):
                                xtol=1e-14, rtol=1e-14)
     np.testing.assert_allclose(band, (min(wc / 30, 2 * np.pi / 400), max(300 * wc, 1e3)),
                                rtol=1e-9)
+
+
+def test_choose_order_accepts_numpy_tol(ex1):
+    G, C1, C2, _, _ = ex1
+    t = np.linspace(0, 40, 801)
+    r = fa.choose_order(G, C2, C1, t, np.float32(1e-2), orders=(6,))
+    assert r.met and r.tol == pytest.approx(1e-2)
