@@ -78,6 +78,8 @@ def discretize(sys, dt: float, method: str = "tustin",
         fastest pole.
     """
     try:
+        if isinstance(dt, (bool, str)):
+            raise TypeError
         dt_f = float(dt)
     except (TypeError, ValueError):
         raise TypeError(f"dt must be a positive number of seconds, got {dt!r}") from None

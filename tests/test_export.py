@@ -325,3 +325,9 @@ def test_save_rejects_mimo(tmp_path, suffix):
     with pytest.raises(ValueError, match="SISO"):
         fa.save(mimo, tmp_path / f"m{suffix}")
     assert not (tmp_path / f"m{suffix}").exists()
+
+
+@pytest.mark.parametrize("dt", [True, "1e-3", None])
+def test_dt_not_a_number(approx, dt):
+    with pytest.raises(TypeError, match="dt must be a positive number"):
+        fa.discretize(approx, dt)
