@@ -420,8 +420,10 @@ def invert_subtracted(
 
     with ``P_k`` the principal parts and ``p_k(t)`` their closed-form inverse
     (:class:`PrincipalParts`); the error estimate adds the contour's model
-    estimate (:func:`invert_contour`, with round-off scaled by ``condition``)
-    and the residue-term errors.
+    estimate (:func:`invert_contour`, with round-off scaled by ``condition``),
+    the residue-term errors and, for each pole left to the contour, the
+    contour's relative error ``K exp(-2 pi n / 3)`` on that pole's own
+    contribution ``|p_k(t)|`` (which can dwarf the response at small ``t``).
 
     Parameters
     ----------
@@ -446,14 +448,17 @@ def invert_subtracted(
     vals = fvals
     yp = np.zeros(t.shape, dtype=complex)
     ep = np.zeros(t.shape)
+    disc = DISCRETISATION_CONSTANT * math.exp(-2 * math.pi * n / 3)
     for k, c in enumerate(parts.centers):
         sub = np.real(np.sqrt(c / mu)) > 1.0 - LEAVE_DEPTH
+        yk, ek = parts.time_term(k, t)
+        # a pole left to the contour costs the rate's relative error on its own contribution
+        # (at small t it can dwarf the response: relative degree 2.6, y(0.1) = 3e-4, error 2e-14)
+        ep = ep + np.where(sub, ek, disc * np.abs(yk))
         if not np.any(sub):
             continue
         vals = vals - np.where(sub[:, None], parts.part(k, s), 0.0)
-        yk, ek = parts.time_term(k, t)
         yp = yp + np.where(sub, yk, 0.0)
-        ep = ep + np.where(sub, ek, 0.0)
     kernel = w * np.exp(s * t[:, None])
     terms = kernel * vals
     y = np.imag(terms.sum(axis=1)) + yp.real

@@ -373,3 +373,23 @@ def test_negative_exponents_do_not_hide_a_pole_at_the_origin():
     # s**(-1/2) / (1 + s**(-1/2)) = 1 / (s**(1/2) + 1): step 1 - erfcx(sqrt t)
     T = fa.FracTF({Fraction(-1, 2): 1.0}, {0: 1.0, Fraction(-1, 2): 1.0})
     np.testing.assert_allclose(fa.step(T, t).y, 1 - erfcx(np.sqrt(t)), atol=1e-13, rtol=0)
+
+
+def test_error_estimate_covers_poles_left_to_the_contour_at_small_t():
+    # regression: relative degree 2.6, y(0.1) = 3e-4; the poles -2.15 +- 0.39j are left to the
+    # contour at small t and cost 2e-14 absolute, where the estimate (relative to the tiny
+    # integrand) was 2e-16. Reference mpmath Talbot (no poles with large |Im p| t).
+    den = {0: 0.78057, Fraction(7, 5): 1.99572, Fraction(8, 5): 2.58737, Fraction(13, 5): 1.86023}
+    T = fa.FracTF(den[0], den)
+    t = np.array([0.02, 0.1, 0.5])
+    r = fa.step(T, t)
+    mp.mp.dps = 30
+
+    def F(s):
+        d = mp.mpf(den[0]) + sum(mp.mpf(c) * mp.exp(mp.mpf(e.numerator) / e.denominator
+                                                     * mp.log(s)) for e, c in den.items() if e)
+        return mp.mpf(den[0]) / (s * d)
+
+    ref = np.array([float(mp.invertlaplace(F, tt, method="talbot", degree=100)) for tt in t])
+    np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-13)
+    assert np.all(np.abs(r.y - ref) <= r.error_estimate)
