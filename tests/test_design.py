@@ -107,7 +107,8 @@ def test_example2_search_beats_paper(paper2):
 
 
 def test_dissimilar_degrees_are_searched(paper2):
-    """Fixed gains (maxfev=0): the coordinate search visits dissimilar tuples and keeps the best."""
+    """maxfev=0 (only the seed gains per tuple): the coordinate search visits dissimilar tuples
+    and keeps the best; the paper's gains win among the seeds, so tuples compare at equal C2."""
     G, _ = paper2
     d = fa.design(G, "pd", v_values=(4, 5, 6), constraints={"undershoot": None},
                   maxfev=0, polish_maxfev=0)
