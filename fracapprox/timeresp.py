@@ -219,11 +219,17 @@ def _control_response(sys, t: np.ndarray, kind: str) -> np.ndarray:
     n = A.shape[0]
     if n == 0:
         return np.full(t.shape, float(D[0, 0]) if kind == "step" else 0.0)
-    if kind == "step":
-        M = np.zeros((n + 1, n + 1))
-        M[:n, :n], M[:n, n:] = A, B
-        return _expm_times(M, t)[:, :n, n] @ C[0] + float(D[0, 0])
-    return np.einsum("i,mij,j->m", C[0], _expm_times(A, t), B[:, 0])
+    out = np.empty(t.shape)
+    chunk = max(1, 2_000_000 // (n + 1) ** 2)  # bounded memory for long time vectors
+    for i in range(0, t.size, chunk):
+        tc = t[i:i + chunk]
+        if kind == "step":
+            M = np.zeros((n + 1, n + 1))
+            M[:n, :n], M[:n, n:] = A, B
+            out[i:i + chunk] = _expm_times(M, tc)[:, :n, n] @ C[0] + float(D[0, 0])
+        else:
+            out[i:i + chunk] = np.einsum("i,mij,j->m", C[0], _expm_times(A, tc), B[:, 0])
+    return out
 
 
 def invert_fractf(
