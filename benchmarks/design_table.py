@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import os
 import platform
 import time
@@ -51,7 +52,7 @@ def _md_design(rows):
     for r in rows:
         out.append(
             f"| {r['example']} | {r['design']} | {r['v']} | {r['controller']} {r['params']} "
-            f"| {r['itae']:.4g} | {r['iae']:.4g} | {100 * r['undershoot']:.2f} % "
+            f"| {r['itae']:.4g} | {r['iae']:.4g} | {100 * r['undershoot']:.3f} % "
             f"| {100 * r['overshoot']:.1f} % | {r['settling_time']:.3g} s | {r['peak_u']:.4g} |")
     return "\n".join(out)
 
@@ -62,7 +63,7 @@ def _md_robust(rows):
     for r in rows:
         if r["stable"]:
             out.append(f"| {r['design']} | {r['perturbation']} | yes ({r['margin']:.4f}) "
-                       f"| {100 * r['undershoot']:.2f} % | {100 * r['overshoot']:.1f} % "
+                       f"| {100 * r['undershoot']:.3f} % | {100 * r['overshoot']:.1f} % "
                        f"| {r['settling_time']:.3g} s | {r['itae']:.4g} |")
         else:
             out.append(f"| {r['design']} | {r['perturbation']} | **no** ({r['margin']:.4f}) "
@@ -91,8 +92,17 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, default=2, help="processes for the v screening")
     ap.add_argument("--quick", action="store_true", help="small budget (smoke run)")
+    ap.add_argument("--readme-only", action="store_true",
+                    help="rebuild the tables and docs/readme/design.md from the saved results")
     args = ap.parse_args(argv)
     RESULTS.mkdir(exist_ok=True)
+    if args.readme_only:
+        rows, rob = _load(RESULTS / "design_table.csv"), _load(RESULTS / "design_robustness.csv")
+        meta = json.loads((RESULTS / "design_timings.json").read_text())
+        README.write_text(_readme(_md_design(rows), _md_robust(rob), meta["timings"],
+                                  meta["workers"], meta["machine"], rows, rob))
+        print(f"wrote {README}")
+        return
     budget = dict(maxfev=15, polish_maxfev=20, v_values=(2, 5, 20)) if args.quick else {}
     machine = (f"{platform.processor() or platform.machine()}, {os.cpu_count()} logical cores, "
                f"Python {platform.python_version()}, {platform.system()}")
@@ -106,7 +116,7 @@ def main(argv=None) -> None:
             d = fa.design(paper.G, "pd", constraints={"undershoot": 0.01,
                                                       "peak_u": paper.metrics["peak_u"]},
                           executor=ex, **budget)
-            timings[example] = time.perf_counter() - t0
+            timings[str(example)] = time.perf_counter() - t0
             found[example] = d
             cons = {"undershoot": 0.01, "peak_u": paper.metrics["peak_u"]}
             if example == 2:
@@ -154,18 +164,80 @@ def main(argv=None) -> None:
         w = csv.DictWriter(f, fieldnames=list(rob[0]))
         w.writeheader()
         w.writerows(rob)
+    if not args.quick:
+        (RESULTS / "design_timings.json").write_text(json.dumps(
+            {"timings": {str(k): x for k, x in timings.items()}, "workers": args.workers,
+             "machine": machine}, indent=1))
     t1, t2 = _md_design(rows), _md_robust(rob)
     print(t1, "\n")
     print(t2, "\n")
-    print(f"search time: Example 1 {timings[1]:.0f} s, Example 2 {timings[2]:.0f} s "
+    print(f"search time: Example 1 {timings['1']:.0f} s, Example 2 {timings['2']:.0f} s "
           f"({args.workers} workers; {machine})")
     if not args.quick:
         README.parent.mkdir(parents=True, exist_ok=True)
-        README.write_text(_readme(t1, t2, timings, args.workers, machine, found))
+        README.write_text(_readme(t1, t2, timings, args.workers, machine, rows, rob))
         print(f"wrote {README}")
 
 
-def _readme(t1, t2, timings, workers, machine, found) -> str:
+def _load(path):
+    """Rows of a saved CSV with numbers and booleans restored."""
+    out = []
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            for k, x in r.items():
+                if x in ("True", "False"):
+                    r[k] = x == "True"
+                elif k in COLS or k in ("margin", "horizon", "evaluations", "example"):
+                    r[k] = int(x) if k in ("example", "evaluations") else float(x)
+            out.append(r)
+    return out
+
+
+def _findings(rows, rob) -> str:
+    def get(example, label):
+        return next(r for r in rows if r["example"] == example and r["design"] == label)
+
+    out = []
+    for ex, found in ((1, "search (PD)"), (2, "search result (PD)")):
+        p, f = get(ex, "paper"), get(ex, found)
+        fo = get(ex, "search (FOPID at the PD's v)")
+        out.append(
+            f"- Example {ex}: the PD found (v = {f['v']}) lowers ITAE by "
+            f"{100 * (1 - f['itae'] / p['itae']):.0f} % and the settling time from "
+            f"{p['settling_time']:.3g} s to {f['settling_time']:.3g} s with undershoot "
+            f"{100 * f['undershoot']:.2f} % (paper: {100 * p['undershoot']:.2f} %) and peak u "
+            f"{f['peak_u']:.4g} <= {p['peak_u']:.4g}; the FOPID at the same v reaches ITAE "
+            f"{fo['itae']:.4g}, settling {fo['settling_time']:.3g} s.")
+    f1 = get(1, "search (PD)")
+    if f1["v"] == "(25)":
+        out.append("- Example 1: the best v is the largest screened (25); ITAE falls slowly with "
+                   "v there, larger v were not screened (each step of v adds ~5 to the Matignon "
+                   "degree).")
+    bu, bd = get(2, "search, best uniform v"), get(2, "search, best dissimilar v tried")
+    at5 = get(2, "search, PD retuned at the paper's v")
+    out.append(f"- Example 2, dissimilar degrees: the best dissimilar tuple tried, {bd['v']}, "
+               f"has ITAE {bd['itae']:.4g} and settling {bd['settling_time']:.3g} s against "
+               f"{bu['itae']:.4g} and {bu['settling_time']:.3g} s for the best uniform "
+               f"{bu['v']}: with these constraints, +-1 moves around the best uniform v did "
+               f"{'not ' if bd['itae'] >= bu['itae'] else ''}improve. At the paper's v = 5 the "
+               f"best PD found under undershoot <= 1 % has ITAE {at5['itae']:.4g} (worse than "
+               "the paper's, whose undershoot is 4.7 %); the search beats the paper by "
+               "lowering v and nearly removing the derivative action (see kd above).")
+    stable = sum(r["stable"] for r in rob)
+    zero = [r for r in rob if r["perturbation"].startswith("z ") and r["stable"]]
+    nominal = {r["design"]: r for r in rob if r["perturbation"] == "nominal"}
+    dus = max(abs(r["undershoot"] - nominal[r["design"]]["undershoot"]) for r in zero)
+    dts = max(abs(r["settling_time"] - nominal[r["design"]]["settling_time"]) for r in zero)
+    out.append(f"- Robustness: {stable} of {len(rob)} perturbed loops are stable (exact test); "
+               f"a zero off by up to +-10 % moves the undershoot by at most "
+               f"{100 * dus:.2f} percentage point and the settling time by at most {dts:.2g} s "
+               "(the canceller's factors (s/z)^(k/v) change by only (1 + delta)^(-k/v)). A "
+               "design that sits on the undershoot bound crosses it slightly when z is "
+               "over-estimated (Example 2, last rows).")
+    return "\n".join(out)
+
+
+def _readme(t1, t2, timings, workers, machine, rows, rob) -> str:
     return f"""## Design beyond the paper: automatic v and controller, dissimilar v, robustness
 
 The paper tunes `v` and the PD "by a simple trial and error" and notes that neither design is
@@ -197,11 +269,14 @@ candidate. Constraints here: undershoot <= 1 %, peak u <= the paper design's.
 
 {t1}
 
+{_findings(rows, rob)}
+
 Example 2: the dissimilar-degree search starts from the best uniform `v` and accepts any
 improving `v_i +- 1` move; "best uniform v", "best dissimilar v tried" and "PD retuned at the
 paper's v" are the best feasible candidates of that kind in the same run (re-evaluated).
 FOPID rows: `kp + ki/s^lam + kd s^mu` searched at the PD's degrees, orders rounded to
 multiples of `1/N` (`N` a multiple of `lcm(v)`, at least 10) so the loop stays commensurate.
+An undershoot shown as 1.000 % sits on the bound (<= 1 % to the digits shown).
 
 ### Robustness to a mis-known zero (and to the flexible mode)
 
@@ -214,9 +289,10 @@ unchanged. Stability by the exact test (Matignon margin > 1 means stable).
 
 Regenerate: `.venv/bin/python benchmarks/design_table.py` (writes
 `benchmarks/results/design_table.csv`, `design_robustness.csv` and this section). Search time on
-{machine}: PD search (12 uniform degrees, then dissimilar moves) Example 1 {timings[1]:.0f} s,
-Example 2 {timings[2]:.0f} s with {workers} worker processes (`executor=ProcessPoolExecutor(...)`);
-FOPID at fixed v {timings["fopid1"]:.0f} s / {timings["fopid2"]:.0f} s (serial).
+{machine}: PD search (12 uniform degrees, then dissimilar moves) Example 1 {timings["1"]:.0f} s,
+Example 2 {timings["2"]:.0f} s with {workers} worker processes
+(`executor=ProcessPoolExecutor(...)`); FOPID at fixed v {timings["fopid1"]:.0f} s /
+{timings["fopid2"]:.0f} s (serial).
 
 Parallel sweeps take any `concurrent.futures` executor; a Dask cluster works the same way
 (optional: `pip install "dask[distributed]"`):
