@@ -48,7 +48,7 @@ Method
   screening is parallel over ``v`` when an ``executor`` is given
   (:func:`fracapprox.sweep`).
 * **Cache and vectorisation.** Every evaluation is cached by ``(v, params
-  rounded to 12 digits)``; cancellers ``C1`` are cached by ``v``; each exact
+  rounded to 12 significant digits)``; cancellers ``C1`` are cached by ``v``; each exact
   response is evaluated for all ~1300 times at once (vectorised contour sums).
   Cost: ~0.05-0.3 s per candidate on the paper's plants (one core).
 
@@ -331,7 +331,7 @@ class _Evaluator:
 
     def evaluate(self, v: tuple[int, ...], params: Mapping) -> Candidate:
         C2, p = _controller(self.kind, params, v)
-        key = (v, tuple(round(float(x), 12) for x in p.values()))
+        key = _cache_key(v, p)
         if key in self.cache:
             return self.cache[key]
         C1 = self.canceller(v)
@@ -404,6 +404,12 @@ class _Evaluator:
         if not pool:
             raise ValueError("no candidate evaluated")  # pragma: no cover
         return min(pool, key=_rank)
+
+
+def _cache_key(v: tuple[int, ...], params: Mapping) -> tuple:
+    """Cache key: ``v`` and the parameters to 12 significant digits (not decimals: gains of a
+    plant with a large gain, e.g. 1e-12, all rounded to 0 decimals and hit one entry)."""
+    return v, tuple(float(f"{float(x):.12g}") for x in params.values())
 
 
 def _rank(c: Candidate):
@@ -549,7 +555,7 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     jobs = [(ev, (vi,) * len(zeros), _seeds(st), maxfev) for vi in vals]
     for hist in sweep(_screen, jobs, executor=executor, progress=progress, desc="design v"):
         for c in hist:
-            key = (c.v, tuple(round(float(x), 12) for x in c.params.values()))
+            key = _cache_key(c.v, c.params)
             if key not in ev.cache:
                 ev.cache[key] = c
                 ev.history.append(c)

@@ -341,3 +341,18 @@ def test_evaluate_design_keeps_exact_orders_and_checks_params():
         fa.evaluate_design(G, 20, {"kp": 0.1}, "pd")
     with pytest.raises(fa.UnstableSystemError):
         fa.evaluate_design(G, 20, {"kp": 0.3, "kd": 3.0})
+
+
+def test_search_is_invariant_to_the_plant_gain():
+    """Regression: the cache keyed parameters by 12 *decimals*, so for a plant with gain 1e12
+    (gains ~1e-13) every candidate hit one entry and the search silently stopped at the start.
+    k G with C2 / k is the same loop, so the search must find the same design up to the scale."""
+    G = fa.FracTF([-1.0, 2.0], [1.0, 3.0, 2.0, 0.0])  # zero at s = 2
+    k = 1e12
+    kw = dict(v=3, horizon=30.0, maxfev=6, polish_maxfev=0, constraints={"undershoot": None})
+    d0 = fa.design(G, start={"kp": 0.3, "kd": 0.05}, **kw)
+    dk = fa.design(k * G, start={"kp": 0.3 / k, "kd": 0.05 / k}, **kw)
+    assert len(dk.history) == len(d0.history) > 5
+    assert dk.params["kp"] * k == pytest.approx(d0.params["kp"], rel=1e-9)
+    assert dk.params["kd"] * k == pytest.approx(d0.params["kd"], rel=1e-9)
+    assert dk.metrics["itae"] == pytest.approx(d0.metrics["itae"], rel=1e-9)
