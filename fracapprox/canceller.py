@@ -132,13 +132,7 @@ def canceller(z, v) -> FracTF:
 def _integer_coefficients(p: FracPoly, name: str) -> np.ndarray:
     if p.is_zero:
         raise ValueError(f"{name}: the plant is identically zero (G = 0), so it has no zeros")
-    if not p.is_integer_order or (not p.is_zero and p.lowest < 0):
-        raise ValueError(f"{name}: expected an integer-order polynomial, got {p.to_str()}")
-    deg = int(p.degree)
-    out = np.zeros(deg + 1)
-    for e, c in zip(p.exponents, p.coefficients):
-        out[deg - int(e)] = c
-    return out
+    return p.descending(name)
 
 
 def _polish(coefs: np.ndarray, roots: np.ndarray, iters: int = 8) -> np.ndarray:

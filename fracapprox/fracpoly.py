@@ -165,6 +165,31 @@ class FracPoly:
     def __len__(self) -> int:
         return len(self._exps)
 
+    def descending(self, name: str = "polynomial") -> np.ndarray:
+        """Coefficients in descending powers (numpy/python-control order).
+
+        Only for integer orders with non-negative exponents; the zero polynomial
+        gives ``[0.0]``.
+
+        Raises
+        ------
+        NotIntegerOrderError
+            If an exponent is fractional or negative (``name`` is used in the message).
+        """
+        if self.is_zero:
+            return np.array([0.0])
+        if not self.is_integer_order or self.lowest < 0:
+            from .exceptions import NotIntegerOrderError
+
+            raise NotIntegerOrderError(
+                f"{name}: expected an integer-order polynomial, got {self.to_str()}"
+            )
+        deg = int(self.degree)
+        out = np.zeros(deg + 1)
+        for e, c in zip(self._exps, self._coefs):
+            out[deg - int(e)] = c
+        return out
+
     # -------------------------------------------------------------- evaluation
     def __call__(self, s):
         """Evaluate at complex ``s`` (scalar or array, vectorised; principal branch)."""

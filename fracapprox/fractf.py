@@ -173,7 +173,7 @@ class FracTF:
         shift = -low if low < 0 else 0
         num = self._num.shift(shift)
         den = self._den.shift(shift)
-        return control.tf(_descending(num), _descending(den))
+        return control.tf(num.descending("num"), den.descending("den"))
 
     # ------------------------------------------------------------------ access
     @property
@@ -407,16 +407,6 @@ def commensurate_order(exps) -> Fraction:
     num = reduce(gcd, (abs(e.numerator) for e in nz))
     den = reduce(lambda a, b: a * b // gcd(a, b), (e.denominator for e in nz))
     return Fraction(num, den)
-
-
-def _descending(p: FracPoly) -> np.ndarray:
-    if p.is_zero:
-        return np.array([0.0])
-    deg = int(p.degree)
-    out = np.zeros(deg + 1)
-    for e, c in zip(p.exponents, p.coefficients):
-        out[deg - int(e)] = c
-    return out
 
 
 def frac(sys) -> FracTF:

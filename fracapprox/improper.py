@@ -62,15 +62,7 @@ class DerivativeFilterWarning(UserWarning):
 
 def _desc(p) -> np.ndarray:
     """Descending coefficients of an integer-order, non-negative-exponent FracPoly."""
-    if p.is_zero:
-        return np.array([0.0])
-    if not p.is_integer_order or p.lowest < 0:
-        raise NotIntegerOrderError(f"expected an integer-order polynomial, got {p.to_str()}")
-    deg = int(p.degree)
-    out = np.zeros(deg + 1)
-    for e, c in zip(p.exponents, p.coefficients):
-        out[deg - int(e)] = c
-    return out
+    return p.descending()
 
 
 def _num_den(sys) -> tuple[np.ndarray, np.ndarray]:

@@ -17,6 +17,7 @@ __all__ = [
     "check_order",
     "check_band",
     "check_alpha",
+    "check_frequencies",
     "log_grid",
     "fit_grid",
     "evaluate_target",
@@ -77,6 +78,17 @@ def check_alpha(alpha, name: str = "alpha") -> float:
     return a
 
 
+def check_frequencies(omega) -> np.ndarray:
+    """``omega`` as a flat float array of finite, positive frequencies (rad/s), or a clear error."""
+    try:
+        w = np.asarray(omega, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise TypeError("omega: expected a 1-D array of frequencies in rad/s") from None
+    if w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise ValueError("omega: frequencies must be finite and positive (rad/s)")
+    return w
+
+
 def log_grid(band: tuple[float, float], n: int) -> np.ndarray:
     """``n`` log-spaced frequencies from ``wb`` to ``wh`` inclusive."""
     return np.geomspace(band[0], band[1], n)
@@ -106,13 +118,7 @@ def fit_grid(band: tuple[float, float], omega=None, min_points: int = 1) -> np.n
         decades = np.log10(wh / wb)
         n = max(400, int(np.ceil(DEFAULT_POINTS_PER_DECADE * decades)) + 1, 2 * min_points)
         return log_grid(band, n)
-    try:
-        w = np.asarray(omega, dtype=float).ravel()
-    except (TypeError, ValueError):
-        raise TypeError("omega: expected a 1-D array of frequencies in rad/s") from None
-    if w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
-        raise ValueError("omega: frequencies must be finite and positive (rad/s)")
-    w = np.unique(w)
+    w = np.unique(check_frequencies(omega))
     if w[0] > wb * (1 + 1e-9) or w[-1] < wh * (1 - 1e-9):
         raise ValueError(
             f"omega: the grid [{w[0]:.4g}, {w[-1]:.4g}] rad/s does not cover the band "

@@ -20,7 +20,7 @@ import scipy.linalg
 
 from ..exceptions import ImproperSystemError, UnstableFitWarning
 from ..fractf import FrequencyResponse
-from .grid import ERROR_POINTS, log_grid
+from .grid import ERROR_POINTS, check_frequencies, log_grid
 
 if TYPE_CHECKING:  # pragma: no cover
     import control
@@ -313,12 +313,7 @@ class Approximation:
         if omega is None:
             w = log_grid(self.band, ERROR_POINTS)
         else:
-            try:
-                w = np.asarray(omega, dtype=float).ravel()
-            except (TypeError, ValueError):
-                raise TypeError("omega: expected a 1-D array of frequencies in rad/s") from None
-            if w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
-                raise ValueError("omega: frequencies must be finite and positive (rad/s)")
+            w = check_frequencies(omega)
         return approximation_error(self(1j * w), evaluate_target(H, w), w)
 
     # ------------------------------------------------------------ conversions
