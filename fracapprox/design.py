@@ -61,6 +61,7 @@ from __future__ import annotations
 
 import copy
 import math
+import numbers
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -75,6 +76,7 @@ from ._exponent import exponent
 from .canceller import _check_v, nmp_zeros, partial_cancel
 from .closedloop import closed_loop
 from .controllers import fopid, pid
+from .exceptions import ImproperSystemError
 from .fractf import FracTF, frac
 from .objectives import OBJECTIVES, objective_value, step_metrics, time_grid
 from .sweep import sweep
@@ -247,7 +249,7 @@ def _check_constraints(constraints) -> dict:
             raise ValueError(f"constraints: unknown key {k!r}; valid keys are "
                              f"{sorted(DEFAULT_CONSTRAINTS)}")
         if b is not None:
-            if isinstance(b, bool) or not isinstance(b, (int, float, np.floating)) \
+            if isinstance(b, (bool, np.bool_)) or not isinstance(b, numbers.Real) \
                     or not math.isfinite(b) or (b < 0 and k != "phase_margin"):
                 raise ValueError(f"constraints[{k!r}] must be a finite number >= 0 or None, "
                                  f"got {b!r}")
@@ -275,7 +277,23 @@ def _seeds(start: dict) -> list[dict]:
     return out
 
 
+def _real(x, name: str) -> float:
+    """``float(x)`` for a real number (not bool), else a TypeError naming the argument."""
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real):
+        raise TypeError(f"{name} must be a real number, got {x!r}")
+    return float(x)
+
+
+def _check_horizon(horizon) -> float:
+    h = _real(horizon, "horizon")
+    time_grid(h)  # raises the documented "horizon must be a finite time > ..." message
+    return h
+
+
 def _full_start(kind: str, base: Mapping) -> dict:
+    if not isinstance(base, Mapping):
+        raise TypeError(f"start must be a dict of controller parameters such as "
+                        f"{{'kp': 1.0, 'kd': 0.1}}, got {type(base).__name__}")
     p = dict(base)
     if "kp" not in p or "kd" not in p:
         raise ValueError(f"start: needs at least 'kp' and 'kd' (got {sorted(p)})")
@@ -289,7 +307,7 @@ def _full_start(kind: str, base: Mapping) -> dict:
         raise ValueError(f"start: parameters {sorted(extra)} do not belong to controller "
                          f"{kind!r} (its parameters are {CONTROLLERS[kind]})")
     for k in CONTROLLERS[kind]:
-        x = float(p[k])
+        x = _real(p[k], f"start[{k!r}]")
         if not (math.isfinite(x) and x > 0):
             raise ValueError(f"start[{k!r}] must be a finite number > 0, got {p[k]!r}")
         p[k] = x
@@ -519,16 +537,22 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
     cons = _check_constraints(constraints)
+    if not H.is_proper:
+        raise ImproperSystemError(f"G: the plant must be proper (relative degree >= 0) for a "
+                                  f"step response, got relative degree {H.relative_degree}")
     zeros = tuple(nmp_zeros(H))
     if not zeros:
         raise ValueError("G: the plant has no real right-half-plane zeros to cancel partially")
     vfix = _check_v_arg(v, len(zeros))
+    if isinstance(v_values, (str, bytes)) or not isinstance(v_values, (Sequence, np.ndarray)):
+        raise TypeError(f"v_values must be a sequence of integers >= 1, e.g. (5, 10, 20), got "
+                        f"{v_values!r}")
     vals = tuple(sorted({_check_v(x, "v_values") for x in v_values}))
     if not vals:
         raise ValueError("v_values: give at least one degree, e.g. (5, 10, 20)")
     for name, n in (("maxfev", maxfev), ("polish_maxfev", polish_maxfev),
                     ("max_degree", max_degree)):
-        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+        if isinstance(n, (bool, np.bool_)) or not isinstance(n, numbers.Integral) or n < 0:
             raise ValueError(f"{name} must be an integer >= 0, got {n!r}")
     paper = _paper_start(H)
     if start is None and paper is None:
@@ -537,7 +561,8 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     if horizon is None and paper is None:
         raise ValueError("horizon: give the time window of the metrics (s) for this plant")
     st = _full_start(controller, start if start is not None else paper[1])
-    hz = float(horizon) if horizon is not None else paper[2]
+    hz = _check_horizon(horizon) if horizon is not None else paper[2]
+    maxfev, polish_maxfev, max_degree = int(maxfev), int(polish_maxfev), int(max_degree)
     v0 = vfix or ((paper[0],) * len(zeros) if paper else (vals[len(vals) // 2],) * len(zeros))
 
     ev = _Evaluator(H, zeros, controller, objective, cons, hz, max_degree, None)
@@ -607,18 +632,31 @@ def evaluate_design(G, v, C2params: Mapping, controller: str = "pd", *,
     H = frac(G)
     if controller not in CONTROLLERS:
         raise ValueError(f"controller must be one of {tuple(CONTROLLERS)}, got {controller!r}")
+    if not H.is_proper:
+        raise ImproperSystemError(f"G: the plant must be proper (relative degree >= 0) for a "
+                                  f"step response, got relative degree {H.relative_degree}")
     zeros = tuple(nmp_zeros(H))
+    if not zeros:
+        raise ValueError("G: the plant has no real right-half-plane zeros to cancel partially")
     vt = _check_v_arg(v, len(zeros))
     paper = _paper_start(H)
     if horizon is None and paper is None:
         raise ValueError("horizon: give the time window of the metrics (s) for this plant")
-    hz = float(horizon) if horizon is not None else paper[2]
+    hz = _check_horizon(horizon) if horizon is not None else paper[2]
     cons = _check_constraints(constraints)
     ev = _Evaluator(H, zeros, controller, "itae", cons, hz, 10**9, 0.0)
     if not isinstance(C2params, Mapping) or set(C2params) != set(CONTROLLERS[controller]):
         raise ValueError(f"C2params: controller {controller!r} needs exactly the parameters "
                          f"{CONTROLLERS[controller]}, got {C2params!r}")
-    p = {k: (exponent(x) if k in ("lam", "mu") else float(x)) for k, x in C2params.items()}
+    p = {}
+    for k, x in C2params.items():
+        if k in ("lam", "mu"):
+            try:
+                p[k] = exponent(x)
+            except (TypeError, ValueError) as exc:
+                raise type(exc)(f"C2params[{k!r}]: {exc}") from exc
+        else:
+            p[k] = _real(x, f"C2params[{k!r}]")
     c = ev.evaluate(vt, p)
     if c.status == "unstable":
         loop = closed_loop(H, _controller(controller, p, vt)[0] * ev.canceller(vt))

@@ -19,6 +19,7 @@ Metrics are those of :mod:`fracapprox.objectives` on the design's horizon.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -100,17 +101,41 @@ def robustness(design, G_perturbations: Mapping | None = None, *,
     tuple of RobustnessCase
         Zero cases first (in the order of ``zero_errors``), then plant cases.
     """
-    hz = design.horizon if horizon is None else float(horizon)
+    from .design import Design
+
+    if not isinstance(design, Design):
+        raise TypeError(f"design must be a fracapprox.Design (from fa.design or "
+                        f"fa.evaluate_design), got {type(design).__name__}")
+    if G_perturbations is not None and not isinstance(G_perturbations, Mapping):
+        raise TypeError(f"G_perturbations must be a dict {{label: perturbed plant}}, got "
+                        f"{type(G_perturbations).__name__}")
+    if isinstance(zero_errors, (str, bytes)) or not isinstance(zero_errors,
+                                                               (Sequence, np.ndarray)):
+        raise TypeError(f"zero_errors must be a sequence of relative errors, e.g. (-0.1, 0.1), "
+                        f"got {zero_errors!r}")
+    if horizon is None:
+        hz = design.horizon
+    else:
+        if isinstance(horizon, (bool, np.bool_)) or not isinstance(horizon, numbers.Real):
+            raise TypeError(f"horizon must be a real number (s), got {horizon!r}")
+        hz = float(horizon)
+        time_grid(hz)  # raises the documented "horizon must be a finite time > ..." message
     jobs = []
     m = len(design.zeros)
+
+    def real(x):
+        if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real):
+            raise TypeError(f"zero_errors: relative errors must be real numbers, got {x!r}")
+        return float(x)
+
     for d in zero_errors:
-        if isinstance(d, (Sequence, np.ndarray)):
-            delta = tuple(float(x) for x in d)
+        if isinstance(d, (Sequence, np.ndarray)) and not isinstance(d, str):
+            delta = tuple(real(x) for x in d)
             if len(delta) != m:
                 raise ValueError(f"zero_errors: a tuple needs one error per zero ({m}), got "
                                  f"{len(delta)}")
         else:
-            delta = (float(d),) * m
+            delta = (real(d),) * m
         if not all(math.isfinite(x) and x > -1 for x in delta):
             raise ValueError(f"zero_errors: relative errors must be finite and > -1, got {d!r}")
         zhat = [z * (1 + x) for z, x in zip(design.zeros, delta)]
@@ -147,7 +172,8 @@ def perturb_mode(G, *, wn_scale: float = 1.0, zeta_scale: float = 1.0) -> FracTF
     """
     H = frac(G)
     for name, x in (("wn_scale", wn_scale), ("zeta_scale", zeta_scale)):
-        if not (isinstance(x, (int, float)) and math.isfinite(x) and x > 0):
+        if isinstance(x, (bool, np.bool_)) or not (
+                isinstance(x, numbers.Real) and math.isfinite(x) and x > 0):
             raise ValueError(f"{name} must be a finite number > 0, got {x!r}")
     den = _integer_coefficients(H.den, "G.den")
     num = _integer_coefficients(H.num, "G.num")

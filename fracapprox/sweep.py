@@ -66,7 +66,11 @@ def sweep(fn: Callable[[Any], Any], items: Iterable[Any], *, executor=None,
     """
     if not callable(fn):
         raise TypeError(f"fn must be callable, got {type(fn).__name__}")
-    items = list(items)
+    try:
+        items = list(items)
+    except TypeError:
+        raise TypeError(f"items must be an iterable of inputs of fn, got "
+                        f"{type(items).__name__}") from None
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise TypeError(
             "executor: expected a concurrent.futures.Executor (an object with submit()), e.g. "

@@ -356,3 +356,42 @@ def test_search_is_invariant_to_the_plant_gain():
     assert dk.params["kp"] * k == pytest.approx(d0.params["kp"], rel=1e-9)
     assert dk.params["kd"] * k == pytest.approx(d0.params["kd"], rel=1e-9)
     assert dk.metrics["itae"] == pytest.approx(d0.metrics["itae"], rel=1e-9)
+
+
+@pytest.mark.parametrize("call, exc, match", [
+    (lambda G: fa.design(G, v=20, horizon="60"), TypeError, "horizon"),
+    (lambda G: fa.design(G, v=20, horizon=True), TypeError, "horizon"),
+    (lambda G: fa.design(G, v_values=5), TypeError, "v_values"),
+    (lambda G: fa.design(G, v=20, start=[0.1, 0.5]), TypeError, "start"),
+    (lambda G: fa.design(G, v=20, start={"kp": "0.1", "kd": 0.5}), TypeError, r"start\['kp'\]"),
+    (lambda G: fa.design(fa.FracTF([-1.0, 2.0, 1.0, 1.0], [1.0, 3.0]), v=3, horizon=10.0,
+                         start={"kp": 0.1, "kd": 0.01}), fa.ImproperSystemError, "proper"),
+    (lambda G: fa.evaluate_design(G, 20, {"kp": "x", "kd": 0.5}), TypeError, "C2params"),
+    (lambda G: fa.evaluate_design(G, 20, {"kp": 0.1, "ki": 0.01, "lam": math.nan, "kd": 0.5,
+                                          "mu": 1}, "fopid"), ValueError, r"C2params\['lam'\]"),
+    (lambda G: fa.evaluate_design(fa.FracTF([1.0, 2.0], [1.0, 3.0, 2.0]), 3,
+                                  {"kp": 1.0, "kd": 0.1}, horizon=10.0), ValueError,
+     "no real right-half-plane zeros"),
+    (lambda G: fa.robustness(fa.paper_design(1), zero_errors=0.1), TypeError, "zero_errors"),
+    (lambda G: fa.robustness(fa.paper_design(1), zero_errors=("a",)), TypeError, "zero_errors"),
+    (lambda G: fa.robustness(fa.paper_design(1), [G]), TypeError, "G_perturbations"),
+    (lambda G: fa.robustness(G, zero_errors=(0.1,)), TypeError, "design"),
+    (lambda G: fa.robustness(fa.paper_design(1), zero_errors=(0.1,), horizon=-1.0), ValueError,
+     "horizon"),
+    (lambda G: fa.perturb_mode(G, wn_scale=True), ValueError, "wn_scale"),
+    (lambda G: fa.sweep(abs, 3), TypeError, "items"),
+])
+def test_bad_input_names_the_argument(call, exc, match):
+    """Regression: these gave bare tracebacks ('could not convert string to float', ''list'
+    object has no attribute 'items'', ...), a misleading 'every candidate was unstable' for an
+    improper plant, or were silently accepted (horizon=True as 1 s, wn_scale=True as 1)."""
+    with pytest.raises(exc, match=match):
+        call(fa.plants.example1())
+
+
+def test_numpy_integers_are_accepted():
+    """Regression: np.int64 bounds and maxfev were rejected as 'not a number'."""
+    G = fa.plants.example1()
+    d = fa.design(G, v=np.int64(20), constraints={"overshoot": np.int64(1)},
+                  maxfev=np.int64(0), polish_maxfev=np.int64(0))
+    assert d.v == (20,) and d.constraints["overshoot"] == 1.0
