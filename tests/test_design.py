@@ -163,12 +163,46 @@ def test_infeasible_constraints_warn():
     assert not d.feasible and d.metrics["peak_u"] > 1e-6
 
 
-def test_phase_margin_constraint_uses_exact_margins():
+def _phase_margin_ref(L):
+    """Phase margin (deg) from the gain crossover found by brentq on |L(jw)| = 1 (one crossing)."""
+    from scipy.optimize import brentq
+
+    w = np.logspace(-4, 3, 4001)
+    idx = np.nonzero(np.diff(np.sign(np.abs(L(1j * w)) - 1)))[0]
+    assert idx.size == 1
+    wc = brentq(lambda x: abs(L(1j * x)) - 1, w[idx[0]], w[idx[0] + 1], xtol=1e-14)
+    return (180 + np.degrees(np.angle(L(1j * wc)))) % 360
+
+
+def test_phase_margin_constraint_binds_and_is_exact():
+    """The paper's loop has a ~70 deg phase margin, so a 75 deg bound makes the start infeasible:
+    the result must meet it, checked from the crossover found independently."""
     G = fa.plants.example1()
-    d = fa.design(G, "pd", v=20, constraints={"phase_margin": 30.0}, maxfev=6, polish_maxfev=0)
-    pm = fa.margins(d.C2 * fa.canceller(fa.nmp_zeros(G), 20) * G).pm_deg
+    C1 = fa.canceller(fa.nmp_zeros(G), 20)
+    assert _phase_margin_ref(fa.pid(0.1, kd=0.5) * C1 * G) < 75.0
+    d = fa.design(G, "pd", v=20, constraints={"phase_margin": 75.0}, maxfev=6, polish_maxfev=0)
+    pm = _phase_margin_ref(_pd_from_params(d) * C1 * G)
+    assert d.feasible and pm >= 75.0
     assert d.metrics["phase_margin"] == pytest.approx(pm, rel=1e-9)
-    assert d.feasible == (pm >= 30.0 and d.metrics["undershoot"] <= 0.01)
+    for c in d.history:
+        if c.status == "ok" and c.metrics["phase_margin"] < 75.0:
+            assert not c.feasible
+
+
+@pytest.mark.parametrize("objective", ["settling_time", "iae"])
+def test_other_objectives_and_overshoot_bound(objective):
+    """objective= selects the metric minimised among the feasible candidates; the overshoot
+    bound (5 %, the paper's loop has 6.9 %) holds on an independent re-evaluation."""
+    G = fa.plants.example1()
+    d = fa.design(G, "pd", v=20, objective=objective, constraints={"overshoot": 0.05},
+                  maxfev=12, polish_maxfev=0)
+    assert d.feasible and d.objective == objective
+    feasible = [c for c in d.history if c.feasible]
+    assert d.metrics[objective] == min(c.metrics[objective] for c in feasible)
+    assert any(not c.feasible for c in d.history)  # the start (overshoot 6.9 %) is not
+    got = _ref_metrics(G, _pd_from_params(d) * fa.canceller(fa.nmp_zeros(G), 20), H1)
+    assert got["overshoot"] <= 0.05 and got["undershoot"] <= 0.01
+    assert d.metrics[objective] == pytest.approx(got[objective], rel=2e-3)
 
 
 def test_fopid_orders_are_exact_and_commensurate():
