@@ -21,7 +21,10 @@ grid :func:`time_grid` over ``[0, horizon]``, against the reference ``r = 1``
     (0.01 s). With an ideal PD and the canceller ``u(t) ~ t**(-1/v)`` is
     unbounded at ``0+``, so the peak over ``t >= 0`` is infinite; over
     ``t >= 0.01 s`` it is finite and compares designs fairly (the definition
-    of :mod:`fracapprox.stepinfo`, reused unchanged).
+    of :mod:`fracapprox.stepinfo`, reused unchanged). ``peak_u_time`` records where
+    the peak is: at ``PEAK_T_MIN`` itself (the window edge, e.g. both of
+    Example 1's designs) the bound compares ``|u(0.01 s)|``, not the effort
+    later in the response.
 
 The grid adds ``N_EARLY`` log-spaced points on ``[PEAK_T_MIN, min(1, H/10)]``
 to the uniform grid so that the early peak of ``u`` is resolved. An
@@ -124,7 +127,7 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
     -------
     dict
         ``METRIC_KEYS`` plus ``itae_error`` and ``iae_error`` (quadrature
-        error estimates).
+        error estimates) and ``peak_u_time`` (time of ``peak_u``, s).
     """
     tu, yu = t[uniform], y[uniform]
     if np.ptp(np.diff(tu)) > 1e-9 * (tu[-1] - tu[0]):
@@ -134,7 +137,7 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
     iae, iae_err = _trapz_richardson(tu, e)
     info = step_info(t, y, final_value=1.0)
     settle = info["settling_time"]
-    peak, _ = peak_effort(t, u)
+    peak, t_peak = peak_effort(t, u)
     return {
         "itae": itae,
         "iae": iae,
@@ -142,6 +145,7 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
         "overshoot": float(info["overshoot"]),
         "settling_time": math.inf if not math.isfinite(settle) else float(settle),
         "peak_u": float(peak),
+        "peak_u_time": float(t_peak),
         "itae_error": itae_err,
         "iae_error": iae_err,
     }

@@ -249,6 +249,10 @@ def test_step_metrics_closed_form():
     assert m["settling_time"] == pytest.approx(math.log(50), rel=1e-4)
     assert m["undershoot"] == 0 and m["overshoot"] == 0
     assert m["peak_u"] == pytest.approx(2 * math.exp(-0.03), rel=1e-12)
+    assert m["peak_u_time"] == 0.01  # u decreases: the peak is at the window edge
+    m3 = step_metrics(t, y, t * np.exp(-t), uni)  # t e^-t peaks at t = 1 (on the grid)
+    assert m3["peak_u_time"] == pytest.approx(1.0, abs=1e-12)
+    assert m3["peak_u"] == pytest.approx(math.exp(-1), rel=1e-12)
     # never settling inside the window: inf, not nan
     m2 = step_metrics(t, 1 - np.exp(-t / 10), u, uni)
     assert m2["settling_time"] == math.inf
