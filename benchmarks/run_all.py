@@ -5,7 +5,7 @@ run alone, one after the other, as ``python <script>`` in a subprocess (so a cra
 hang in one does not stop the others, and timings are not disturbed by a concurrent
 run), with ``MPLBACKEND=Agg``. A progress bar (tqdm) shows which one is running. For each
 benchmark the summary gives its status, wall time and the files it wrote into
-``benchmarks/results/`` (CSV, PNG, Markdown, text); the machine (platform, CPU, core count,
+``benchmarks/results/`` (CSV, PNG, Markdown, text, JSON); the machine (platform, CPU, core count,
 Python and numpy versions) is stated once. Every benchmark's full output goes to
 ``benchmarks/results/logs/<name>.log``; the summary itself to
 ``benchmarks/results/run_all_summary.csv`` and ``run_all_summary.md``.
@@ -36,7 +36,7 @@ from tqdm import tqdm
 HERE = pathlib.Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 LOGS = RESULTS / "logs"
-OUTPUT_SUFFIXES = (".csv", ".png", ".md", ".txt")
+OUTPUT_SUFFIXES = (".csv", ".png", ".md", ".txt", ".json")
 #: Per-benchmark wall-clock limit (s): a hang guard, not a performance judgement.
 DEFAULT_TIMEOUT = 900.0
 

@@ -83,3 +83,65 @@ def test_notebook_executes(name, tmp_path, monkeypatch):
     assert errors == []
     assert any(tmp_path.glob("*.png")), f"{name} saved no headline figure"
     assert sorted(p.name for p in NB_DIR.iterdir()) == before  # nothing written in the repo
+
+
+# --- benchmarks/run_all.py (make bench): discovery, outputs, failures, hang guard ---------
+
+def _run_all(monkeypatch, tmp_path=None):
+    """benchmarks/run_all.py as a module; with tmp_path, its results/ and logs/ go there."""
+    path = NB_DIR.parent / "benchmarks" / "run_all.py"
+    spec = importlib.util.spec_from_file_location("run_all", path)
+    mod = importlib.util.module_from_spec(spec)
+    old, sys.dont_write_bytecode = sys.dont_write_bytecode, True
+    try:
+        spec.loader.exec_module(mod)
+    finally:
+        sys.dont_write_bytecode = old
+    if tmp_path is not None:
+        monkeypatch.setattr(mod, "HERE", tmp_path / "benchmarks")
+        monkeypatch.setattr(mod, "RESULTS", tmp_path / "benchmarks" / "results")
+        monkeypatch.setattr(mod, "LOGS", tmp_path / "benchmarks" / "results" / "logs")
+        (tmp_path / "benchmarks" / "results").mkdir(parents=True)
+    return mod
+
+
+def test_run_all_discovers_every_benchmark_script(monkeypatch):
+    mod = _run_all(monkeypatch)
+    bench = NB_DIR.parent / "benchmarks"
+    expected = sorted(p.stem for p in bench.glob("*.py")
+                      if p.name != "run_all.py" and not p.name.startswith("_"))
+    assert [p.stem for p in mod.discover()] == expected and "paper_table" in expected
+    # every benchmark is documented in benchmarks/README.md
+    readme = (bench / "README.md").read_text()
+    assert [n for n in expected if f"`{n}.py`" not in readme] == []
+
+
+def test_run_all_reports_outputs_failures_and_timeouts(monkeypatch, tmp_path):
+    mod = _run_all(monkeypatch, tmp_path)
+    res = tmp_path / "benchmarks" / "results"
+    ok = tmp_path / "ok.py"
+    ok.write_text(f"import pathlib\nfor n in ('a.csv', 'b.json', 'c.png', 'skip.npy'):\n"
+                  f"    (pathlib.Path({str(res)!r}) / n).write_text('x')\nprint('table')\n")
+    row = mod.run_one(ok, quick=False, timeout=60)
+    assert row["status"] == "ok" and row["outputs"] == ["a.csv", "b.json", "c.png"]
+    assert "table" in (res / "logs" / "ok.log").read_text()
+    bad = tmp_path / "bad.py"
+    bad.write_text("import sys\nsys.exit('boom: bad input')\n")
+    row = mod.run_one(bad, quick=False, timeout=60)
+    assert row["status"] == "failed (exit 1)" and row["last_line"] == "boom: bad input"
+    assert row["outputs"] == []
+    hang = tmp_path / "hang.py"
+    hang.write_text("import time\ntime.sleep(60)\n")
+    row = mod.run_one(hang, quick=False, timeout=1)
+    assert row["status"].startswith("timeout") and row["seconds"] < 30
+
+
+@pytest.mark.parametrize("argv", [["--only", "no_such_bench"], ["--skip", "nope"],
+                                  ["--timeout", "0"], ["--timeout", "nan"]])
+def test_run_all_rejects_bad_arguments(argv, monkeypatch, tmp_path, capsys):
+    mod = _run_all(monkeypatch, tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        mod.main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert ("unknown benchmark" in err and "choose from" in err) or "--timeout must be > 0" in err
