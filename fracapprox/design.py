@@ -128,7 +128,9 @@ class Candidate:
     """One evaluated candidate of a search (an entry of :attr:`Design.history`).
 
     ``status`` is ``"ok"``, ``"unstable"`` (rejected by the exact stability test,
-    not simulated) or ``"skipped"`` (Matignon degree above ``max_degree``).
+    not simulated), ``"skipped"`` (Matignon degree above ``max_degree``) or
+    ``"improper"`` (``U(s)/s`` improper, e.g. a FOPID with ``mu > 2 - 1/v``: ``u``
+    would contain derivatives of impulses; rejected).
     ``value`` is the penalised objective (``inf`` unless ``status == "ok"``).
     """
 
@@ -357,14 +359,21 @@ class _Evaluator:
         D = cl.T.den
         D0 = D.shift(-D.lowest)
         n = reduce(lambda a, b: a * b // math.gcd(a, b), (e.denominator for e in D0.exponents), 1)
+        r = False
         if D0.degree * n > self.max_degree:
             cand = Candidate(v, p, "skipped", math.inf, False, None)
         elif not cl.stability.stable:
             cand = Candidate(v, p, "unstable", math.inf, False, None)
         else:
             t, uniform = self.grids[cl.is_integer_order]
-            r = cl.step(t)
-            m = step_metrics(r.t, r.y, r.u, uniform)
+            try:
+                r = cl.step(t)
+            except ImproperSystemError:  # U(s)/s improper: u has derivatives of impulses
+                r = None
+        if r is None:
+            cand = Candidate(v, p, "improper", math.inf, False, None)
+        elif r is not False:
+            m = step_metrics(r.t, r.y, r.u, uniform, r.impulse_u)
             m["stability_margin"] = float(cl.stability.margin)
             m["response_error"] = float(max(np.max(r.error_y), np.max(r.error_u[t > 0])))
             if self.constraints.get("phase_margin") is not None:
@@ -465,8 +474,8 @@ def _finish(ev: _Evaluator, G, zeros, kind, objective, constraints, warn: bool =
     pool = [c for c in ev.history if c.status == "ok"]
     if not pool:
         raise ValueError(
-            "design: every candidate was unstable or above max_degree; give a stabilising "
-            "start (start={...}) or a smaller v"
+            "design: every candidate was unstable, improper or above max_degree; give a "
+            "stabilising start (start={...}) or a smaller v"
         )
     best = min(pool, key=_rank)
     if not best.feasible and warn:
@@ -658,6 +667,10 @@ def evaluate_design(G, v, C2params: Mapping, controller: str = "pd", *,
         else:
             p[k] = _real(x, f"C2params[{k!r}]")
     c = ev.evaluate(vt, p)
+    if c.status == "improper":
+        raise ImproperSystemError(
+            f"C2params: with v={vt} the control effort of {controller} {p} contains derivatives "
+            f"of impulses (U(s)/s improper); lower the derivative order mu or raise v")
     if c.status == "unstable":
         loop = closed_loop(H, _controller(controller, p, vt)[0] * ev.canceller(vt))
         raise UnstableSystemError(f"the loop with v={vt}, {controller} {p} is unstable",

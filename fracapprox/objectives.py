@@ -25,6 +25,10 @@ grid :func:`time_grid` over ``[0, horizon]``, against the reference ``r = 1``
     the peak is: at ``PEAK_T_MIN`` itself (the window edge, e.g. both of
     Example 1's designs) the bound compares ``|u(0.01 s)|``, not the effort
     later in the response.
+    When ``u`` contains a Dirac impulse (``C2 C1`` has a ``kd s`` term not
+    softened by the canceller: an ideal PD/PID with every ``v_i = 1``), ``peak_u``
+    is ``inf``, so such a loop cannot pass a peak-effort bound by hiding its
+    impulse before 0.01 s.
 
 The grid adds ``N_EARLY`` log-spaced points on ``[PEAK_T_MIN, min(1, H/10)]``
 to the uniform grid so that the early peak of ``u`` is resolved. An
@@ -112,8 +116,8 @@ def _trapz_richardson(t: np.ndarray, f: np.ndarray) -> tuple[float, float]:
     return float(i1), float(abs(i1 - i2) / 3.0)
 
 
-def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarray
-                 ) -> dict[str, float]:
+def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarray,
+                 impulse_u: float = 0.0) -> dict[str, float]:
     """The metrics of the module docstring from an exact step response.
 
     Parameters
@@ -122,6 +126,11 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
         Times (from :func:`time_grid`), output and control effort.
     uniform : ndarray of bool
         Mask of the uniform samples of ``t``.
+    impulse_u : float
+        Weight of a Dirac impulse in ``u`` at ``t = 0``
+        (:attr:`fracapprox.ClosedLoopResponse.impulse_u`, e.g. an ideal PD with
+        ``v = 1``): ``peak_u`` is then ``inf`` (the effort is unbounded), not
+        the peak of the regular part after 0.01 s.
 
     Returns
     -------
@@ -138,6 +147,8 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
     info = step_info(t, y, final_value=1.0)
     settle = info["settling_time"]
     peak, t_peak = peak_effort(t, u)
+    if impulse_u != 0:
+        peak, t_peak = math.inf, 0.0
     return {
         "itae": itae,
         "iae": iae,

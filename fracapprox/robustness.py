@@ -69,7 +69,7 @@ def _case(job) -> RobustnessCase:
         return RobustnessCase(label, kind, delta, False, float(st.margin), None)
     t, uniform = time_grid(horizon, integer_order=cl.is_integer_order)
     r = cl.step(t)
-    m = step_metrics(r.t, r.y, r.u, uniform)
+    m = step_metrics(r.t, r.y, r.u, uniform, r.impulse_u)
     return RobustnessCase(label, kind, delta, True, float(st.margin), m)
 
 

@@ -433,3 +433,27 @@ def test_numpy_integers_are_accepted():
     d = fa.design(G, v=np.int64(20), constraints={"overshoot": np.int64(1)},
                   maxfev=np.int64(0), polish_maxfev=np.int64(0))
     assert d.v == (20,) and d.constraints["overshoot"] == 1.0
+
+
+def test_impulsive_effort_is_infinite_peak():
+    """Regression: with v = 1 the ideal PD is not softened by a canceller, U(s)/s -> kd at
+    infinity and u contains kd delta(t); peak_u ignored the impulse (0.022, at t = 0.01 s) so
+    such a loop could pass any peak-effort bound. Now peak_u = inf."""
+    G = fa.plants.example1()
+    d = fa.evaluate_design(G, 1, {"kp": 0.02, "kd": 0.02})
+    assert d.loop().step([0.0, 1.0]).impulse_u == pytest.approx(0.02, rel=1e-12)  # = kd
+    assert d.metrics["peak_u"] == math.inf
+    assert math.isfinite(fa.paper_design(1).metrics["peak_u"])  # v = 20: u ~ t^(-1/20), no impulse
+
+
+def test_fopid_with_improper_effort_is_rejected():
+    """Regression: mu = 2 > 2 - 1/v makes U(s)/s improper; a stable such FOPID crashed the search
+    (ImproperSystemError from inside the step response). Now it is rejected ('improper')."""
+    G = fa.plants.example1()
+    p = {"kp": 0.1, "ki": 0.001, "lam": 1, "kd": 1e-4, "mu": 2}
+    C = fa.fopid(0.1, 0.001, 1, 1e-4, 2) * fa.canceller(fa.nmp_zeros(G), 20)
+    assert fa.stability(fa.closed_loop(G, C).T).stable  # independent: stable, so it is simulated
+    with pytest.raises(fa.ImproperSystemError, match="C2params"):
+        fa.evaluate_design(G, 20, p, "fopid")
+    with pytest.raises(ValueError, match="improper"):
+        fa.design(G, "fopid", v=20, start=p, maxfev=0, polish_maxfev=0)
