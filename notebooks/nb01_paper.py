@@ -115,11 +115,12 @@ print("rise time 10-90 % (s):", [f"{c['info']['rise_time']:.3f}" for c in fig3])
 
 # Claim: "the step response does not exhibit a sensible initial undershoot".
 # Measured: 1.1 % (v = 15), 0.85 % (v = 20), 0.68 % (v = 25): the whole undershoot is the
-# initial dip (minimum at t = 0.14 s). "Not sensible" is read as < 1.5 % of the final value.
+# initial dip (minimum at t = 0.15 s). "Not sensible" is read as < 1.5 % of the final value.
 SENSIBLE = 0.015
 for c in fig3:
-    assert c["stable"] and c["max_error"] < 1e-8
+    assert c["stable"] and c["max_error"] < 1e-10  # the caption's error estimate
     assert c["info"]["undershoot"] < SENSIBLE, c["v"]
+    assert c["t_undershoot"] < 1.0  # the dip is at the start, y has not yet risen
     assert c["initial_undershoot"] == c["info"]["undershoot"]  # the only dip is the initial one
 # The zero is cancelled more as v grows: the undershoot decreases strictly with v ...
 assert us3[0] > us3[1] > us3[2]
@@ -130,8 +131,8 @@ assert fig3[0]["info"]["rise_time"] < fig3[1]["info"]["rise_time"] < fig3[2]["in
 ("md", r"""
 **Fig. 3.** *Paper:* the step response "does not exhibit a sensible initial undershoot"
 although the plant has one non-minimum-phase zero, and larger `v` lowers the bandwidth.
-*Measured (exact responses, error estimate < 1e-11):* initial undershoot 1.1 %, 0.85 % and
-0.68 % of the final value for `v = 15, 20, 25`, decreasing with `v`; overshoot about 7 %;
+*Measured (exact responses, error estimate < 1e-10):* initial undershoot 1.1 %, 0.85 % and
+0.68 % of the final value (minimum of `y` at `t = 0.15 s`) for `v = 15, 20, 25`, decreasing with `v`; overshoot about 7 %;
 gain crossover 0.27, 0.22, 0.18 rad/s and rise time 5.4, 6.9, 8.3 s: slower as `v` grows.
 """),
 ("md", r"""
@@ -178,7 +179,7 @@ assert fig4["info"]["undershoot"] < 0.7 * info_plain["undershoot"]
 ("md", r"""
 **Fig. 4.** *Paper:* with `v = 2` "the response is satisfactory and still does not exhibit a
 sensible initial undershoot". *Measured:* undershoot 0.89 %, overshoot 27 %, settling (2 %)
-25 s. The plain PD with the same gain crossover (no canceller, about as fast: rise 4.3 s)
+25 s. The plain PD with the same gain crossover (no canceller, about as fast: rise 4.35 s)
 dips by 1.5 %: the canceller removes about 40 % of the initial undershoot at equal speed.
 """),
 ("md", r"""
@@ -218,6 +219,10 @@ assert settle[0] < settle[1] < settle[2] and rise[0] < rise[1] < rise[2]
 assert us5[0] > us5[1] > us5[2] and peaks[0] > peaks[1] > peaks[2]
 # "no considerable undershoot ... the small undershoots observed in Fig. 5": below 10 %
 assert max(us5) < 0.10
+# the dissimilar degrees (3, 2, 4) cancel less (smaller degrees): faster, more undershoot
+di = dissimilar["info"]
+assert di["settling_time"] < settle[0] and di["undershoot"] > us5[0]
+assert dissimilar["peak_u"] > peaks[0]
 """),
 ("md", r"""
 **Fig. 5.** *Paper:* the loop "becomes faster (at the cost of increasing undershoots and
@@ -225,7 +230,8 @@ using a more control effort) by decreasing the value of `v`", with "small unders
 *Measured:* settling time (2 %) 2.8, 3.6, 4.5 s and rise time 0.35, 0.56, 0.83 s for
 `v = 4, 5, 6`; undershoot 8.5 %, 4.7 %, 2.9 % and peak `|u|` (over `t >= 0.01 s`) 2.37, 1.30,
 0.81, all increasing as `v` decreases. The dissimilar degrees `v = (3, 2, 4)` also give a
-stable loop (dotted). The undershoots are "small" only relative to the three
+stable loop (dotted), faster still (settling 1.7 s) but with an 18 % undershoot and peak
+`|u|` 5.8: the same trade-off, further along. The undershoots are "small" only relative to the three
 non-minimum-phase zeros: 8.5 % at `v = 4` is not negligible.
 """),
 ("md", r"""

@@ -26,6 +26,7 @@ sweep with medians of repeated timings is `benchmarks/bench_fit_order.py`.
 import os
 import pathlib
 import platform
+import re
 import time
 import warnings
 from fractions import Fraction
@@ -246,6 +247,37 @@ for row in table:
     print("| " + " | ".join(row) + " |")
 opt_row = table[METHODS.index("optimal")]
 assert all(not x.startswith(">") for x in opt_row[1:])  # optimal meets every target here
+"""),
+("code", r"""
+# The README copy of this table (docs/readme/notebooks.md) must be this notebook's: in a
+# checkout, every count of states must match, and every "best" error to 15 % (printed with
+# two digits; the minimax solver's last digits vary between runs/machines).
+readme_md = pathlib.Path(fa.__file__).resolve().parent.parent / "docs/readme/notebooks.md"
+
+
+def _cell_values(text):
+    m = re.fullmatch(r"(>\s*)?(\d+)(\s*\(best ([-+.\deE]+)\))?", text.strip())
+    assert m, f"unreadable table cell {text!r}"
+    return bool(m.group(1)), int(m.group(2)), float(m.group(4)) if m.group(4) else None
+
+
+if readme_md.is_file():
+    doc = {}
+    for line in readme_md.read_text().splitlines():
+        cells = [x.strip() for x in line.strip().strip("|").split("|")]
+        if line.startswith("| ") and cells[0] in METHODS:
+            doc[cells[0]] = cells[1:]
+    assert sorted(doc) == sorted(METHODS), f"{readme_md}: rows {sorted(doc)}"
+    for row in table:
+        for ours, theirs in zip(row[1:], doc[row[0]], strict=True):
+            (g1, n1, b1), (g2, n2, b2) = _cell_values(ours), _cell_values(theirs)
+            assert (g1, n1) == (g2, n2) and (b1 is None) == (b2 is None), (row[0], ours, theirs)
+            assert b1 is None or abs(b1 / b2 - 1) < 0.15, (row[0], ours, theirs)
+    print(f"{readme_md.name}: the README table agrees with this run")
+elif (readme_md.parent.parent.parent / "pyproject.toml").is_file():
+    raise FileNotFoundError(f"{readme_md} is missing from this checkout")
+else:
+    print(f"{readme_md} not found (installed outside a checkout): README comparison skipped")
 """),
 ("md", r"""
 **Reading.** Only the whole-function fits reach 0.1° with a modest number of states; the
