@@ -4,8 +4,8 @@ Each notebook asserts its own claims (the paper's qualitative results, round tri
 agreement with independent recomputations), so executing it is the test. The kernel runs
 in a temporary working directory, so nothing is written into the repository, and with
 ``FRACAPPROX_FIGDIR`` pointing there too. Per-notebook time limits (seconds) are generous
-multiples of the measured single-core run times (about 30, 20 and 75 s) to tolerate a
-loaded machine; together the three notebooks take about two minutes.
+multiples of the measured run times (about 15, 9 and 34 s with ``-n 2`` on a loaded 2-core
+machine) to tolerate a slower one; together the three notebooks take under a minute.
 
 The committed notebooks must also be the ones ``notebooks/build_notebooks.py`` generates,
 and carry no outputs.
@@ -29,6 +29,12 @@ TIMEOUTS = {
     "01_paper_reproduction.ipynb": 240,
     "02_export_canceller.ipynb": 240,
     "03_fit_order_benchmark.ipynb": 480,
+}
+#: The headline figure each notebook saves (the README's images in docs/img/).
+FIGURES = {
+    "01_paper_reproduction.ipynb": "nb01_paper_figures.png",
+    "02_export_canceller.ipynb": "nb02_bode_error.png",
+    "03_fit_order_benchmark.ipynb": "nb03_error_vs_order.png",
 }
 
 
@@ -81,7 +87,9 @@ def test_notebook_executes(name, tmp_path, monkeypatch):
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
               if o.output_type == "error"]
     assert errors == []
-    assert any(tmp_path.glob("*.png")), f"{name} saved no headline figure"
+    assert (tmp_path / FIGURES[name]).is_file(), f"{name} did not save {FIGURES[name]}"
+    readme = (NB_DIR.parent / "docs" / "readme" / "notebooks.md").read_text()
+    assert f"../img/{FIGURES[name]}" in readme and f"notebooks/{name}" in readme
     assert sorted(p.name for p in NB_DIR.iterdir()) == before  # nothing written in the repo
 
 
