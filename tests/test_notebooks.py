@@ -122,6 +122,19 @@ def test_run_all_discovers_every_benchmark_script(monkeypatch):
     # every benchmark is documented in benchmarks/README.md
     readme = (bench / "README.md").read_text()
     assert [n for n in expected if f"`{n}.py`" not in readme] == []
+    # ... and each output file it lists (outside parentheses) is named in that script's source
+    import re
+
+    listed = {}
+    for line in readme.splitlines():
+        m = re.match(r"\| `(\w+)\.py` \|.*\| (.*) \|$", line)
+        if m:
+            outs = re.sub(r"\([^)]*\)", "", m.group(2))
+            listed[m.group(1)] = re.findall(r"`([\w./<>-]+\.(?:csv|png|md|json|txt))`", outs)
+    assert sorted(listed) == sorted(expected + ["run_all"])
+    for name, files in listed.items():
+        src = (bench / f"{name}.py").read_text()
+        assert files and [f for f in files if pathlib.PurePath(f).name not in src] == [], name
 
 
 def test_run_all_reports_outputs_failures_and_timeouts(monkeypatch, tmp_path):
