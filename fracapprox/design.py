@@ -16,7 +16,11 @@ Method
   A stable one gets its exact step response ``y`` and control effort ``u``
   on :func:`fracapprox.objectives.time_grid` (``[0, horizon]``) and the
   metrics of :mod:`fracapprox.objectives` (ITAE, IAE, undershoot,
-  overshoot, 2 % settling time, peak ``|u|`` over ``t >= 0.01 s``).
+  overshoot, 2 % settling time, peak ``|u|`` over ``t >= 0.01 s``, ``inf``
+  with an impulse in ``u``); the extrema (undershoot, overshoot, peak ``u``)
+  of fractional loops are refined between samples
+  (:func:`fracapprox.objectives.refine_extrema`) so that a bound holds
+  between grid points too.
   Candidates whose Matignon polynomial would exceed ``max_degree`` in ``w``
   (large ``lcm(v_i)``) are skipped (recorded in the history).
 * **Constraints** (``constraints=``): ``undershoot`` (default 0.01),
@@ -78,7 +82,7 @@ from .closedloop import closed_loop
 from .controllers import fopid, pid
 from .exceptions import ImproperSystemError
 from .fractf import FracTF, frac
-from .objectives import OBJECTIVES, objective_value, step_metrics, time_grid
+from .objectives import OBJECTIVES, objective_value, refine_extrema, step_metrics, time_grid
 from .sweep import sweep
 
 __all__ = ["Design", "Candidate", "InfeasibleDesignWarning", "design", "evaluate_design",
@@ -374,6 +378,8 @@ class _Evaluator:
             cand = Candidate(v, p, "improper", math.inf, False, None)
         elif r is not False:
             m = step_metrics(r.t, r.y, r.u, uniform, r.impulse_u)
+            if not cl.is_integer_order:  # (integer order: a uniform grid of step <= 2.5 ms)
+                refine_extrema(cl.step, r.t, r.y, r.u, m)
             m["stability_margin"] = float(cl.stability.margin)
             m["response_error"] = float(max(np.max(r.error_y), np.max(r.error_u[t > 0])))
             if self.constraints.get("phase_margin") is not None:

@@ -46,8 +46,8 @@ import numpy as np
 
 from .stepinfo import PEAK_T_MIN, peak_effort, step_info
 
-__all__ = ["METRIC_KEYS", "OBJECTIVES", "N_UNIFORM", "N_EARLY", "time_grid", "step_metrics",
-           "objective_value"]
+__all__ = ["METRIC_KEYS", "OBJECTIVES", "N_UNIFORM", "N_EARLY", "N_REFINE", "time_grid",
+           "step_metrics", "refine_extrema", "objective_value"]
 
 #: The metric keys of :attr:`fracapprox.Design.metrics`.
 METRIC_KEYS = ("itae", "iae", "undershoot", "overshoot", "settling_time", "peak_u")
@@ -58,6 +58,8 @@ OBJECTIVES = ("itae", "iae", "settling_time")
 N_UNIFORM = 1200
 #: Extra log-spaced samples on [PEAK_T_MIN, min(1, H/10)] for the early peak of u.
 N_EARLY = 120
+#: Points of the local grid on which :func:`refine_extrema` re-evaluates each extremum.
+N_REFINE = 33
 #: Largest step of the uniform grid of an integer-order loop (s): a quarter of PEAK_T_MIN.
 INTEGER_DT = PEAK_T_MIN / 4
 
@@ -160,6 +162,63 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
         "itae_error": itae_err,
         "iae_error": iae_err,
     }
+
+
+def refine_extrema(step, t: np.ndarray, y: np.ndarray, u: np.ndarray, metrics: dict,
+                   n: int = N_REFINE) -> dict:
+    """Refine ``undershoot``, ``overshoot`` and ``peak_u`` between grid samples.
+
+    A sampled extremum underestimates the true one by ``~ |f''| h**2 / 8``
+    (Example 2's found PD: undershoot 1.0000 % on the grid, 1.0009 % between
+    samples, across a 1 % bound). Each extremum is re-located on ``n`` equally
+    spaced points of the two grid intervals around its sample (error reduced
+    ~``((n - 1) / 2)**2`` times), all in **one** call ``step(times)`` of the
+    exact response; a value only ever increases.
+
+    Parameters
+    ----------
+    step : callable
+        ``step(times) -> response`` with ``.y`` and ``.u`` (e.g.
+        :meth:`fracapprox.ClosedLoop.step`).
+    t, y, u : ndarray
+        The grid and the response on it.
+    metrics : dict
+        From :func:`step_metrics`; updated in place (``peak_u_time`` too) and
+        returned, with ``extrema_refined = True``.
+    n : int
+        Points per local grid.
+    """
+    wins = []
+    if metrics["undershoot"] > 0:
+        wins.append(("undershoot", int(np.argmin(y))))
+    if metrics["overshoot"] > 0:
+        wins.append(("overshoot", int(np.argmax(y))))
+    if math.isfinite(metrics["peak_u"]):
+        wins.append(("peak_u", int(np.argmin(np.abs(t - metrics["peak_u_time"])))))
+    if not wins:
+        metrics["extrema_refined"] = True
+        return metrics
+    local = {}
+    for name, i in wins:
+        a, b = t[max(i - 1, 0)], t[min(i + 1, t.size - 1)]
+        if name == "peak_u":
+            a = max(a, PEAK_T_MIN)
+        local[name] = np.linspace(a, b, n)
+    tt = np.unique(np.concatenate(list(local.values())))
+    r = step(tt)
+    for name, tl in local.items():
+        sel = np.isin(tt, tl)
+        if name == "undershoot":
+            metrics[name] = max(metrics[name], float(-np.min(r.y[sel])))
+        elif name == "overshoot":
+            metrics[name] = max(metrics[name], float(np.max(r.y[sel]) - 1.0))
+        else:
+            k = int(np.argmax(np.abs(r.u[sel])))
+            if abs(r.u[sel][k]) > metrics["peak_u"]:
+                metrics["peak_u"] = float(abs(r.u[sel][k]))
+                metrics["peak_u_time"] = float(tt[sel][k])
+    metrics["extrema_refined"] = True
+    return metrics
 
 
 def objective_value(metrics: dict[str, float], objective: str, horizon: float) -> float:

@@ -28,7 +28,7 @@ import numpy as np
 from .canceller import _integer_coefficients, canceller, polynomial_roots
 from .closedloop import closed_loop
 from .fractf import FracTF, frac
-from .objectives import step_metrics, time_grid
+from .objectives import refine_extrema, step_metrics, time_grid
 from .sweep import sweep
 
 __all__ = ["RobustnessCase", "robustness", "perturb_mode"]
@@ -70,6 +70,8 @@ def _case(job) -> RobustnessCase:
     t, uniform = time_grid(horizon, integer_order=cl.is_integer_order)
     r = cl.step(t)
     m = step_metrics(r.t, r.y, r.u, uniform, r.impulse_u)
+    if not cl.is_integer_order:
+        refine_extrema(cl.step, r.t, r.y, r.u, m)
     return RobustnessCase(label, kind, delta, True, float(st.margin), m)
 
 

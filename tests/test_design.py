@@ -131,18 +131,20 @@ def test_unstable_candidates_are_rejected_not_simulated(monkeypatch):
     calls = []
     orig = fa.ClosedLoop.step
 
-    def counting(self, *a, **k):
-        calls.append(1)
-        return orig(self, *a, **k)
+    def counting(self, t, *a, **k):
+        calls.append((len(t), fa.stability(self.T).stable))  # independent stability test
+        return orig(self, t, *a, **k)
 
     monkeypatch.setattr(fa.ClosedLoop, "step", counting)
     d = fa.design(G, "pd", v=20, start={"kp": 0.3, "kd": 3.0}, maxfev=0, polish_maxfev=0,
                   constraints={"undershoot": None})
     status = [c.status for c in d.history]
     assert "unstable" in status and "ok" in status
-    # one exact simulation per stable candidate, none for the unstable ones (the start, evaluated
-    # first to scale the penalty, is unstable here, so it adds no simulation either)
-    assert len(calls) == status.count("ok")
+    # one exact simulation on the full grid per stable candidate (plus one short call refining
+    # its extrema), none for the unstable ones (the start, evaluated first to scale the penalty,
+    # is unstable here, so it adds no simulation either)
+    assert all(stable for _, stable in calls)
+    assert sum(n > 1000 for n, _ in calls) == status.count("ok")
     C1 = fa.canceller(fa.nmp_zeros(G), 20)
     for c in d.history:
         st = fa.stability(fa.closed_loop(G, fa.pid(c.params["kp"], kd=c.params["kd"]) * C1).T)
@@ -457,3 +459,43 @@ def test_fopid_with_improper_effort_is_rejected():
         fa.evaluate_design(G, 20, p, "fopid")
     with pytest.raises(ValueError, match="improper"):
         fa.design(G, "fopid", v=20, start=p, maxfev=0, polish_maxfev=0)
+
+
+def test_refine_extrema_closed_form():
+    """A sampled minimum underestimates the undershoot by ~|y''| h^2 / 8; the refinement must
+    recover the closed-form value 0.02 (min of -0.02 exp(-((t - ts) / 0.05)^2) at ts, half-way
+    between two grid points: sampled error ~2e-4, refined ~8e-7)."""
+    from types import SimpleNamespace
+
+    from fracapprox.objectives import refine_extrema
+
+    H = 12.0
+    ts = 3.0 + 0.5 * H / 1200  # half-way between uniform samples (no log samples there)
+
+    def resp(t):
+        t = np.asarray(t, dtype=float)
+        return SimpleNamespace(y=-0.02 * np.exp(-(((t - ts) / 0.05) ** 2)), u=2 * np.exp(-3 * t))
+
+    t, uni = time_grid(H)
+    r = resp(t)
+    m = step_metrics(t, r.y, r.u, uni)
+    assert m["undershoot"] < 0.02 - 1e-4  # the sampled value misses the true minimum
+    refine_extrema(resp, t, r.y, r.u, m)
+    assert m["undershoot"] == pytest.approx(0.02, abs=2e-6)
+    assert m["overshoot"] == 0 and m["peak_u"] == pytest.approx(2 * math.exp(-0.03), rel=1e-12)
+
+
+def test_undershoot_bound_holds_between_samples():
+    """Regression: Example 2's PD found by the search (README, 6 digits) has undershoot 1.0000 %
+    on the grid but 1.0009 % at its true minimum (scipy minimize_scalar on the exact response),
+    so the 1 % bound held only at the samples. The refined metric matches the true minimum."""
+    from scipy.optimize import minimize_scalar
+
+    G = fa.plants.example2()
+    p = {"kp": 1.14506, "kd": 0.00295997}
+    cl = fa.closed_loop(G, fa.pid(**p) * fa.canceller(fa.nmp_zeros(G), (2, 2, 2)))
+    res = minimize_scalar(lambda x: float(cl.step([x]).y[0]), bounds=(0.05, 0.15),
+                          method="bounded", options={"xatol": 1e-9})
+    d = fa.evaluate_design(G, (2, 2, 2), p)
+    assert d.metrics["undershoot"] == pytest.approx(-res.fun, rel=2e-5)
+    assert d.metrics["undershoot"] > 0.01  # these rounded gains are just outside the bound
