@@ -170,7 +170,10 @@ class Design:
         ``itae``, ``iae``, ``undershoot``, ``overshoot``, ``settling_time``,
         ``peak_u`` (definitions in :mod:`fracapprox.objectives`) on
         ``[0, horizon]``, plus ``itae_error``, ``iae_error`` (quadrature error
-        estimates), ``phase_margin`` (deg) and ``stability_margin`` (Matignon).
+        estimates), ``peak_u_time`` (s), ``extrema_refined`` (fractional loops),
+        ``response_error`` (largest error estimate of the exact ``y``, ``u``),
+        ``phase_margin`` (deg, when constrained) and ``stability_margin``
+        (Matignon).
     horizon : float
         End of the time window of the metrics (s).
     objective : str
