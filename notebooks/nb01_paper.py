@@ -363,7 +363,7 @@ def close_to_printed(text, value):
     return abs(float(num.group(0)) - value) <= 0.5 * 10.0 ** (exp - decimals) * (1 + 1e-9)
 
 
-checked = 0
+checked = matched = 0
 if table_md.is_file():
     rows = readme_rows(table_md)
     for c in all_cases:
@@ -371,6 +371,7 @@ if table_md.is_file():
         if key not in rows:
             continue
         row = rows[key]
+        matched += 1
         assert row[next(k for k in row if k.startswith("stable"))].startswith(
             "yes" if c["stable"] else "no"), key
         if not c["stable"]:
@@ -382,8 +383,10 @@ if table_md.is_file():
             name = next(k for k in row if k.startswith(col))
             assert close_to_printed(row[name], val), (key, col, row[name], val)
         checked += 1
-    print(f"{table_md.name}: {checked} rows agree with this notebook to the printed digits")
-    assert checked >= 7
+    print(f"{table_md.name}: {checked} rows agree with this notebook to the printed digits, "
+          f"{matched - checked} unstable rows agree on the verdict")
+    # every loop of this notebook is in the README table, stable or not
+    assert matched == len(all_cases) and checked == sum(c["stable"] for c in all_cases)
 elif (table_md.parent.parent.parent / "pyproject.toml").is_file():
     raise FileNotFoundError(f"{table_md}: the README table of the time responses is missing "
                             f"from this checkout (python benchmarks/paper_table.py makes it)")
