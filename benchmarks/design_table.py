@@ -28,11 +28,13 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import fracapprox as fa
+from fracapprox.objectives import time_grid
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 README = HERE.parent / "docs" / "readme" / "design.md"
 COLS = ("itae", "iae", "undershoot", "overshoot", "settling_time", "peak_u")
+LATE_T = 0.1  # start of the window of peak_u_late (s)
 
 
 def _row(example, label, d):
@@ -40,10 +42,20 @@ def _row(example, label, d):
     return {
         "example": example, "design": label, "v": "(" + ", ".join(map(str, d.v)) + ")",
         "controller": d.controller,
-        "params": ", ".join(f"{k}={float(x):.4g}" for k, x in d.params.items()),
-        **{k: m[k] for k in COLS}, "feasible": d.feasible, "horizon": d.horizon,
+        # 6 digits: enough to rebuild the design (4 digits moved Example 2's undershoot from
+        # 0.99999 % to 1.0008 %, across the bound)
+        "params": ", ".join(f"{k}={float(x):.6g}" for k, x in d.params.items()),
+        **{k: m[k] for k in COLS}, "peak_u_time": m["peak_u_time"],
+        "peak_u_late": _peak_late(d), "feasible": d.feasible, "horizon": d.horizon,
         "evaluations": len(d.history),
     }
+
+
+def _peak_late(d):
+    """max |u(t)| over t >= LATE_T (exact response on the design's grid): the effort after the
+    initial 1/t^(1/v) spike, which a peak at the window edge t = 0.01 s does not describe."""
+    t, _ = time_grid(d.horizon, integer_order=d.loop().is_integer_order)
+    return fa.peak_effort(t, d.loop().step(t).u, t_min=LATE_T)[0]
 
 
 def _md_design(rows):
@@ -53,7 +65,8 @@ def _md_design(rows):
         out.append(
             f"| {r['example']} | {r['design']} | {r['v']} | {r['controller']} {r['params']} "
             f"| {r['itae']:.4g} | {r['iae']:.4g} | {100 * r['undershoot']:.3f} % "
-            f"| {100 * r['overshoot']:.1f} % | {r['settling_time']:.3g} s | {r['peak_u']:.4g} |")
+            f"| {100 * r['overshoot']:.1f} % | {r['settling_time']:.3g} s "
+            f"| {r['peak_u']:.4g} (t = {r['peak_u_time']:.3g} s) |")
     return "\n".join(out)
 
 
@@ -136,7 +149,8 @@ def main(argv=None) -> None:
             else:
                 rows.append(_row(example, "search (PD)", d))
             t0 = time.perf_counter()
-            fo = fa.design(paper.G, "fopid", d.v, constraints=cons, **{
+            # seeded from the PD found (ki = kp/100, lam = mu = 1 added), not the paper's PD
+            fo = fa.design(paper.G, "fopid", d.v, constraints=cons, start=dict(d.params), **{
                 k: x for k, x in budget.items() if k != "v_values"})
             timings[f"fopid{example}"] = time.perf_counter() - t0
             rows.append(_row(example, "search (FOPID at the PD's v)", fo))
@@ -187,7 +201,8 @@ def _load(path):
             for k, x in r.items():
                 if x in ("True", "False"):
                     r[k] = x == "True"
-                elif k in COLS or k in ("margin", "horizon", "evaluations", "example"):
+                elif k in COLS or k in ("margin", "horizon", "evaluations", "example",
+                                        "peak_u_time", "peak_u_late"):
                     r[k] = int(x) if k in ("example", "evaluations") else float(x)
             out.append(r)
     return out
@@ -208,6 +223,17 @@ def _findings(rows, rob) -> str:
             f"{100 * f['undershoot']:.2f} % (paper: {100 * p['undershoot']:.2f} %) and peak u "
             f"{f['peak_u']:.4g} <= {p['peak_u']:.4g}; the FOPID at the same v reaches ITAE "
             f"{fo['itae']:.4g}, settling {fo['settling_time']:.3g} s.")
+    edge = [ex for ex, found in ((1, "search (PD)"), (2, "search result (PD)"))
+            if get(ex, "paper")["peak_u_time"] == get(ex, found)["peak_u_time"] == 0.01]
+    if edge:
+        late = "; ".join(
+            f"{get(ex, 'paper')['peak_u_late']:.4g} (paper) vs "
+            f"{get(ex, 'search (PD)' if ex == 1 else 'search result (PD)')['peak_u_late']:.4g}"
+            f" (found)" + (f" in Example {ex}" if len(edge) > 1 else "") for ex in edge)
+        out.append(f"- Peak effort, Example {', '.join(map(str, edge))}: the peaks of the paper's "
+                   "and the found PD are both at the window edge t = 0.01 s (|u| decreases "
+                   "from +inf at 0+), so the bound compares |u(0.01 s)| only; max |u| over "
+                   f"t >= {LATE_T:g} s: {late}.")
     f1 = get(1, "search (PD)")
     if f1["v"] == "(25)":
         out.append("- Example 1: the best v is the largest screened (25); ITAE falls slowly with "
@@ -257,9 +283,11 @@ rows = fa.robustness(d, zero_errors=(-0.1, -0.05, 0.05, 0.1))   # mis-known zero
 Metrics (`fracapprox.objectives`): reference `r = 1`, horizon 60 s (Example 1) / 10 s (Example 2),
 1200 uniform steps plus 120 log-spaced points on [0.01, 1] s; ITAE = int t|1 - y| dt and
 IAE = int |1 - y| dt by the trapezoid rule (Richardson error estimate recorded); undershoot and
-overshoot as fractions of the reference; 2 % settling time; **peak u = max |u(t)| over
-t >= 0.01 s** (`fa.peak_effort`: with an ideal PD and the canceller `u(t) ~ t^(-1/v)` is infinite
-at 0+, so the window starts at 0.01 s). Search: uniform `v` in (1, 2, 3, 4, 5, 6, 8, 10, 12, 15,
+overshoot as fractions of the reference, refined between samples (`refine_extrema`: a sampled
+minimum missed 0.0009 percentage point of Example 2's undershoot); 2 % settling time;
+**peak u = max |u(t)| over t >= 0.01 s** (`fa.peak_effort`: with an ideal PD and the canceller
+`u(t) ~ t^(-1/v)` is infinite at 0+, so the window starts at 0.01 s; an impulse in `u`, as with
+`v = 1`, counts as infinite). Search: uniform `v` in (1, 2, 3, 4, 5, 6, 8, 10, 12, 15,
 20, 25), one bounded Nelder-Mead run (40 evaluations, log-gains) per `v` started from the paper's
 gains; for several zeros a coordinate search on (v1, v2, v3) (+-1 moves); a final polish (120
 evaluations); constraints enter as an exact penalty and the result is the best **feasible**
@@ -274,7 +302,8 @@ candidate. Constraints here: undershoot <= 1 %, peak u <= the paper design's.
 Example 2: the dissimilar-degree search starts from the best uniform `v` and accepts any
 improving `v_i +- 1` move; "best uniform v", "best dissimilar v tried" and "PD retuned at the
 paper's v" are the best feasible candidates of that kind in the same run (re-evaluated).
-FOPID rows: `kp + ki/s^lam + kd s^mu` searched at the PD's degrees, orders rounded to
+FOPID rows: `kp + ki/s^lam + kd s^mu` searched at the PD's degrees from the PD found
+(`ki = kp/100`, `lam = mu = 1` added), orders rounded to
 multiples of `1/N` (`N` a multiple of `lcm(v)`, at least 10) so the loop stays commensurate.
 An undershoot shown as 1.000 % sits on the bound (<= 1 % to the digits shown).
 
