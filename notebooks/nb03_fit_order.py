@@ -47,10 +47,14 @@ TERMWISE_N = (1, 2, 3)                   # term-wise models of the cancellers (m
 print(f"{platform.machine()}, {os.cpu_count()} cores, numpy {np.__version__}")
 """),
 ("code", r"""
-def timed(fun, *args, **kw):
-    t0 = time.perf_counter()
-    out = fun(*args, **kw)
-    return out, time.perf_counter() - t0
+def timed(fun, *args, repeat=3, **kw):
+    '''fun(*args, **kw), and the median of ``repeat`` wall times (s): one run is noisy.'''
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fun(*args, **kw)
+        times.append(time.perf_counter() - t0)
+    return out, float(np.median(times))
 
 
 def sweep_power(alpha, band):
@@ -175,7 +179,7 @@ def plot_errors(axes):
     for name, rows in canceller_rows.items():
         panels.append((name + ": closed loop", rows, "err_y", "max |y_a - y| (step)"))
     last = list(canceller_rows)[-1]
-    panels.append(("fit time, " + last, canceller_rows[last], "time_s", "seconds (one run)"))
+    panels.append(("fit time, " + last, canceller_rows[last], "time_s", "seconds (median of 3)"))
     for ax, (title, rows, key, ylabel) in zip(axes, panels):
         for m in METHODS:
             rr = [r for r in rows if r["method"] == m]
@@ -210,14 +214,14 @@ for a, (title, rows) in zip(ax, [("s^0.5", power_rows)] + list(canceller_rows.it
     for m in METHODS:
         rr = [r for r in rows if r["method"] == m]
         a.loglog([r["states"] for r in rr], [r["time_s"] for r in rr], "o-", ms=4, label=m)
-    a.set(title=f"fit time: {title}", xlabel="states", ylabel="seconds (one run)")
+    a.set(title=f"fit time: {title}", xlabel="states", ylabel="seconds (median of 3)")
     a.grid(alpha=0.3, which="both")
 ax[0].legend(fontsize=8)
 plt.tight_layout()
 plt.show()
 """),
 ("md", r"""
-Fit times of a single run on this machine (medians of repeats are in the benchmark): the
+Fit times, medians of 3 runs on this machine (more repeats in the benchmark): the
 Oustaloup closed forms and `lsq` take milliseconds, `minimax` (an SOCP) and `optimal` (pole
 relocation, then the minimax step) are the slowest; all are far below a second here.
 
