@@ -227,6 +227,19 @@ print(f"loop with the realised controller block versus exact: max |dy| = "
       f"{np.abs(y_k - exact_step.y).max():.2e}")
 assert np.abs(y_k - exact_step.y).max() < 1e-3
 """),
+("code", r"""
+# The README section (docs/readme/notebooks.md) quotes this run: check it in a checkout
+readme_md = pathlib.Path(fa.__file__).resolve().parent.parent / "docs/readme/notebooks.md"
+if readme_md.is_file():
+    text = readme_md.read_text()
+    for quoted in (f"{a.order} states for 1e-3", f"its {a.order}-state fit",
+                   f"max |dy| {cmp.max_abs_error['y']:.1e}".replace("e-0", "e-")):
+        assert quoted in text, f"{readme_md.name} does not say {quoted!r}: update it"
+    print(f"{readme_md.name} quotes this run ({a.order} states, max |dy| "
+          f"{cmp.max_abs_error['y']:.1e})")
+elif (readme_md.parent.parent.parent / "pyproject.toml").is_file():
+    raise FileNotFoundError(f"{readme_md} is missing from this checkout")
+"""),
 ("md", r"""
 **Result.** With the automatically chosen order the python-control loop reproduces the exact
 fractional step response to better than 1e-3 in `y` (and 1e-2 in `u` after 0.01 s); the
