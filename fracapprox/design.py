@@ -80,7 +80,7 @@ from ._exponent import exponent
 from .canceller import _check_v, nmp_zeros, partial_cancel
 from .closedloop import closed_loop
 from .controllers import fopid, pid
-from .exceptions import ImproperSystemError
+from .exceptions import AccuracyWarning, ImproperSystemError
 from .fractf import FracTF, frac
 from .objectives import OBJECTIVES, objective_value, refine_extrema, step_metrics, time_grid
 from .sweep import sweep
@@ -491,6 +491,11 @@ def _finish(ev: _Evaluator, G, zeros, kind, objective, constraints, warn: bool =
         warnings.warn(
             f"design: no candidate met the constraints {constraints}; returning the least "
             f"infeasible one ({best.metrics})", InfeasibleDesignWarning, stacklevel=3)
+    if warn and not math.isfinite(best.metrics["settling_time"]):
+        warnings.warn(
+            f"design: the best design has not settled (2 % band) within the horizon "
+            f"{ev.horizon:g} s, so its ITAE/IAE describe a truncated response; give a longer "
+            f"horizon=", AccuracyWarning, stacklevel=3)
     C2, params = _controller(kind, best.params, best.v)
     return Design(G=G, zeros=tuple(float(z) for z in zeros), v=best.v, controller=kind,
                   params=params, C2=C2, C1=ev.canceller(best.v), metrics=dict(best.metrics),
@@ -547,7 +552,9 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     -------
     Design
         The best feasible candidate (``.feasible`` False with an
-        :class:`InfeasibleDesignWarning` when none is).
+        :class:`InfeasibleDesignWarning` when none is; an
+        :class:`fracapprox.AccuracyWarning` when it has not settled within
+        ``horizon``).
     """
     H = frac(G)
     if controller not in CONTROLLERS:

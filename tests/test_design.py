@@ -158,6 +158,7 @@ def test_all_unstable_raises():
         fa.design(G, "pd", v=20, start={"kp": 1e3, "kd": 1e3}, maxfev=0, polish_maxfev=0)
 
 
+@pytest.mark.filterwarnings("ignore::fracapprox.AccuracyWarning")  # (tiny gains: unsettled)
 def test_infeasible_constraints_warn():
     G = fa.plants.example1()
     with pytest.warns(fa.InfeasibleDesignWarning, match="constraints"):
@@ -499,3 +500,12 @@ def test_undershoot_bound_holds_between_samples():
     d = fa.evaluate_design(G, (2, 2, 2), p)
     assert d.metrics["undershoot"] == pytest.approx(-res.fun, rel=2e-5)
     assert d.metrics["undershoot"] > 0.01  # these rounded gains are just outside the bound
+
+
+def test_unsettled_design_warns():
+    """The paper's Example 1 loop settles in ~30 s; on a 5 s window the metrics describe a
+    truncated response, which must not pass silently."""
+    G = fa.plants.example1()
+    with pytest.warns(fa.AccuracyWarning, match="horizon"):
+        d = fa.design(G, "pd", v=20, horizon=5.0, maxfev=0, polish_maxfev=0)
+    assert d.metrics["settling_time"] == math.inf
