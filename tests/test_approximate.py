@@ -494,3 +494,19 @@ def test_termwise_shared_filter_cancels_only_its_poles():
     G = approximate((s + 2) / ((s + 1) * (s + 2)), method="oustaloup", order=3,
                     band=(1e-2, 1e2))
     np.testing.assert_allclose(np.sort(G.poles.real), [-2.0, -1.0], rtol=1e-12)
+
+
+def test_fit_does_not_depend_on_earlier_fits_of_the_same_shape():
+    # Regression: re-solving the cached cvxpy problem with Clarabel's warm start after a
+    # minimax fit of the same shape returned status 'optimal' with a fit 500x worse
+    # (s^0.5, order 15: 8.4 deg instead of 0.016 deg). Fits must be history-independent.
+    from fracapprox.approx import convex
+
+    H = s ** Fraction(1, 2)
+    convex._CACHE.clear()
+    fresh = approximate(H, order=15, band=(1e-3, 1e3))
+    convex._CACHE.clear()
+    approximate(H, method="minimax", order=15, band=(1e-3, 1e3))
+    again = approximate(H, order=15, band=(1e-3, 1e3))
+    assert fresh.error.max_deg < 0.05
+    assert again.error.max_deg == pytest.approx(fresh.error.max_deg, rel=1e-6)

@@ -151,7 +151,11 @@ def _solve_once(compiled, A, y, cs, basis, h, dc_gain, residue_sign, gain_sign, 
         # user sees is recomputed from the exact target anyway
         warnings.filterwarnings("ignore", message="Solution may be inaccurate")
         try:
-            prob.solve(solver=cp.CLARABEL)
+            # warm_start=False: re-solving a cached problem through cvxpy's Clarabel warm
+            # path returned status 'optimal' for fits 500x worse than a cold solve
+            # (s^0.5, order 15, after a minimax fit of the same shape); the DPP
+            # canonicalisation is still reused.
+            prob.solve(solver=cp.CLARABEL, warm_start=False)
         except cp.error.SolverError:
             return "solver_error", None
     if prob.status not in ("optimal", "optimal_inaccurate") or x.value is None:
