@@ -31,6 +31,8 @@ __all__ = ["FracPoly"]
 
 
 def _real_coefficient(c, name: str) -> float:
+    if isinstance(c, (str, bytes)):
+        raise TypeError(f"{name}: coefficient must be a real number, got the string {c!r}")
     if isinstance(c, (bool, np.bool_)):
         raise TypeError(f"{name}: coefficient must be a real number, got the boolean {c!r}")
     if isinstance(c, numbers.Complex) and not isinstance(c, numbers.Real):

@@ -47,6 +47,15 @@ def _as_ty(resp, y=None) -> tuple[np.ndarray, np.ndarray]:
     return t, y
 
 
+def _reject_nan(t: np.ndarray, y: np.ndarray, name: str) -> None:
+    bad = np.isnan(y)
+    if bad.any():
+        raise ValueError(
+            f"{name}: the response is NaN at {int(bad.sum())} sample(s) (first at t = "
+            f"{t[bad][0]:g}); it is not a valid response (recompute it, or drop those samples)"
+        )
+
+
 def _first_crossing(t: np.ndarray, y: np.ndarray, level: float) -> float:
     """First time ``y`` reaches ``level`` (from below), linearly interpolated; nan if never."""
     idx = np.nonzero(y >= level)[0]
@@ -85,9 +94,11 @@ def step_info(resp, y=None, *, final_value: float | None = None,
         linear interpolation); ``settling_time``: the time after which
         ``|y - y_f| <= settling |y_f|`` for good (interpolated; ``nan`` if the
         last sample is outside the band); ``peak``: ``max |y|``; ``peak_time``.
-        Non-finite samples (e.g. ``u(0+) = inf``) are ignored.
+        Infinite samples (e.g. ``u(0+) = inf``, an exact initial value) are
+        ignored; a NaN sample (a failed computation) raises ``ValueError``.
     """
     t, yy = _as_ty(resp, y)
+    _reject_nan(t, yy, "resp")
     if not 0 < settling < 1:
         raise ValueError(f"settling must be a fraction in (0, 1), e.g. 0.02; got {settling!r}")
     ok = np.isfinite(yy)
@@ -148,6 +159,7 @@ def peak_effort(resp, u=None, *, t_min: float = PEAK_T_MIN) -> tuple[float, floa
         t, uu = _as_ty(resp.t, resp.u)
     else:
         t, uu = _as_ty(resp, u)
+    _reject_nan(t, uu, "u")
     if not t_min >= 0:
         raise ValueError(f"t_min must be >= 0, got {t_min!r}")
     sel = (t >= t_min) & np.isfinite(uu)

@@ -263,3 +263,10 @@ def test_scalar_num_den_named_in_errors():
         FracTF(1.0, INF)
     with pytest.raises(TypeError, match=r"^num: coefficients must be real"):
         FracTF(1j)
+
+
+@pytest.mark.parametrize("bad", ["1", b"1"])
+def test_string_gains_are_rejected(bad):
+    # float("1") would quietly accept a string as the gain 1.0
+    with pytest.raises(TypeError, match="kp.*string"):
+        pid(bad)

@@ -61,3 +61,14 @@ def test_non_numeric_input_named():
         fa.step_info([0.0, 1.0, 2.0], [0.0, 1j, 1.0])
     with pytest.raises(TypeError, match="resp"):
         fa.step_info("ab")
+
+
+def test_nan_in_a_response_is_an_error_not_a_silent_zero():
+    # a NaN sample (failed solve) used to be dropped: undershoot 0, overshoot 0, no complaint
+    t = np.linspace(0, 1, 5)
+    with pytest.raises(ValueError, match="NaN"):
+        fa.step_info(t, np.array([0, np.nan, 1, 1, 1.0]), final_value=1.0)
+    with pytest.raises(ValueError, match="NaN"):
+        fa.peak_effort(t, np.array([np.inf, np.nan, 1, 1, 1.0]))
+    # an infinite initial value (u(0+) of an ideal PD with the canceller) is still ignored
+    assert fa.peak_effort(t, np.array([np.inf, 2, 1, 1, 1.0]), t_min=0.0)[0] == 2.0
