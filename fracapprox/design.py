@@ -466,6 +466,20 @@ def _screen(job):
 # ---------------------------------------------------------------------------------------------
 # public API
 
+def _check_plant(G, controller: str) -> tuple[FracTF, tuple[float, ...]]:
+    """The plant as a FracTF and its real RHP zeros, after checking it and ``controller``."""
+    H = frac(G)
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller must be one of {tuple(CONTROLLERS)}, got {controller!r}")
+    if not H.is_proper:
+        raise ImproperSystemError(f"G: the plant must be proper (relative degree >= 0) for a "
+                                  f"step response, got relative degree {H.relative_degree}")
+    zeros = tuple(nmp_zeros(H))
+    if not zeros:
+        raise ValueError("G: the plant has no real right-half-plane zeros to cancel partially")
+    return H, zeros
+
+
 def _check_v_arg(v, m: int) -> tuple[int, ...] | None:
     if v is None:
         return None
@@ -556,18 +570,10 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
         :class:`fracapprox.AccuracyWarning` when it has not settled within
         ``horizon``).
     """
-    H = frac(G)
-    if controller not in CONTROLLERS:
-        raise ValueError(f"controller must be one of {tuple(CONTROLLERS)}, got {controller!r}")
+    H, zeros = _check_plant(G, controller)
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
     cons = _check_constraints(constraints)
-    if not H.is_proper:
-        raise ImproperSystemError(f"G: the plant must be proper (relative degree >= 0) for a "
-                                  f"step response, got relative degree {H.relative_degree}")
-    zeros = tuple(nmp_zeros(H))
-    if not zeros:
-        raise ValueError("G: the plant has no real right-half-plane zeros to cancel partially")
     vfix = _check_v_arg(v, len(zeros))
     if isinstance(v_values, (str, bytes)) or not isinstance(v_values, (Sequence, np.ndarray)):
         raise TypeError(f"v_values must be a sequence of integers >= 1, e.g. (5, 10, 20), got "
@@ -654,15 +660,7 @@ def evaluate_design(G, v, C2params: Mapping, controller: str = "pd", *,
     """
     from .exceptions import UnstableSystemError
 
-    H = frac(G)
-    if controller not in CONTROLLERS:
-        raise ValueError(f"controller must be one of {tuple(CONTROLLERS)}, got {controller!r}")
-    if not H.is_proper:
-        raise ImproperSystemError(f"G: the plant must be proper (relative degree >= 0) for a "
-                                  f"step response, got relative degree {H.relative_degree}")
-    zeros = tuple(nmp_zeros(H))
-    if not zeros:
-        raise ValueError("G: the plant has no real right-half-plane zeros to cancel partially")
+    H, zeros = _check_plant(G, controller)
     vt = _check_v_arg(v, len(zeros))
     paper = _paper_start(H)
     if horizon is None and paper is None:
