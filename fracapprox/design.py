@@ -70,7 +70,6 @@ import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from functools import reduce
 
 import numpy as np
 from scipy.optimize import minimize
@@ -220,7 +219,7 @@ class Design:
 # controllers and validation
 
 def _order_steps(v: tuple[int, ...]) -> int:
-    n = reduce(lambda a, b: a * b // math.gcd(a, b), v, 1)
+    n = math.lcm(*v)
     return n * math.ceil(FOPID_ORDER_STEPS / n)
 
 
@@ -365,7 +364,7 @@ class _Evaluator:
         cl = closed_loop(self.G, C2 * C1)
         D = cl.T.den
         D0 = D.shift(-D.lowest)
-        n = reduce(lambda a, b: a * b // math.gcd(a, b), (e.denominator for e in D0.exponents), 1)
+        n = math.lcm(*(e.denominator for e in D0.exponents))
         r = False
         if D0.degree * n > self.max_degree:
             cand = Candidate(v, p, "skipped", math.inf, False, None)

@@ -15,12 +15,11 @@ as built, which is the internal-stability view of an interconnection.
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
 from fractions import Fraction
-from functools import reduce
-from math import gcd
 
 import numpy as np
 
@@ -404,8 +403,8 @@ def commensurate_order(exps) -> Fraction:
     nz = [exponent(e) for e in exps if e != 0]
     if not nz:
         return Fraction(1)
-    num = reduce(gcd, (abs(e.numerator) for e in nz))
-    den = reduce(lambda a, b: a * b // gcd(a, b), (e.denominator for e in nz))
+    num = math.gcd(*(e.numerator for e in nz))
+    den = math.lcm(*(e.denominator for e in nz))
     return Fraction(num, den)
 
 

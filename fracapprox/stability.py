@@ -37,7 +37,6 @@ import math
 import numbers
 from dataclasses import dataclass
 from fractions import Fraction
-from functools import reduce
 
 import numpy as np
 
@@ -107,10 +106,6 @@ class Stability:
         return self.poles[self.poles.real >= -AXIS_TOL * np.abs(self.poles)]
 
 
-def _lcm(values) -> int:
-    return reduce(lambda a, b: a * b // math.gcd(a, b), values, 1)
-
-
 def _relative_residual(D: FracPoly, p: np.ndarray) -> np.ndarray:
     if p.size == 0:
         return np.zeros(0)
@@ -163,7 +158,7 @@ def stability(T, *, max_degree: int = MAX_DEGREE, method: str = "auto") -> Stabi
         raise ValueError(f"max_degree must be a positive integer, got {max_degree!r}")
     H = frac(T)
     D0, origin = _split_origin(H.den, H.num)
-    N = _lcm(e.denominator for e in D0.exponents)
+    N = math.lcm(*(e.denominator for e in D0.exponents))
     q = Fraction(1, N)
     degree = int(D0.degree * N)
     max_degree = int(max_degree)
