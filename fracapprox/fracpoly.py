@@ -261,15 +261,7 @@ class FracPoly:
     def __pow__(self, n: int) -> FracPoly:
         if not isinstance(n, numbers.Integral) or n < 0:
             raise ValueError(f"FracPoly power must be a non-negative integer, got {n!r}")
-        result = FracPoly.constant(1.0)
-        base = self
-        n = int(n)
-        while n:
-            if n & 1:
-                result = result * base
-            base = base * base
-            n >>= 1
-        return result
+        return _by_squaring(self, int(n), FracPoly.constant(1.0))
 
     def shift(self, a) -> FracPoly:
         """Multiply by ``s**a``."""
@@ -317,11 +309,15 @@ def _int_power(s: np.ndarray, m: int) -> np.ndarray:
     if m < 0:
         with np.errstate(divide="ignore", invalid="ignore"):
             return 1.0 / _int_power(s, -m)
-    result = np.ones(s.shape, dtype=complex)
-    base = s
-    while m:
-        if m & 1:
+    return _by_squaring(s, m, np.ones(s.shape, dtype=complex))
+
+
+def _by_squaring(base, n: int, one):
+    """``base**n`` (``n >= 0``) by repeated squaring; ``one`` is the unit of ``base``'s type."""
+    result = one
+    while n:
+        if n & 1:
             result = result * base
         base = base * base
-        m >>= 1
+        n >>= 1
     return result
