@@ -38,10 +38,9 @@ FIGURES = {
 }
 
 
-def _builder():
-    """notebooks/build_notebooks.py as a module (no __pycache__ written into notebooks/)."""
-    spec = importlib.util.spec_from_file_location("build_notebooks",
-                                                  NB_DIR / "build_notebooks.py")
+def _load_script(path: pathlib.Path):
+    """A repository script as a module, without writing __pycache__ next to it."""
+    spec = importlib.util.spec_from_file_location(path.stem, path)
     mod = importlib.util.module_from_spec(spec)
     old, sys.dont_write_bytecode = sys.dont_write_bytecode, True
     try:
@@ -49,6 +48,11 @@ def _builder():
     finally:
         sys.dont_write_bytecode = old
     return mod
+
+
+def _builder():
+    """notebooks/build_notebooks.py as a module (no __pycache__ written into notebooks/)."""
+    return _load_script(NB_DIR / "build_notebooks.py")
 
 
 def test_every_notebook_is_listed():
@@ -97,14 +101,7 @@ def test_notebook_executes(name, tmp_path, monkeypatch):
 
 def _run_all(monkeypatch, tmp_path=None):
     """benchmarks/run_all.py as a module; with tmp_path, its results/ and logs/ go there."""
-    path = NB_DIR.parent / "benchmarks" / "run_all.py"
-    spec = importlib.util.spec_from_file_location("run_all", path)
-    mod = importlib.util.module_from_spec(spec)
-    old, sys.dont_write_bytecode = sys.dont_write_bytecode, True
-    try:
-        spec.loader.exec_module(mod)
-    finally:
-        sys.dont_write_bytecode = old
+    mod = _load_script(NB_DIR.parent / "benchmarks" / "run_all.py")
     if tmp_path is not None:
         monkeypatch.setattr(mod, "HERE", tmp_path / "benchmarks")
         monkeypatch.setattr(mod, "RESULTS", tmp_path / "benchmarks" / "results")
