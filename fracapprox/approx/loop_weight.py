@@ -48,7 +48,7 @@ import numpy as np
 
 from ..exact.fractf import frac
 from .log_quadrature import LogIntegral, log_integral
-from .step_split import split_bound
+from .step_split import SPLIT_ORDER, split_bound, u_split
 
 __all__ = ["LoopData", "LoopErrorBound", "loop_error_bound", "crossover_frequency",
            "DEFAULT_U_T_MIN"]
@@ -63,6 +63,8 @@ _DECADES, _WIDEN_STEP, _MAX_DECADES = 6.0, 3.0, 15.0
 BOUND_RTOL = 1e-3
 #: Grid density (points per decade) of the u bound's total-variation sums.
 _U_POINTS_PER_DECADE = 400
+#: Time-sampling slack of the u split bound relative to the integration-by-parts bound.
+_U_SLACK = 1e-3
 
 
 def crossover_frequency(L, omega_range=None, points: int = 4000) -> float | None:
@@ -243,30 +245,60 @@ def _integrate(wc: float, f, rtol: float, atol: float) -> LogIntegral:
         dec += _WIDEN_STEP
 
 
-def _u_bound(loop: LoopData, approx, u_t_min: float, w_lo: float, w_hi: float):
-    """(bound, impulse weight) for ``sup_{t >= u_t_min} |du|`` (module docstring)."""
-    def pieces(ppd):
+def _ibp(F_of_w, w_lo: float, w_hi: float, u_t_min: float) -> float:
+    """Integration-by-parts bound on ``sup_{t >= u_t_min} |L^-1[F]|`` (module docstring).
+
+    ``F_of_w`` decays at both ends (the impulse weight already removed); evaluated on two
+    log grids, the finer bound plus the difference of the two (the finer grid's total
+    variation is larger; the difference estimates what is missing). Below ``w_lo``,
+    ``int_0^w_lo |F| dw <= w_lo max(|F|)`` over ``w_lo / 100 .. w_lo`` (``|F|`` flat or
+    falling toward 0); above ``w_hi`` ``|F|`` decays monotonically (a power law).
+    """
+    w_below = w_lo * np.array([1e-2, 1e-1])
+    f_below = float(np.max(np.abs(F_of_w(w_below))))
+    out = []
+    for ppd in (_U_POINTS_PER_DECADE // 2, _U_POINTS_PER_DECADE):
         n = int(np.ceil(ppd * np.log10(w_hi / w_lo))) + 1
         w = np.geomspace(w_lo, w_hi, n)
-        F = loop.errors(w, approx)["dU"] / (1j * w)
-        return w, F
+        F = F_of_w(w)
+        G = np.abs(F)
+        low = np.concatenate([[0.0], np.cumsum(0.5 * (G[1:] + G[:-1]) * np.diff(w))])
+        low += max(G[0], f_below) * w[0]
+        tv = np.concatenate([np.cumsum(np.abs(np.diff(F))[::-1])[::-1], [0.0]])
+        tv += abs(F[-1])
+        out.append(float(np.min(low + (G + tv) / u_t_min)) / np.pi)
+    return out[1] + abs(out[1] - out[0])
 
+
+def _u_bound(loop: LoopData, approx, u_t_min: float, w_lo: float, w_hi: float,
+             horizon: float | None = None, split: bool = True):
+    """(bound, impulse weight, parts) for ``sup_{u_t_min <= t <= horizon} |du|``.
+
+    The integration-by-parts bound of ``F = dU/(jw) - c`` (module docstring) and, with
+    ``split``, the sharper split bound of :func:`.step_split.u_split` (exact rational
+    part plus the integration-by-parts bound of the remainder); the smaller is returned.
+    """
     w_top = np.array([w_hi * 1e3, w_hi * 1e4])
     Ft = loop.errors(w_top, approx)["dU"] / (1j * w_top)
     c = complex(Ft[-1])
     if not np.all(np.isfinite(Ft)) or abs(Ft[0] - Ft[1]) > 1e-3 * max(abs(Ft[1]), 1e-300) + 1e-12:
-        return float("inf"), float("nan")
-    out = []
-    for ppd in (_U_POINTS_PER_DECADE // 2, _U_POINTS_PER_DECADE):
-        w, F = pieces(ppd)
-        G = np.abs(F - c)
-        low = np.concatenate([[0.0], np.cumsum(0.5 * (G[1:] + G[:-1]) * np.diff(w))])
-        low += G[0] * w[0]  # |F - c| ~ w^(b-1), b >= 1 below w_lo: at most G(w_lo) w_lo
-        tv = np.concatenate([np.cumsum(np.abs(np.diff(F))[::-1])[::-1], [0.0]])
-        tv += abs(F[-1] - c)  # |F - c| decays monotonically above w_hi (power law)
-        out.append(float(np.min(low + (G + tv) / u_t_min)) / np.pi)
-    # the finer grid's total variation is larger; the difference estimates what is missing
-    return out[1] + abs(out[1] - out[0]), float(np.real(c))
+        return float("inf"), float("nan"), {}
+
+    def F(w):
+        w = np.asarray(w, dtype=float)
+        return loop.errors(w, approx)["dU"] / (1j * w) - c
+
+    plain = _ibp(F, w_lo, w_hi, u_t_min)
+    parts = {"ibp": plain}
+    u = plain
+    if split and np.isfinite(plain) and plain > 0:
+        w_fit = np.geomspace(w_lo, w_hi, 2000)
+        sp = u_split(F, w_fit, u_t_min, loop.states + int(getattr(approx, "order", 0))
+                     + SPLIT_ORDER, lambda D: _ibp(D, w_lo, w_hi, u_t_min),
+                     _U_SLACK * plain, horizon=horizon)
+        parts.update(split=sp["u"], rational=sp["rational"], remainder=sp["remainder"])
+        u = min(u, sp["u"])
+    return u, float(np.real(c)), parts
 
 
 def loop_error_bound(loop: LoopData, approx, *, u_t_min: float = DEFAULT_U_T_MIN,
@@ -317,7 +349,9 @@ def loop_error_bound(loop: LoopData, approx, *, u_t_min: float = DEFAULT_U_T_MIN
     small_gain = float(np.max(np.abs(e["T"] * e["eps"])))
     u, c = (float("nan"), float("nan"))
     if with_u:
-        u, c = _u_bound(loop, approx, u_t_min, float(r.omega[0]), float(r.omega[-1]))
+        u, c, u_parts = _u_bound(loop, approx, u_t_min, float(r.omega[0]),
+                                 float(r.omega[-1]), horizon=horizon, split=split)
+        parts.update({f"u_{k}": v for k, v in u_parts.items()})
     return LoopErrorBound(y=float(y), y_parts=parts, dc=dc, u=u, u_t_min=float(u_t_min),
                           u_impulse=c, small_gain=small_gain, integral=r, settled=r.settled,
                           horizon=horizon)

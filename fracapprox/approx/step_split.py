@@ -26,6 +26,14 @@ The remainder's step response is bounded by the L1 integral of ``|D|`` (or of
     sup_t |dy(t)| <= sup_t |r(t)| + tol-slack + min L1(D),
 
 a bound whatever the quality of ``R``; a good ``R`` only makes it sharp.
+
+The control signal after a window, ``sup_{t_u <= t <= T} |du(t)|`` with
+``du = L^-1[dU/s]``, is split the same way (:func:`impulse_sup`, :func:`u_split`):
+``F = dU(jw)/(jw) - c`` (``c`` the weight of the impulse at ``t = 0``) is fitted by a
+strictly proper ``R_F`` whose time function ``sum r_k exp(p_k t)`` is sampled with
+``|f''| <= sum |r_k p_k^2| exp(Re p_k t)``, and the remainder ``F - R_F`` gets the
+integration-by-parts bound of :mod:`.loop_weight` (which alone is 5-90x the true
+``du`` on the paper's loops).
 """
 
 from __future__ import annotations
@@ -35,7 +43,7 @@ import numpy as np
 from .convex import PoleBasis
 from .relocate import initial_poles, relocate_poles
 
-__all__ = ["rational_part", "step_sup", "split_bound", "SPLIT_ORDER"]
+__all__ = ["rational_part", "step_sup", "split_bound", "SPLIT_ORDER", "impulse_sup", "u_split"]
 
 #: Poles of the rational part beyond the states of the approximated loop (``dT = T_a - T``:
 #: ``T_a`` is rational of that order, the fractional ``T`` needs about this many more).
@@ -151,3 +159,73 @@ def _one_split(dT_of_w, w, dT, dc, w0, l1, integrate, order, horizon):
     q = integrate(f, _SLACK * l1)
     rem = float(np.min(q.upper)) if q.settled else float("inf")
     return {"y": sup_r + rem, "rational": sup_r, "remainder": rem, "order": int(p.size)}
+
+
+def impulse_sup(p: np.ndarray, r: np.ndarray, t_min: float, tol: float,
+                horizon: float | None = None, max_samples: int = 400_000) -> float:
+    """Certified ``sup_{t_min <= t <= horizon} |f(t)|`` of ``f = sum r_k exp(p_k t)``.
+
+    Samples from ``t_min`` with steps ``sqrt(8 tol / M(t))``, ``M(t) = sum |r_k p_k^2|
+    exp(Re p_k t)`` bounding ``|f''|`` on ``[t, inf)`` (poles stable), until
+    ``sum |r_k| exp(Re p_k t) <= tol`` (then ``|f| <= tol`` for all later ``t``) or
+    ``horizon``; adds the slack ``tol``. ``inf`` beyond ``max_samples`` samples.
+    """
+    a2 = np.abs(r * p**2)
+    c = np.abs(r)
+
+    def f(tt):
+        return np.real(np.exp(np.outer(tt, p)) @ r)
+
+    t = float(t_min)
+    best, n = float(abs(f(np.array([t]))[0])), 0
+    while np.sum(c * np.exp(p.real * t)) > tol:
+        if horizon is not None and t >= horizon:
+            return best + tol
+        M = float(np.sum(a2 * np.exp(p.real * t)))
+        delta = np.sqrt(8.0 * tol / max(M, 1e-300))
+        tt = t + delta * np.arange(1, 1001)
+        if horizon is not None and tt[-1] >= horizon:
+            tt = np.append(tt[tt < horizon], horizon)
+        best = max(best, float(np.max(np.abs(f(tt)))))
+        t = float(tt[-1])
+        n += tt.size
+        if n > max_samples:
+            return float("inf")
+    return max(best, tol) + tol
+
+
+def u_split(F_of_w, w_fit: np.ndarray, t_min: float, order: int, ibp, tol: float,
+            horizon: float | None = None) -> dict:
+    """Split bound on ``sup_{t_min <= t <= horizon} |L^-1[F](t)|`` (module docstring).
+
+    ``F_of_w(w)`` returns ``dU(jw)/(jw) - c`` (decaying at both ends); ``w_fit`` the nodes
+    of the rational fit (absolute error weighted by ``min(w, 1/t_min)``, the measure of
+    the integration-by-parts bound); ``ibp(D_of_w)`` the integration-by-parts bound of a
+    remainder given as a function of ``w``; ``tol`` the sampling slack. Returns
+    ``{"u", "rational", "remainder", "order"}``.
+    """
+    idx = np.unique(np.round(np.linspace(0, w_fit.size - 1,
+                                         min(_FIT_NODES, w_fit.size))).astype(int))
+    wf = w_fit[idx]
+    hf = F_of_w(wf)
+    s = 1j * wf
+    wt = np.minimum(wf, 1.0 / t_min)
+    wt = wt / np.max(wt)
+    p0 = initial_poles((float(wf[0]) * 10, float(wf[-1]) / 10), order, 3.0)
+    poles, _ = relocate_poles(p0, s, hf, wt, vf_iterations=6, lawson_iterations=4)
+    basis = PoleBasis(poles)
+    M = basis.matrix(s)[:, :-1] * wt[:, None]
+    A = np.vstack([M.real, M.imag])
+    cs = np.sqrt(np.sum(A**2, axis=0))
+    cs[cs == 0] = 1.0
+    y = hf * wt
+    x = np.linalg.lstsq(A / cs, np.concatenate([y.real, y.imag]), rcond=None)[0] / cs
+    p, r, _ = basis.unpack(np.concatenate([x, [0.0]]))
+
+    def D(ww):
+        ss = 1j * np.asarray(ww, dtype=float)
+        return F_of_w(ww) - np.sum(r[:, None] / (ss[None, :] - p[:, None]), axis=0)
+
+    sup_r = impulse_sup(p, r, t_min, tol, horizon=horizon)
+    rem = float(ibp(D))
+    return {"u": sup_r + rem, "rational": sup_r, "remainder": rem, "order": int(p.size)}
