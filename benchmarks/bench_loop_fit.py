@@ -41,11 +41,14 @@ import warnings  # noqa: E402
 import numpy as np  # noqa: E402
 
 import fracapprox as fa  # noqa: E402
+from fracapprox.validation.comparison import default_u_t_min  # noqa: E402
 from fracapprox.validation.order import loop_band  # noqa: E402
 
 RESULTS = pathlib.Path(__file__).resolve().parent / "results"
 TOLS = (1e-3, 1e-4)
-MAX_ORDER = {"band": 15, "loop-y": 11, "loop-yu": 13, "oustaloup": 3}
+MAX_ORDER = {"band": 15, "loop-y": 12, "loop-yu": 13, "oustaloup": 3}
+#: First order tried by the loop sweeps (below it the loops need more; saves fits).
+START = {}
 
 
 def loops(quick: bool):
@@ -56,11 +59,11 @@ def loops(quick: bool):
         out.append((f"Example 1, v = {v}", g1, fa.pid(0.1, kd=0.5), v, 40.0, v == 20))
     for v in ((5,) if quick else (4, 5, 6)):
         out.append((f"Example 2, v = {v}", g2, fa.pid(5, kd=2), v, 6.0, v == 5))
-    out.append(("G3 = 4(1 - s/3)/(s(s+1)(s+4)), v = 4", g3, fa.pid(0.5, kd=0.2), 4, 30.0, False))
+    out.append(("G3 = 4(1 - s/3)/(s(s+1)(s+4)), v = 4", g3, fa.pid(0.5, kd=0.2), 4, 30.0, True))
     return out
 
 
-def fit(kind, C1, G, C2, n, band, t_end):
+def fit(kind, C1, G, C2, n, band, t_end, u_t_min):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         if kind == "band":
@@ -68,50 +71,51 @@ def fit(kind, C1, G, C2, n, band, t_end):
         if kind == "oustaloup":
             return fa.approximate(C1, method="oustaloup", order=n, band=band)
         outputs = ("y",) if kind == "loop-y" else ("y", "u")
-        return fa.approximate(C1, order=n, loop=(G, C2), outputs=outputs, horizon=t_end)
+        return fa.approximate(C1, order=n, loop=(G, C2), outputs=outputs, horizon=t_end,
+                              u_t_min=u_t_min)
 
 
-def sweep(kind, name, G, C2, C1, t, exact, band, rows):
-    """States needed for each tolerance: orders in steps of 2, then the order below each hit."""
+def sweep(kind, name, G, C2, C1, t, exact, band, u_t_min, rows):
+    """States needed for each tolerance: orders upward, stop at the first meeting 1e-4.
+
+    Every order is simulated (a python-control step of ``.ss()``: cheap next to a fit);
+    loop fits also record their certified bounds, whose ratio to the simulated error
+    is reported.
+    """
     errs = {}
-
-    def run(n):
+    n = 1 if kind == "oustaloup" else START.get(name, 3)
+    while n <= MAX_ORDER[kind]:
         t0 = time.perf_counter()
         try:
-            a = fit(kind, C1, G, C2, n, band, float(t[-1]))
+            a = fit(kind, C1, G, C2, n, band, float(t[-1]), u_t_min)
         except ValueError as exc:
             rows.append({"loop": name, "kind": kind, "order": n, "note": str(exc)[:60]})
-            errs[n] = (float("inf"), n)
-            return float("inf")
+            n += 1
+            continue
         fit_s = time.perf_counter() - t0
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", fa.UnstableFitWarning)
-            c = fa.compare(G, C2, C1, a, t, exact=exact)
+            c = fa.compare(G, C2, C1, a, t, exact=exact, u_t_min=u_t_min)
         ey, eu = c.max_abs_error["y"], c.max_abs_error["u"]
         err = max(ey, eu) if kind == "loop-yu" else ey
         row = {"loop": name, "kind": kind, "order": n, "states": a.order, "err_y": ey,
                "err_u": eu, "minimum_phase": a.is_minimum_phase, "fit_s": round(fit_s, 2)}
         if kind.startswith("loop"):
-            b = a.error.bound_y
-            row.update(bound_y=b, ratio=b / ey if ey > 0 else float("nan"))
+            by, bu = a.error.bound_y, a.error.bound_u
+            row.update(bound_y=by, ratio=by / ey if ey > 0 else float("nan"), bound_u=bu,
+                       ratio_u=bu / eu if eu > 0 else float("nan"))
         rows.append(row)
         print(f"  {kind:9s} n={n:2d} states={a.order:4d} dy={ey:.2e} du={eu:.2e}"
-              + (f" bound={row['bound_y']:.2e} ratio={row['ratio']:.2f}"
-                 if "bound_y" in row else ""), flush=True)
+              + (f" bound_y={row['bound_y']:.2e} ({row['ratio']:.2f}x) bound_u="
+                 f"{row['bound_u']:.2e} ({row['ratio_u']:.2f}x) mp={a.is_minimum_phase}"
+                 if "bound_y" in row else "") + f" fit {fit_s:.1f} s", flush=True)
         errs[n] = (err if np.isfinite(err) else float("inf"), a.order)
-        return errs[n][0]
-
-    start = 1 if kind == "oustaloup" else 3
-    step = 1 if kind == "oustaloup" else 2
-    n = start
-    while n <= MAX_ORDER[kind] and run(n) > TOLS[-1]:
-        n += step
+        if errs[n][0] <= TOLS[-1]:
+            break
+        n += 1
     need = {}
     for tol in TOLS:
         hits = sorted(m for m, (e, _) in errs.items() if e <= tol)
-        if hits and hits[0] - 1 >= start and hits[0] - 1 not in errs:
-            run(hits[0] - 1)
-            hits = sorted(m for m, (e, _) in errs.items() if e <= tol)
         if hits:
             need[tol] = errs[hits[0]][1]
     return need
@@ -143,14 +147,18 @@ def main(argv=None) -> int:
         t = np.linspace(0, t_end, int(round(t_end / 0.01)) + 1)
         band = loop_band(G, C2, C1, t)
         exact = fa.closed_loop(G, fa.frac(C2) * C1).step(t)
+        u_t_min = default_u_t_min(G, C2, C1, t)  # the window of fa.compare's default
         kinds = ["band", "loop-y", "oustaloup"] + (["loop-yu"] if nominal else [])
-        need = {k: sweep(k, name, G, C2, C1, t, exact, band, rows) for k in kinds}
+        need = {k: sweep(k, name, G, C2, C1, t, exact, band, u_t_min, rows) for k in kinds}
         ratios = [r["ratio"] for r in rows if r.get("loop") == name and "ratio" in r]
-        table.append((name, need, (min(ratios), max(ratios)) if ratios else None))
+        ratios_u = [r["ratio_u"] for r in rows if r.get("loop") == name
+                    and r.get("kind") == "loop-yu" and np.isfinite(r.get("ratio_u", np.nan))]
+        table.append((name, need, (min(ratios), max(ratios)) if ratios else None,
+                      (min(ratios_u), max(ratios_u)) if ratios_u else None))
     ch = choose_ratio()
     with open(RESULTS / "bench_loop_fit.csv", "w", newline="") as f:
         keys = ["loop", "kind", "order", "states", "err_y", "err_u", "bound_y", "ratio",
-                "minimum_phase", "fit_s", "note"]
+                "bound_u", "ratio_u", "minimum_phase", "fit_s", "note"]
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         for r in rows:
@@ -160,15 +168,17 @@ def main(argv=None) -> int:
         return str(d.get(tol, "-"))
 
     lines = ["| loop | band 1e-3 | band 1e-4 | loop y 1e-3 | loop y 1e-4 | loop y+u 1e-3 | "
-             "loop y+u 1e-4 | Oustaloup 1e-3 | Oustaloup 1e-4 | bound / simulated |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
-    for name, need, rr in table:
+             "loop y+u 1e-4 | Oustaloup 1e-3 | Oustaloup 1e-4 | bound / simulated y (loop fits) | "
+             "bound / simulated u (y+u fits) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, need, rr, ru in table:
         lines.append(
             f"| {name} | {cell(need['band'], 1e-3)} | {cell(need['band'], 1e-4)} | "
             f"{cell(need['loop-y'], 1e-3)} | {cell(need['loop-y'], 1e-4)} | "
             f"{cell(need.get('loop-yu', {}), 1e-3)} | {cell(need.get('loop-yu', {}), 1e-4)} | "
             f"{cell(need['oustaloup'], 1e-3)} | {cell(need['oustaloup'], 1e-4)} | "
-            + (f"{rr[0]:.2f}-{rr[1]:.2f} |" if rr else "- |"))
+            + (f"{rr[0]:.2f}-{rr[1]:.2f} |" if rr else "- |")
+            + (f" {ru[0]:.2f}-{ru[1]:.2f} |" if ru else " - |"))
     (o_s, t_s, e_s), (o_b, t_b, e_b) = ch["simulation"], ch["bound"]
     lines += ["", "choose_order, Example 1 (v = 20), tol = 1e-3, [0, 40] s, one run:", "",
               "| objective | order | max abs dy | wall time (s) |", "|---|---|---|---|",

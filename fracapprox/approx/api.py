@@ -119,7 +119,7 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
                 dc_gain: bool | float = False, minimum_phase: bool = False,
                 hf_bound: float | None = None, vf_iterations: int = 10,
                 lawson_iterations: int = 40, loop=None, outputs=("y", "u"),
-                u_t_min: float = DEFAULT_U_T_MIN, loop_norm: str = "minimax",
+                u_t_min: float = DEFAULT_U_T_MIN, loop_norm: str = "auto",
                 horizon: float | None = None) -> Approximation:
     """Integer-order approximation of ``H`` over a frequency band, with its error.
 
@@ -182,9 +182,10 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
     u_t_min : float
         Loop fits: ``u`` is judged for ``t >= u_t_min`` (s; default as in
         :func:`fracapprox.compare`).
-    loop_norm : {"minimax", "l1"}
-        Loop fits: weighted minimax (default, measured better on the paper's loops) or
-        weighted L1 (the bound itself) of the relative error.
+    loop_norm : {"auto", "minimax", "l1"}
+        Loop fits: weighted minimax or weighted L1 (the bound itself) of the relative
+        error; ``"auto"`` (default) fits both and keeps the one with the smaller certified
+        bound (neither wins on every loop and order).
     horizon : float, optional
         Loop fits: judge the errors over ``0 <= t <= horizon`` (s) only; default all t.
 

@@ -8,16 +8,24 @@ of :mod:`.loop_weight`). The fit minimises the largest of these weighted
 integrals over the chosen outputs:
 
 1. grid: 40 points per decade over ``[wc 1e-4, wc 1e4]`` (``wc`` the loop's
-   crossover), up to ``1e4 / t_u`` when ``u`` is an output, plus ``w = 0`` and
+   crossover), up to ``max(wc 1e4, 10 / t_u)`` with ``u``, plus ``w = 0`` and
    three decades of constraint-only points either side (minimum phase);
 2. poles: vector fitting with Lawson reweighting (:func:`.relocate.relocate_poles`,
    as ``method="optimal"``) on the relative error weighted by
    ``(|T S_a| + |U S_a|_window)``, kept within a decade of the grid;
-3. residues: the SOCP of :func:`.loop_convex.fit_loop_residues` (weighted L1 of
-   ``eps`` by default, minimum phase and small-gain constraints);
+3. residues: the SOCP of :func:`.loop_convex.fit_loop_residues` (weighted minimax or
+   weighted L1 of ``eps``, minimum phase and small-gain constraints);
 4. ``S_a`` is re-evaluated with the new fit and steps 2-3 repeated
-   (``iterations``, default 4, starting from ``S_a = S``); the iterate with the
-   smallest weighted integral that is stable and minimum phase is returned.
+   (``iterations``, default 2, starting from ``S_a = S``); the iterate with the
+   smallest weighted objective that is stable and minimum phase ends the round;
+5. rounds, each judged by its certified bounds (:func:`.loop_weight.loop_error_bound`,
+   the larger of ``bound_y`` and ``bound_u`` over the outputs), the best kept:
+   with y and u, ``BALANCE_ROUNDS`` minimax rounds in which ``wu`` is rescaled by
+   ``(bound_u / bound_y) (obj_y / obj_u)`` (the objectives made to weigh the two outputs
+   as their bounds do; a fixed ``|T S_a| + |U S_a|`` sum left one output 2-3x over the
+   other); with ``norm="auto"`` (default) one more round with the L1 norm (from the best
+   round's weights; on the paper's loops neither norm wins every order: Example 2,
+   y alone, 5 states: minimax 2.5e-3, L1 1.5e-3; Example 1, 4 states: 0.97e-3 / 1.07e-3).
 
 The result's ``.error`` is a :class:`LoopFitError`: the band error plus the
 loop bound (:func:`.loop_weight.loop_error_bound`).
@@ -27,7 +35,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 
 import numpy as np
@@ -36,14 +44,20 @@ from ..exact.fractf import FracTF, frac
 from .convex import PoleBasis
 from .grid import ERROR_POINTS, check_order, log_grid
 from .loop_convex import LEAD_FLOOR, fit_loop_residues, mp_margin_deg
-from .loop_weight import DEFAULT_U_T_MIN, LoopData, LoopErrorBound, loop_error_bound
+from .loop_weight import (
+    DEFAULT_U_T_MIN,
+    LoopData,
+    LoopErrorBound,
+    loop_error_bound,
+    u_error_bound,
+)
 from .relocate import initial_poles, relocate_poles
 from .result import Approximation, ApproximationError, approximation_error
 
 __all__ = ["loop_weighted_fit", "LoopFitError", "OUTPUTS", "LOOP_NORMS"]
 
 OUTPUTS = ("y", "u")
-LOOP_NORMS = ("l1", "minimax")
+LOOP_NORMS = ("auto", "l1", "minimax")
 #: Grid: points per decade, decades around the crossover, decades above 1/t_u for u,
 #: constraint-only decades beyond each end (and their density).
 _PPD, _DECADES, _U_DECADES, _EXT_DECADES, _EXT_PPD = 40, 4.0, 1.0, 3.0, 8
@@ -52,6 +66,11 @@ _PPD, _DECADES, _U_DECADES, _EXT_DECADES, _EXT_PPD = 40, 4.0, 1.0, 3.0, 8
 _BAND_LEVEL = 1e-3
 #: Relative floor of the pole-relocation weight (outside the loop's band).
 VF_FLOOR = 1e-3
+#: y and u: rounds of the balance between the two outputs' weights (each round one fit
+#: and its certified bounds; ``wu`` rescaled by the ratio of the bounds to the
+#: objectives, at most ``BALANCE_STEP`` times per round); the round with the smallest
+#: larger bound wins.
+BALANCE_ROUNDS, BALANCE_STEP = 3, 10.0
 
 
 @dataclass(frozen=True)
@@ -116,7 +135,8 @@ def _grid(wc: float, u_t_min: float, with_u: bool):
     return w_all, fit, dlnw
 
 
-def _weights(loop: LoopData, w_all, fit, dlnw, outputs, u_t_min, approx, horizon=None):
+def _weights(loop: LoopData, w_all, fit, dlnw, outputs, u_t_min, approx, horizon=None,
+             u_scale=1.0):
     wy = np.zeros(w_all.size)
     wu = np.zeros(w_all.size)
     w = w_all[fit]
@@ -129,7 +149,7 @@ def _weights(loop: LoopData, w_all, fit, dlnw, outputs, u_t_min, approx, horizon
     if "y" in outputs:
         wy[fit] = np.abs(ts) * trap / np.pi
     if "u" in outputs:
-        wu[fit] = np.abs(us) * np.minimum(1.0, 1.0 / (w * u_t_min)) * trap / np.pi
+        wu[fit] = u_scale * np.abs(us) * np.minimum(1.0, 1.0 / (w * u_t_min)) * trap / np.pi
     bad = ~np.isfinite(wy) | ~np.isfinite(wu)
     wy[bad] = 0.0
     wu[bad] = 0.0
@@ -151,7 +171,7 @@ def _clip_poles(p: np.ndarray, lo: float, hi: float) -> np.ndarray:
 
 
 def _try(candidates, it, best, history, ld, s_all, h_all, wy, wu, absT, k_inf, w_top, rho,
-         norm, outputs, w_all, fit, dlnw, u_t_min, band, horizon):
+         norm, outputs, w_all, fit, dlnw, u_t_min, band, horizon, u_scale):
     """Residue SOCPs for (poles, relative degree) candidates; the best stable MP one wins."""
     for poles, r in candidates:
         try:
@@ -165,21 +185,49 @@ def _try(candidates, it, best, history, ld, s_all, h_all, wy, wu, absT, k_inf, w
             continue
         p, res, d = PoleBasis(poles).unpack(x)
         a = Approximation.from_pole_residue(p, res, d, band=band, method="loop", warn=False)
-        wy_a, wu_a = _weights(ld, w_all, fit, dlnw, outputs, u_t_min, a, horizon)
+        wy_a, wu_a = _weights(ld, w_all, fit, dlnw, outputs, u_t_min, a, horizon, u_scale)
         eps = np.abs(a(s_all) / h_all - 1.0)
         obj = {"y": float(wy_a @ eps), "u": float(wu_a @ eps)}
         value = max(obj[o] for o in outputs)
         ok = a.is_stable and a.is_minimum_phase
         history.append({"iteration": it, "relative_degree": r, "objective": obj,
+                        "u_scale": u_scale,
                         "minimum_phase": a.is_minimum_phase,
                         "solve_time_s": sinfo["solve_time_s"], "status": sinfo["status"]})
         if ok and (best is None or value < best[0]):
-            best = (value, a, it, r, wy_a, wu_a)
+            best = (value, a, it, r, wy_a, wu_a, obj)
+    return best
+
+
+def _pipeline(poles, u_scale, norm, iterations, degrees, history, consts, rnd, vf_iterations,
+              lawson_iterations, pole_range):
+    """Steps 2-4 of the module docstring from ``poles``: the best stable MP iterate or None."""
+    (ld, s_all, h_all, absT, k_inf, w_top, rho, outputs, w_all, fit, dlnw, u_t_min,
+     band, horizon) = consts
+    wy, wu = _weights(ld, w_all, fit, dlnw, outputs, u_t_min, None, horizon, u_scale)
+    w_fit, h_fit = w_all[fit], h_all[fit]
+    best = None
+    for it in range(iterations):
+        comb = (wy + wu)[fit]
+        # first iterate: also with a floor that keeps some poles where the weight is small
+        # (the phase constraint needs the model to follow C1 everywhere within 85 deg)
+        floors = (0.0, VF_FLOOR) if best is None else (0.0,)
+        for f in floors:
+            start = _clip_poles(_relocate(poles, w_fit, h_fit, comb, f, vf_iterations,
+                                          lawson_iterations), *pole_range)
+            candidates = [(start, r_) for r_ in (degrees if best is None else [best[3]])]
+            best = _try(candidates, (rnd, it), best, history, ld, s_all, h_all, wy, wu, absT,
+                        k_inf, w_top, rho, norm, outputs, w_all, fit, dlnw, u_t_min, band,
+                        horizon, u_scale)
+        if best is None:
+            continue
+        # next iterate: S_a of the best fit so far, its poles as the start
+        poles, wy, wu = best[1].poles, best[4], best[5]
     return best
 
 
 def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float = DEFAULT_U_T_MIN,
-                      norm: str = "minimax", band=None, iterations: int = 2, widen: float = 3.0,
+                      norm: str = "auto", band=None, iterations: int = 2, widen: float = 3.0,
                       vf_iterations: int = 10, lawson_iterations: int = 20,
                       horizon: float | None = None) -> Approximation:
     """Loop-weighted, stable, minimum-phase approximation of the canceller ``C1`` (module doc).
@@ -193,11 +241,12 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
     loop : (G, C2)
         Plant and controller of the loop ``r -> C2 -> C1 -> G -> y``.
     outputs : tuple of {"y", "u"}
-        Outputs whose errors are minimised (the largest of their bounds).
+        Outputs whose errors are minimised (the largest of their certified bounds).
     u_t_min : float
         Start (s) of the window after which ``u`` is judged.
-    norm : {"l1", "minimax"}
-        Weighted L1 of ``eps`` (the bound itself, default) or weighted minimax.
+    norm : {"auto", "l1", "minimax"}
+        Weighted L1 of ``eps`` (the bound itself) or weighted minimax; ``"auto"``
+        (default): both, the one with the smaller certified bound kept (step 5).
     band : (wb, wh), optional
         Band of the reported band error and of the initial poles; default: where the
         weight exceeds 1e-3 of its maximum.
@@ -264,33 +313,54 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
         comb = wy + wu
         sig = w_all[comb >= _BAND_LEVEL * np.max(comb)]
         band = (float(sig[0]), float(sig[-1]))
-    w_fit, h_fit = w_all[fit], h_all[fit]
+    w_fit = w_all[fit]
     p_lo, p_hi = w_fit[0] / 10, w_fit[-1] * 10
-    poles = initial_poles(band, n, widen)
-    history, best = [], None
-    for it in range(iterations):
-        comb = (wy + wu)[fit]
-        # first iterate: also with a floor that keeps some poles where the weight is small
-        # (the phase constraint needs the model to follow C1 everywhere within 85 deg)
-        floors = (0.0, VF_FLOOR) if best is None else (0.0,)
-        candidates = []
-        for f in floors:
-            start = _clip_poles(_relocate(poles, w_fit, h_fit, comb, f, vf_iterations,
-                                          lawson_iterations), p_lo, p_hi)
-            candidates = [(start, r_) for r_ in (degrees if best is None else [best[3]])]
-            best = _try(candidates, it, best, history, ld, s_all, h_all, wy, wu, absT, k_inf,
-                        w_top, rho, norm, outputs, w_all, fit, dlnw, u_t_min, band, horizon)
+    history: list = []
+    consts = (ld, s_all, h_all, absT, k_inf, w_top, rho, outputs, w_all, fit, dlnw,
+              u_t_min, band, horizon)
+    p0 = initial_poles(band, n, widen)
+    main = "minimax" if norm == "auto" else norm
+    # y and u: the weights of the two outputs are balanced against their certified bounds
+    rounds = [main] * (BALANCE_ROUNDS if len(outputs) > 1 else 1)
+    if norm == "auto":
+        rounds.append("l1")
+    u_scale, chosen, poles = 1.0, None, p0
+    for k, kind in enumerate(rounds):
+        if kind != main:  # the other norm: from the best round's weights and poles
+            u_scale = chosen[4] if chosen is not None else 1.0
+            poles = chosen[1][1].poles if (chosen is not None and len(outputs) > 1) else p0
+        best = _pipeline(poles, u_scale, kind, iterations, degrees, history, consts, k,
+                         vf_iterations, lawson_iterations, (p_lo, p_hi))
         if best is None:
             continue
-        # next iterate: S_a of the best fit so far, its poles as the start
-        poles, wy, wu = best[1].poles, best[4], best[5]
-    if best is None:
+        bound = loop_error_bound(ld, best[1], u_t_min=u_t_min, horizon=horizon,
+                                 with_u="u" in outputs)
+        score = max(bound.y if o == "y" else bound.u for o in outputs)
+        history.append({"round": k, "norm": kind, "u_scale": u_scale, "bound_y": bound.y,
+                        "bound_u": bound.u, "score": score})
+        if chosen is None or score < chosen[0]:
+            chosen = (score, best, bound, k, u_scale)
+        if k + 1 < len(rounds) and rounds[k + 1] == main:
+            obj = best[6]
+            if not (np.isfinite(bound.u) and bound.u > 0 and bound.y > 0 and obj["u"] > 0
+                    and obj["y"] > 0):
+                continue
+            # scale wu so that the ratio of the two objectives is that of the two bounds
+            f = (bound.u / bound.y) * (obj["y"] / obj["u"])
+            u_scale *= float(np.clip(f, 1 / BALANCE_STEP, BALANCE_STEP))
+            poles = best[1].poles
+    if chosen is None:
         raise ValueError(f"loop-weighted fit of order {n}: no stable minimum-phase iterate "
                          f"({history[-1] if history else 'no iterations'}); try another order")
+    _, best, bound, best_round, _ = chosen
+    if "u" not in outputs:  # the u bound of the chosen fit only
+        u, c, u_parts = u_error_bound(ld, best[1], u_t_min, float(bound.integral.omega[0]),
+                                      float(bound.integral.omega[-1]), horizon=horizon)
+        bound = replace(bound, u=u, u_impulse=c,
+                        y_parts={**bound.y_parts, **{f"u_{k}": v for k, v in u_parts.items()}})
     a = best[1]
     w_err = log_grid(band, ERROR_POINTS)
     base = approximation_error(a(1j * w_err), np.asarray(C1(1j * w_err)), w_err)
-    bound = loop_error_bound(ld, a, u_t_min=u_t_min, horizon=horizon)
     a.error = LoopFitError(*(getattr(base, f) for f in ("max_db", "w_db", "max_deg", "w_deg",
                                                        "max_rel", "w_rel", "omega")),
                            bound_y=bound.y, bound_u=bound.u, bound=bound)
@@ -298,5 +368,6 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
                    "loop_wc": ld.wc,
                    "relative_degree": best[3], "grid_points": int(w_all.size),
                    "fit_range": (float(w_fit[0]), float(w_fit[-1])), "history": history,
-                   "best_iteration": best[2], "fit_time_s": time.perf_counter() - t_start})
+                   "best_iteration": best[2], "best_round": best_round,
+                   "fit_time_s": time.perf_counter() - t_start})
     return a

@@ -50,7 +50,8 @@ from ..exact.fractf import frac
 from .log_quadrature import LogIntegral, log_integral
 from .step_split import SPLIT_ORDER, split_bound, u_split
 
-__all__ = ["LoopData", "LoopErrorBound", "loop_error_bound", "crossover_frequency",
+__all__ = ["LoopData", "LoopErrorBound", "loop_error_bound", "u_error_bound",
+           "crossover_frequency",
            "DEFAULT_U_T_MIN"]
 
 #: Start of the window after which ``u`` is judged (s); equal to ``fracapprox.compare.U_T_MIN``
@@ -270,7 +271,7 @@ def _ibp(F_of_w, w_lo: float, w_hi: float, u_t_min: float) -> float:
     return out[1] + abs(out[1] - out[0])
 
 
-def _u_bound(loop: LoopData, approx, u_t_min: float, w_lo: float, w_hi: float,
+def u_error_bound(loop: LoopData, approx, u_t_min: float, w_lo: float, w_hi: float,
              horizon: float | None = None, split: bool = True):
     """(bound, impulse weight, parts) for ``sup_{u_t_min <= t <= horizon} |du|``.
 
@@ -349,7 +350,7 @@ def loop_error_bound(loop: LoopData, approx, *, u_t_min: float = DEFAULT_U_T_MIN
     small_gain = float(np.max(np.abs(e["T"] * e["eps"])))
     u, c = (float("nan"), float("nan"))
     if with_u:
-        u, c, u_parts = _u_bound(loop, approx, u_t_min, float(r.omega[0]),
+        u, c, u_parts = u_error_bound(loop, approx, u_t_min, float(r.omega[0]),
                                  float(r.omega[-1]), horizon=horizon, split=split)
         parts.update({f"u_{k}": v for k, v in u_parts.items()})
     return LoopErrorBound(y=float(y), y_parts=parts, dc=dc, u=u, u_t_min=float(u_t_min),
