@@ -19,7 +19,7 @@ import fracapprox as fa
 from fracapprox.approx.log_quadrature import log_integral
 from fracapprox.approx.loop_weight import DEFAULT_U_T_MIN
 from fracapprox.approx.step_split import step_sup
-from fracapprox.validation.comparison import U_T_MIN
+from fracapprox.validation.comparison import U_T_MIN, default_u_t_min
 
 T1 = np.linspace(0, 40, 4001)
 T2 = np.linspace(0, 6, 6001)
@@ -42,10 +42,20 @@ def ex2():
 
 
 def _fit(loop, n, t, outputs=("y",)):
+    # u judged after fa.compare's default window (derived from the loop's crossover)
     G, C2, C1, exact = loop
-    a = fa.approximate(C1, order=n, loop=(G, C2), outputs=outputs, horizon=float(t[-1]))
-    c = fa.compare(G, C2, C1, a, t, exact=exact)
+    u_t_min = default_u_t_min(G, C2, C1, t)
+    a = fa.approximate(C1, order=n, loop=(G, C2), outputs=outputs, horizon=float(t[-1]),
+                       u_t_min=u_t_min)
+    c = fa.compare(G, C2, C1, a, t, exact=exact, u_t_min=u_t_min)
     return a, c
+
+
+def _u_certified(a, c):
+    """The u bound (t >= u_t_min, split into an exact rational part and a remainder) is
+    above the simulated u error, up to the exact response's own error."""
+    assert c.u_t_min == a.error.bound.u_t_min
+    assert c.max_abs_error["u"] <= a.error.bound_u + 2 * c.exact_error["u"] + 1e-12
 
 
 @pytest.fixture(scope="module")
@@ -103,6 +113,7 @@ def test_example1_output_alone(ex1_fits, n, tol):
     assert c.max_abs_error["y"] <= tol
     # the certified bound (for t in [0, 40] s) is above the simulated error, within 4x
     assert c.max_abs_error["y"] <= a.error.bound_y <= 4 * c.max_abs_error["y"]
+    _u_certified(a, c)
 
 
 @pytest.mark.parametrize("n, tol", [(6, 1e-3), (8, 1e-4)])
@@ -114,6 +125,18 @@ def test_example2_output_alone(ex2_fits, n, tol):
     assert np.all(zeros.real < 0) and zeros.size >= n - 3
     assert c.max_abs_error["y"] <= tol
     assert c.max_abs_error["y"] <= a.error.bound_y <= 4 * c.max_abs_error["y"]
+    _u_certified(a, c)
+
+
+def test_example2_y_and_u(ex2):
+    # y and u (after fa.compare's default window, 1.13 ms) within 1e-3 with 7 states
+    a, c = _fit(ex2, 7, T2, outputs=("y", "u"))
+    assert a.order == 7 and a.is_stable and a.is_minimum_phase
+    assert np.all(a.zeros.real < 0)
+    assert max(c.max_abs_error["y"], c.max_abs_error["u"]) <= 1e-3
+    assert c.max_abs_error["y"] <= a.error.bound_y <= 4 * c.max_abs_error["y"]
+    _u_certified(a, c)
+    assert a.error.bound_u <= 4 * c.max_abs_error["u"]  # the split u bound is tight here
 
 
 def test_band_fit_bound_on_paper_loop(ex1):
@@ -152,17 +175,20 @@ def _check_random_loops(count, seed):
         if not cl.stability.stable:
             continue
         a = fa.approximate(C1, method="lsq", order=int(rng.integers(3, 9)))
+        wc = fa.approx.loop_weight.LoopData(G, C2, C1).wc
+        t = np.linspace(0, 60 / wc, 3001)
+        u_t_min = default_u_t_min(G, C2, C1, t)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", fa.UnstableFitWarning)
-            b = fa.step_error_bound(G, C2, C1, a)
+            b = fa.step_error_bound(G, C2, C1, a, u_t_min=u_t_min)
             if not np.isfinite(b.y):
                 continue
-            wc = fa.approx.loop_weight.LoopData(G, C2, C1).wc
-            t = np.linspace(0, 60 / wc, 3001)
-            c = fa.compare(G, C2, C1, a, t)
+            c = fa.compare(G, C2, C1, a, t, u_t_min=u_t_min)
         err = c.max_abs_error["y"]
         slack = 2 * float(np.max(c.exact_error["y"])) + 1e-9  # exact response's own error
         assert err <= b.y + slack, (G, C2, C1, a, err, b.y)
+        slack_u = 2 * float(c.exact_error["u"]) + 1e-9
+        assert c.max_abs_error["u"] <= b.u + slack_u, (G, C2, C1, a, c.max_abs_error, b.u)
         checked += 1
 
 
