@@ -127,64 +127,98 @@ def choose_ratio():
     t = np.linspace(0, 40, 4001)
     out = {}
     for objective in ("simulation", "bound"):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)
             oc = fa.choose_order(G, C2, C1, t, 1e-3, objective=objective)
-        out[objective] = (oc.order, time.perf_counter() - t0,
+        out[objective] = (oc.order, time.perf_counter() - t0, time.process_time() - c0,
                           oc.comparison.max_abs_error["y"])
     return out
+
+
+KEYS = ["loop", "kind", "order", "states", "err_y", "err_u", "bound_y", "ratio", "bound_u",
+        "ratio_u", "minimum_phase", "fit_s", "note"]
+KINDS = ("band", "loop-y", "loop-yu", "oustaloup")
+
+
+def _num(x):
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def table_lines(rows) -> list[str]:
+    """The states-needed table from the sweep rows (first order whose simulated error,
+    max of y and u for y+u fits, is within each tolerance; ``-`` with the best reached)."""
+    names = list(dict.fromkeys(r["loop"] for r in rows))
+    lines = ["| loop | band 1e-3 | band 1e-4 | loop y 1e-3 | loop y 1e-4 | loop y+u 1e-3 | "
+             "loop y+u 1e-4 | Oustaloup 1e-3 | Oustaloup 1e-4 | bound / simulated y (loop "
+             "fits) | bound / simulated u (y+u fits) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name in names:
+        cells = []
+        for kind in KINDS:
+            rs = [r for r in rows if r["loop"] == name and r["kind"] == kind
+                  and np.isfinite(_num(r.get("err_y")))]
+            for tol in TOLS:
+                if not rs:
+                    cells.append("")
+                    continue
+                errs = [(max(_num(r["err_y"]), _num(r["err_u"])) if kind == "loop-yu"
+                         else _num(r["err_y"]), int(_num(r["states"]))) for r in rs]
+                hits = [n for e, n in errs if e <= tol]
+                if hits:
+                    cells.append(str(min(hits)))
+                else:
+                    e, n = min(errs)
+                    cells.append(f"- ({n}: {e:.1e})")
+        band, ly, lyu, ous = cells[0:2], cells[2:4], cells[4:6], cells[6:8]
+
+        def rng(key, kinds, name=name):
+            v = [_num(r.get(key)) for r in rows if r["loop"] == name and r["kind"] in kinds]
+            v = [x for x in v if np.isfinite(x)]
+            return f"{min(v):.2f}-{max(v):.2f}" if v else "-"
+
+        lines.append(f"| {name} | " + " | ".join(band + ly + lyu + ous) + " | "
+                     + rng("ratio", ("loop-y", "loop-yu")) + " | "
+                     + rng("ratio_u", ("loop-yu",)) + " |")
+    return lines
 
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     quick = "--quick" in argv or os.environ.get("FRACAPPROX_BENCH_QUICK") == "1"
     RESULTS.mkdir(exist_ok=True)
-    rows, table = [], []
-    for name, G, C2, v, t_end, nominal in loops(quick):
-        print(name, flush=True)
-        C1 = fa.partial_cancel(G, v)[0]
-        t = np.linspace(0, t_end, int(round(t_end / 0.01)) + 1)
-        band = loop_band(G, C2, C1, t)
-        exact = fa.closed_loop(G, fa.frac(C2) * C1).step(t)
-        u_t_min = default_u_t_min(G, C2, C1, t)  # the window of fa.compare's default
-        kinds = ["band", "loop-y", "oustaloup"] + (["loop-yu"] if nominal else [])
-        need = {k: sweep(k, name, G, C2, C1, t, exact, band, u_t_min, rows) for k in kinds}
-        ratios = [r["ratio"] for r in rows if r.get("loop") == name and "ratio" in r]
-        ratios_u = [r["ratio_u"] for r in rows if r.get("loop") == name
-                    and r.get("kind") == "loop-yu" and np.isfinite(r.get("ratio_u", np.nan))]
-        table.append((name, need, (min(ratios), max(ratios)) if ratios else None,
-                      (min(ratios_u), max(ratios_u)) if ratios_u else None))
+    if "--table-only" in argv:  # the sweeps from the csv, choose_order rerun
+        with open(RESULTS / "bench_loop_fit.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+    else:
+        rows = []
+        for name, G, C2, v, t_end, with_u in loops(quick):
+            print(name, flush=True)
+            C1 = fa.partial_cancel(G, v)[0]
+            t = np.linspace(0, t_end, int(round(t_end / 0.01)) + 1)
+            band = loop_band(G, C2, C1, t)
+            exact = fa.closed_loop(G, fa.frac(C2) * C1).step(t)
+            u_t_min = default_u_t_min(G, C2, C1, t)  # the window of fa.compare's default
+            kinds = ["band", "loop-y", "oustaloup"] + (["loop-yu"] if with_u else [])
+            for k in kinds:
+                sweep(k, name, G, C2, C1, t, exact, band, u_t_min, rows)
+        with open(RESULTS / "bench_loop_fit.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=KEYS)
+            w.writeheader()
+            for r in rows:
+                w.writerow({k: r.get(k, "") for k in KEYS})
     ch = choose_ratio()
-    with open(RESULTS / "bench_loop_fit.csv", "w", newline="") as f:
-        keys = ["loop", "kind", "order", "states", "err_y", "err_u", "bound_y", "ratio",
-                "bound_u", "ratio_u", "minimum_phase", "fit_s", "note"]
-        w = csv.DictWriter(f, fieldnames=keys)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: r.get(k, "") for k in keys})
-
-    def cell(d, tol):
-        return str(d.get(tol, "-"))
-
-    lines = ["| loop | band 1e-3 | band 1e-4 | loop y 1e-3 | loop y 1e-4 | loop y+u 1e-3 | "
-             "loop y+u 1e-4 | Oustaloup 1e-3 | Oustaloup 1e-4 | bound / simulated y (loop fits) | "
-             "bound / simulated u (y+u fits) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for name, need, rr, ru in table:
-        lines.append(
-            f"| {name} | {cell(need['band'], 1e-3)} | {cell(need['band'], 1e-4)} | "
-            f"{cell(need['loop-y'], 1e-3)} | {cell(need['loop-y'], 1e-4)} | "
-            f"{cell(need.get('loop-yu', {}), 1e-3)} | {cell(need.get('loop-yu', {}), 1e-4)} | "
-            f"{cell(need['oustaloup'], 1e-3)} | {cell(need['oustaloup'], 1e-4)} | "
-            + (f"{rr[0]:.2f}-{rr[1]:.2f} |" if rr else "- |")
-            + (f" {ru[0]:.2f}-{ru[1]:.2f} |" if ru else " - |"))
-    (o_s, t_s, e_s), (o_b, t_b, e_b) = ch["simulation"], ch["bound"]
+    lines = table_lines(rows)
+    (o_s, t_s, c_s, e_s), (o_b, t_b, c_b, e_b) = ch["simulation"], ch["bound"]
     lines += ["", "choose_order, Example 1 (v = 20), tol = 1e-3, [0, 40] s, one run:", "",
-              "| objective | order | max abs dy | wall time (s) |", "|---|---|---|---|",
-              f"| simulation (0.1) | {o_s} | {e_s:.2e} | {t_s:.1f} |",
-              f"| bound (default) | {o_b} | {e_b:.2e} | {t_b:.1f} |", "",
-              f"speed ratio simulation / bound: {t_s / t_b:.2f}"]
+              "| objective | order | max abs dy | wall time (s) | CPU time (s) |",
+              "|---|---|---|---|---|",
+              f"| simulation (0.1) | {o_s} | {e_s:.2e} | {t_s:.1f} | {c_s:.1f} |",
+              f"| bound (default) | {o_b} | {e_b:.2e} | {t_b:.1f} | {c_b:.1f} |", "",
+              f"speed ratio simulation / bound: {t_s / t_b:.2f} (wall), {c_s / c_b:.2f} (CPU)"]
     text = "\n".join(lines)
     (RESULTS / "bench_loop_fit.md").write_text(text + "\n", encoding="utf-8")
     print(text)

@@ -120,6 +120,7 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
                 hf_bound: float | None = None, vf_iterations: int = 10,
                 lawson_iterations: int = 40, loop=None, outputs=("y", "u"),
                 u_t_min: float = DEFAULT_U_T_MIN, loop_norm: str = "auto",
+                loop_target: float | None = None,
                 horizon: float | None = None) -> Approximation:
     """Integer-order approximation of ``H`` over a frequency band, with its error.
 
@@ -186,6 +187,9 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
         Loop fits: weighted minimax or weighted L1 (the bound itself) of the relative
         error; ``"auto"`` (default) fits both and keeps the one with the smaller certified
         bound (neither wins on every loop and order).
+    loop_target : float, optional
+        Loop fits: stop trying rounds (norms, y/u balances) once the certified bound is
+        ``<= loop_target`` (:func:`fracapprox.choose_order` passes ``tol``).
     horizon : float, optional
         Loop fits: judge the errors over ``0 <= t <= horizon`` (s) only; default all t.
 
@@ -234,7 +238,8 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
             order = 11
         _check_size(order, False)
         return loop_weighted_fit(H, order, loop, outputs=outputs, u_t_min=u_t_min,
-                                 norm=loop_norm, horizon=horizon, band=None if band is None else
+                                 norm=loop_norm, horizon=horizon, target=loop_target,
+                                 band=None if band is None else
                                  check_band(band), widen=_real_option(widen, "widen", 1.0),
                                  vf_iterations=check_order(vf_iterations, "vf_iterations", 0),
                                  lawson_iterations=check_order(lawson_iterations,

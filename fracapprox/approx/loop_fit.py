@@ -229,7 +229,8 @@ def _pipeline(poles, u_scale, norm, iterations, degrees, history, consts, rnd, v
 def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float = DEFAULT_U_T_MIN,
                       norm: str = "auto", band=None, iterations: int = 2, widen: float = 3.0,
                       vf_iterations: int = 10, lawson_iterations: int = 20,
-                      horizon: float | None = None) -> Approximation:
+                      horizon: float | None = None, target: float | None = None
+                      ) -> Approximation:
     """Loop-weighted, stable, minimum-phase approximation of the canceller ``C1`` (module doc).
 
     Parameters
@@ -258,6 +259,9 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
         Judge the errors over ``0 <= t <= horizon`` only (s): the weights get the factor
         ``min(1, w horizon)`` (``|sin(w t)| <= w t``) and the reported bound is the one for
         ``0 <= t <= horizon``. Default: all ``t``.
+    target : float, optional
+        Stop the rounds of step 5 as soon as one's certified bound is ``<= target``
+        (:func:`fracapprox.choose_order` passes its ``tol``); default: all rounds.
 
     Returns
     -------
@@ -288,6 +292,10 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
             raise ValueError(f"horizon must be a positive time in seconds, got {horizon!r}")
     if not (np.isfinite(u_t_min) and u_t_min > 0):
         raise ValueError(f"u_t_min must be a positive time in seconds, got {u_t_min!r}")
+    if target is not None and not (isinstance(target, (int, float)) and np.isfinite(target)
+                                   and target > 0):
+        raise ValueError(f"target (loop_target) must be a positive error bound, got "
+                         f"{target!r}")
     rho = Fraction(C1.relative_degree)
     if rho < 0:
         raise ValueError(f"C1 is improper (relative degree {rho}); loop-weighted fits "
@@ -340,6 +348,8 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
                         "bound_u": bound.u, "score": score})
         if chosen is None or score < chosen[0]:
             chosen = (score, best, bound, k, u_scale)
+        if target is not None and score <= target:
+            break
         if k + 1 < len(rounds) and rounds[k + 1] == main:
             obj = best[6]
             if not (np.isfinite(bound.u) and bound.u > 0 and bound.y > 0 and obj["u"] > 0
@@ -353,9 +363,11 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
         raise ValueError(f"loop-weighted fit of order {n}: no stable minimum-phase iterate "
                          f"({history[-1] if history else 'no iterations'}); try another order")
     _, best, bound, best_round, _ = chosen
-    if "u" not in outputs:  # the u bound of the chosen fit only
+    if "u" not in outputs:  # the u bound of the chosen fit only, without the split (0.6 s):
+        # y-only fits report the integration-by-parts bound; fa.step_error_bound splits
         u, c, u_parts = u_error_bound(ld, best[1], u_t_min, float(bound.integral.omega[0]),
-                                      float(bound.integral.omega[-1]), horizon=horizon)
+                                      float(bound.integral.omega[-1]), horizon=horizon,
+                                      split=False)
         bound = replace(bound, u=u, u_impulse=c,
                         y_parts={**bound.y_parts, **{f"u_{k}": v for k, v in u_parts.items()}})
     a = best[1]

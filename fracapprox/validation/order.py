@@ -104,7 +104,8 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     ``objective="bound"`` (default): loop-weighted fits (``approximate(C1, loop=(G, C2),
     outputs=outputs)``) and the certified bound on ``sup_t |dy|``
     over ``0 <= t <= t[-1]`` (:func:`fracapprox.step_error_bound` with ``horizon=t[-1]``)
-    per order; the first order whose bound meets ``tol`` is confirmed by one simulation
+    per order (each fit stops its rounds once its bound meets ``tol``: ``loop_target``);
+    the first order whose bound meets ``tol`` is confirmed by one simulation
     (:func:`fracapprox.compare`).
     ``objective="simulation"``: the 0.1 behaviour -- band fits of ``method`` over
     ``band`` and one simulation per order.
@@ -250,7 +251,8 @@ def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, o
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)
                 a = approximate(C1, order=n, band=band, loop=(G, C2), outputs=outputs,
-                                u_t_min=u_t_min, horizon=float(t[-1]), **fit_options)
+                                u_t_min=u_t_min, horizon=float(t[-1]),
+                                **{"loop_target": tol, **fit_options})
         except ValueError as exc:  # no stable minimum-phase fit at this order
             row = {"order": n, "bound_y": float("inf"), "bound_u": float("inf"),
                    "err_y": float("nan"), "err_u": float("nan"), "max_db": float("nan"),
