@@ -6,8 +6,9 @@ step response over the window, for
 
 * ``band``: 0.1's ``approximate(C1, order=n, band=loop_band(...))`` (method "optimal");
 * ``loop-y``: ``approximate(C1, order=n, loop=(G, C2), outputs=("y",), horizon=t_end)``;
-* ``loop-yu``: the same with ``outputs=("y", "u")``, judged on y and on u after 0.01 s
-  (paper loops at the nominal v only: Example 1 v = 20, Example 2 v = 5);
+* ``loop-yu``: the same with ``outputs=("y", "u")``, judged on y and on u after the
+  default window of :func:`fracapprox.compare` (passed to the fit as ``u_t_min``) (paper
+  loops at the nominal v only, Example 1 v = 20, Example 2 v = 5, and G3);
 * ``oustaloup``: term-wise Oustaloup (``method="oustaloup"``, N = 1, 2, ... on the loop
   band; states = (2N + 1) x fractional terms).
 
@@ -23,7 +24,8 @@ measured in this one run.
 Writes ``benchmarks/results/bench_loop_fit.csv`` and ``bench_loop_fit.md`` (the tables
 of ``docs/loop-weighted-fits.md``). ``--quick``: the nominal v of each paper example.
 
-Run: ``python benchmarks/bench_loop_fit.py`` (about 15-30 minutes on 2 shared cores).
+Run: ``python benchmarks/bench_loop_fit.py`` (15 minutes on the 2 shared cores under a load of
+4; ``--table-only`` rebuilds the tables from the csv and reruns ``choose_order``).
 """
 
 from __future__ import annotations

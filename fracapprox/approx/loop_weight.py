@@ -31,7 +31,10 @@ not act for ``t > 0``) and one integration by parts above a split frequency
     |du(t)| <= (1/pi) [ int_0^W |F| dw + (|F(W)| + TV_[W, inf) F) / t_u ],
 
 minimised over ``W`` (total variation from a dense grid, checked by halving
-it); ``inf`` when ``F`` does not vanish at high frequency.
+it); ``inf`` when ``F`` does not vanish at high frequency. Alone it is 5-90x the
+true ``du``; :func:`.step_split.u_split` splits ``F`` into a rational part whose
+time function is sampled exactly and a remainder that gets this bound (1.00-1.6x
+the simulated ``du`` on the paper's y+u fits), and the smaller of the two is used.
 
 Assumptions, checked by the callers: both loops stable; ``C1`` and ``C1a``
 have no poles in the closed right half-plane. A sufficient, grid-checked test
@@ -180,7 +183,9 @@ class LoopErrorBound:
         :mod:`.step_split`, quadrature errors and tails included.
     y_parts : dict
         ``{"abs": B_abs, "re": B_re, "im": B_im}`` (each a valid bound without ``|dc|``),
-        ``"split"`` (the split bound) and ``"rational"`` / ``"remainder"`` (its parts).
+        ``"split"`` (the split bound) and ``"rational"`` / ``"remainder"`` (its parts);
+        for u, ``"u_ibp"`` (integration by parts) and, when split, ``"u_split"``,
+        ``"u_rational"``, ``"u_remainder"`` (:func:`.step_split.u_split`).
     dc : float
         ``dT(0)``, the steady-state error of the approximated loop (0 with an integrator).
     u : float
