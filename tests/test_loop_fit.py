@@ -233,3 +233,20 @@ def test_step_error_bound_unstable_exact_loop_raises(ex1):
     a = fa.approximate(C1, order=5)
     with pytest.raises(fa.UnstableSystemError, match="exact loop"):
         fa.step_error_bound(G, fa.pid(50.0, kd=20.0), C1, a)
+
+
+def test_bound_of_a_biproper_approximated_loop():
+    # README's loop: C1 ~ s^-3/4, C2 G ~ const, so T -> 0 but T_a -> k2 d / (1 + k2 d) != 0:
+    # dT -> d_inf and the L1 integral diverges (the bound was inf for every order); the
+    # part d_inf s / (s + wc) is split off and |d_inf| added
+    s = fa.s
+    G = (1 - s / 2) / (s + 1) ** 2
+    C1 = fa.partial_cancel(G, 4)[0]
+    C2 = fa.pid(0.5, ki=0.3, kd=0.1)
+    a = fa.approximate(C1, order=6, band=(1e-2, 1e3))
+    t = np.linspace(0, 20, 2001)
+    c = fa.compare(G, C2, C1, a, t)
+    b = fa.step_error_bound(G, C2, C1, a, horizon=20.0)
+    assert np.isfinite(b.y) and c.max_abs_error["y"] <= b.y <= 4 * c.max_abs_error["y"]
+    # d_inf is the jump of dy at t = 0+ (python-control's y_a(0) = D of T_a, y(0) = 0)
+    assert b.y_parts["hf"] == pytest.approx(c.y_approx[0] - c.y_exact[0], rel=1e-6, abs=1e-12)

@@ -225,19 +225,44 @@ class LoopErrorBound:
         return self.integral.omega, self.integral.integrand[0]
 
 
-def _y_integral(loop: LoopData, approx, dc: float, rtol: float):
+def _hf_limit(loop: LoopData, approx) -> float:
+    """``dT(inf) = T_a(inf) - T(inf)``, exactly, from the asymptotes (0 unless a loop is
+    biproper).
+
+    ``C2 G ~ k2 s^-r2`` (integer order), ``C1 ~ k1 s^-rho``, ``C1a -> d`` (its direct term):
+    ``L_a(inf) = k2 d`` if ``r2 = 0`` (else 0) and ``L(inf) = k2 k1`` if ``r2 + rho = 0``
+    (0 above, ``T -> 1`` below); ``T = L / (1 + L)``.
+    """
+    d = getattr(approx, "direct", None)
+    c2g = loop._C2G
+    r2 = float(c2g.relative_degree)
+    if d is None or r2 < 0:
+        return 0.0
+    k2 = float(c2g.num.leading_coefficient / c2g.den.leading_coefficient) if r2 == 0 else 0.0
+    la = k2 * float(d)
+    ta = la / (1.0 + la)
+    rho = float(loop.C1.relative_degree)
+    if r2 + rho > 0:
+        t = 0.0
+    elif r2 + rho < 0:
+        t = 1.0
+    else:
+        k1 = float(loop.C1.num.leading_coefficient / loop.C1.den.leading_coefficient)
+        t = k2 * k1 / (1.0 + k2 * k1)
+    return float(ta - t)
+
+
+def _y_integral(dT_of, w0: float, dc: float, rtol: float):
     """L1 bounds for all t (the Im variant from ``dy = dc + (2/pi) int Im dT cos(wt)/w``)."""
-    w0 = loop.wc
 
     def f(w):
-        e = loop.errors(w, approx)
-        dT = e["dT"]
+        dT = dT_of(w)
         if dc:
             dT = dT - dc * w0 / (1j * w + w0)
         return np.vstack([np.abs(dT) / np.pi, 2 * np.abs(dT.real) / np.pi,
                           2 * np.abs(dT.imag) / np.pi])
 
-    return _integrate(loop.wc, f, rtol, 0.0)
+    return _integrate(w0, f, rtol, 0.0)
 
 
 def _integrate(wc: float, f, rtol: float, atol: float) -> LogIntegral:
@@ -338,19 +363,28 @@ def loop_error_bound(loop: LoopData, approx, *, u_t_min: float = DEFAULT_U_T_MIN
     approximated one) before calling this function.
     """
     dc = loop.dc_error(approx)
-    r = _y_integral(loop, approx, dc, rtol)
+    # a biproper loop (L(inf) finite): dT -> d_inf, whose L1 integral diverges; the part
+    # h = d_inf s / (s + wc) (step response d_inf exp(-wc t), at most |d_inf|) is split off
+    d_inf = _hf_limit(loop, approx)
+    w0 = loop.wc
+
+    def dT_of(w):
+        dT = loop.errors(w, approx)["dT"]
+        return dT - d_inf * (1j * w) / (1j * w + w0) if d_inf else dT
+
+    r = _y_integral(dT_of, w0, dc, rtol)
     ub = r.upper
-    parts = {"abs": float(ub[0]), "re": float(ub[1]), "im": float(ub[2])}
-    y = abs(dc) + min(parts.values())
+    parts = {"abs": float(ub[0]), "re": float(ub[1]), "im": float(ub[2]), "hf": d_inf}
+    y = abs(dc) + min(parts[k] for k in ("abs", "re", "im"))
     if not r.settled:
         y = float("inf")
     elif split:
-        sp = split_bound(lambda w: loop.errors(w, approx)["dT"], r.omega,
-                         loop.errors(r.omega, approx)["dT"], dc, loop.wc, y,
+        sp = split_bound(dT_of, r.omega, dT_of(r.omega), dc, loop.wc, y,
                          lambda f, atol: _integrate(loop.wc, f, rtol, atol),
                          loop.states + int(getattr(approx, "order", 0)), horizon=horizon)
         parts.update(split=sp["y"], rational=sp["rational"], remainder=sp["remainder"])
         y = min(y, sp["y"])
+    y += abs(d_inf)
     e = loop.errors(r.omega, approx)
     small_gain = float(np.max(np.abs(e["T"] * e["eps"])))
     u, c = (float("nan"), float("nan"))
