@@ -128,7 +128,11 @@ def choose_ratio():
     C1 = fa.partial_cancel(G, 20)[0]
     t = np.linspace(0, 40, 4001)
     out = {}
-    for objective in ("simulation", "bound"):
+    # each twice: the first run pays cvxpy's compilation of its problem shapes (cold), the
+    # second is what a session that already fitted pays (warm); the warm run is reported
+    for objective in ("simulation", "bound", "simulation", "bound"):
+        if objective in out:
+            out[objective + " (cold)"] = out[objective]
         t0, c0 = time.perf_counter(), time.process_time()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)
@@ -215,12 +219,15 @@ def main(argv=None) -> int:
     ch = choose_ratio()
     lines = table_lines(rows)
     (o_s, t_s, c_s, e_s), (o_b, t_b, c_b, e_b) = ch["simulation"], ch["bound"]
-    lines += ["", "choose_order, Example 1 (v = 20), tol = 1e-3, [0, 40] s, one run:", "",
+    cold = ch["simulation (cold)"][2] / ch["bound (cold)"][2]
+    lines += ["", "choose_order, Example 1 (v = 20), tol = 1e-3, [0, 40] s, one process, each "
+              "objective run twice (the second, warm, shown):", "",
               "| objective | order | max abs dy | wall time (s) | CPU time (s) |",
               "|---|---|---|---|---|",
               f"| simulation (0.1) | {o_s} | {e_s:.2e} | {t_s:.1f} | {c_s:.1f} |",
               f"| bound (default) | {o_b} | {e_b:.2e} | {t_b:.1f} | {c_b:.1f} |", "",
-              f"speed ratio simulation / bound: {t_s / t_b:.2f} (wall), {c_s / c_b:.2f} (CPU)"]
+              f"speed ratio simulation / bound: {t_s / t_b:.2f} (wall), {c_s / c_b:.2f} (CPU); "
+              f"cold (first runs, compiling the cvxpy problems): {cold:.2f} (CPU)"]
     text = "\n".join(lines)
     (RESULTS / "bench_loop_fit.md").write_text(text + "\n", encoding="utf-8")
     print(text)
