@@ -165,6 +165,21 @@ def test_unstable_candidates_are_rejected_not_simulated(monkeypatch):
         assert (c.metrics is None) == (c.status == "unstable")
 
 
+def test_degrees_past_the_canceller_limit_are_skipped_not_fatal():
+    # Example 2 has three zeros: v = 25 each is 25**3 = 15625 products of terms, more than
+    # partial_cancel accepts; the default v_values contain 25, so the search must skip it
+    from fracapprox.exact.cancellation import MAX_CANCELLER_TERMS
+
+    G = fa.plants.example2()
+    assert 25 ** 3 > MAX_CANCELLER_TERMS
+    with pytest.raises(ValueError, match="MAX_CANCELLER_TERMS"):
+        fa.partial_cancel(G, 25)
+    d = fa.design(G, "pd", v_values=(2, 25), maxfev=2, polish_maxfev=0, dissimilar=False)
+    big = [c for c in d.history if c.v == (25, 25, 25)]
+    assert big and all(c.status == "skipped" and c.metrics is None for c in big)
+    assert d.v == (2, 2, 2)
+
+
 def test_all_unstable_raises():
     G = fa.plants.example1()
     with pytest.raises(ValueError, match="unstable"):

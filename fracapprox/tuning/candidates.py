@@ -82,7 +82,9 @@ class Candidate:
     """One evaluated candidate of a search (an entry of :attr:`Design.history`).
 
     ``status`` is ``"ok"``, ``"unstable"`` (rejected by the exact stability test,
-    not simulated), ``"skipped"`` (Matignon degree above ``max_degree``) or
+    not simulated), ``"skipped"`` (Matignon degree above ``max_degree``, or more than
+    ``MAX_CANCELLER_TERMS`` products of canceller terms, which
+    :func:`fracapprox.partial_cancel` refuses) or
     ``"improper"`` (``U(s)/s`` improper, e.g. a FOPID with ``mu > 2 - 1/v``: ``u``
     would contain derivatives of impulses; rejected).
     ``value`` is the penalised objective (``inf`` unless ``status == "ok"``).

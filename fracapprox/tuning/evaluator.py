@@ -18,7 +18,7 @@ from scipy.optimize import minimize
 
 from ..exact import plants
 from ..exact._exponent import exponent
-from ..exact.cancellation import partial_cancel
+from ..exact.cancellation import MAX_CANCELLER_TERMS, partial_cancel
 from ..exceptions import AccuracyWarning, ImproperSystemError
 from ..responses.loop import closed_loop
 from .candidates import (
@@ -97,6 +97,11 @@ class _Evaluator:
         key = _cache_key(v, p)
         if key in self.cache:
             return self.cache[key]
+        if math.prod(v) > MAX_CANCELLER_TERMS:  # partial_cancel refuses it: skip, do not fail
+            cand = Candidate(v, p, "skipped", math.inf, False, None, self.level)
+            self.cache[key] = cand
+            self.history.append(cand)
+            return cand
         C1 = self.canceller(v)
         cl = closed_loop(self.G, C2 * C1)
         D = cl.T.den

@@ -22,7 +22,9 @@ Method
   (:func:`fracapprox.tuning.objectives.refine_extrema`) so that a bound holds
   between grid points too.
   Candidates whose Matignon polynomial would exceed ``max_degree`` in ``w``
-  (large ``lcm(v_i)``) are skipped (recorded in the history).
+  (large ``lcm(v_i)``), or whose canceller would have more than
+  ``MAX_CANCELLER_TERMS`` products of terms (``prod(v_i)``, e.g. ``v = 25`` for each
+  of Example 2's three zeros), are skipped (recorded in the history).
 * **Constraints** (``constraints=``): ``undershoot`` (default 0.01),
   ``overshoot``, ``peak_u``, ``settling_time``, ``phase_margin`` (degrees,
   :func:`fracapprox.margins` of ``L = C2 C1 G``). They enter the search as
