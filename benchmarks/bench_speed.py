@@ -35,6 +35,8 @@ HERE = pathlib.Path(__file__).resolve().parent
 REPO = HERE.parent
 RESULTS = HERE / "results"
 OLD_COMMIT = "421eb0f"
+#: run_all.py hang guard (s): 0.1.0's design alone takes 4-5 min idle, 15 on a loaded machine.
+HANG_GUARD_S = 5400
 
 _CHILD = r"""
 import json, time, warnings, numpy as np, fracapprox as fa

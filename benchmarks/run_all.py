@@ -14,7 +14,9 @@ Python and numpy versions) is stated once. Every benchmark's full output goes to
 ``--quick`` to those that accept it (their source mentions ``--quick``), for smaller
 sweeps; ``--skip`` / ``--only`` select benchmarks by name. Timings are reported, never
 judged: the exit code is 1 only if a benchmark failed (non-zero exit) or ran past
-``--timeout`` (a hang guard, default 900 s each).
+its hang guard: ``--timeout`` if given, else the script's own ``HANG_GUARD_S = <seconds>``
+line (for the long ones, e.g. ``bench_speed``, which runs release 0.1.0's design), else
+900 s.
 
 Run: ``python benchmarks/run_all.py [--quick] [--only bench_eval ...]``.
 """
@@ -26,6 +28,7 @@ import csv
 import os
 import pathlib
 import platform
+import re
 import subprocess
 import sys
 import time
@@ -39,6 +42,17 @@ LOGS = RESULTS / "logs"
 OUTPUT_SUFFIXES = (".csv", ".png", ".md", ".txt", ".json")
 #: Per-benchmark wall-clock limit (s): a hang guard, not a performance judgement.
 DEFAULT_TIMEOUT = 900.0
+#: A script declares a longer guard with a top-level line ``HANG_GUARD_S = 3600``.
+_GUARD = re.compile(r"^HANG_GUARD_S\s*=\s*([0-9.eE+]+)\s*(?:#.*)?$", re.MULTILINE)
+
+
+def hang_guard(script: pathlib.Path, timeout: float | None) -> float:
+    """The wall-clock limit of ``script``: ``timeout`` if given, else its declared
+    ``HANG_GUARD_S``, else :data:`DEFAULT_TIMEOUT`."""
+    if timeout is not None:
+        return timeout
+    m = _GUARD.search(script.read_text())
+    return float(m.group(1)) if m else DEFAULT_TIMEOUT
 
 
 def machine() -> str:
@@ -122,11 +136,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", nargs="+", metavar="NAME", help="run only these benchmarks")
     ap.add_argument("--skip", nargs="+", metavar="NAME", default=[],
                     help="do not run these benchmarks")
-    ap.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT,
-                    help=f"per-benchmark limit in seconds (default {DEFAULT_TIMEOUT:g})")
+    ap.add_argument("--timeout", type=float, default=None,
+                    help=f"per-benchmark limit in seconds (default: the script's "
+                         f"HANG_GUARD_S, else {DEFAULT_TIMEOUT:g})")
     ap.add_argument("--list", action="store_true", help="list the benchmarks and exit")
     args = ap.parse_args(argv)
-    if not args.timeout > 0:
+    if args.timeout is not None and not args.timeout > 0:
         ap.error(f"--timeout must be > 0 seconds, got {args.timeout!r}")
     scripts = discover()
     names = [p.stem for p in scripts]
@@ -146,7 +161,8 @@ def main(argv: list[str] | None = None) -> int:
     bar = tqdm(scripts, unit="benchmark", file=sys.stderr)
     for script in bar:
         bar.set_postfix_str(script.stem)
-        rows.append(run_one(script, quick=args.quick, timeout=args.timeout))
+        rows.append(run_one(script, quick=args.quick,
+                            timeout=hang_guard(script, args.timeout)))
         bar.write(f"{script.stem}: {rows[-1]['status']} in {rows[-1]['seconds']:.1f} s")
     total = time.perf_counter() - t0
     text = summary_markdown(rows, total, args.quick)

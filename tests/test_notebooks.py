@@ -154,6 +154,10 @@ def test_run_all_reports_outputs_failures_and_timeouts(monkeypatch, tmp_path):
     hang.write_text("import time\ntime.sleep(60)\n")
     row = mod.run_one(hang, quick=False, timeout=1)
     assert row["status"].startswith("timeout") and row["seconds"] < 30
+    # the hang guard: --timeout wins, else the script's HANG_GUARD_S line, else the default
+    hang.write_text("import time\nHANG_GUARD_S = 4321  # long\ntime.sleep(60)\n")
+    assert mod.hang_guard(hang, None) == 4321.0 and mod.hang_guard(hang, 7.0) == 7.0
+    assert mod.hang_guard(ok, None) == mod.DEFAULT_TIMEOUT
 
 
 @pytest.mark.parametrize("argv", [["--only", "no_such_bench"], ["--skip", "nope"],
