@@ -17,9 +17,8 @@ import pytest
 
 import fracapprox as fa
 from fracapprox.approx.log_quadrature import log_integral
-from fracapprox.approx.loop_weight import DEFAULT_U_T_MIN
 from fracapprox.approx.step_split import step_sup
-from fracapprox.validation.comparison import U_T_MIN
+from fracapprox.validation.comparison import default_u_t_min
 
 T1 = np.linspace(0, 40, 4001)
 T2 = np.linspace(0, 6, 6001)
@@ -92,8 +91,14 @@ def test_step_sup_against_python_control():
 
 
 # ------------------------------------------------------------- must-show targets
-def test_default_u_window_matches_compare():
-    assert DEFAULT_U_T_MIN == U_T_MIN
+def test_default_u_window_matches_compare(ex1_fits, ex1):
+    # a fit and its comparison judge u over the same window by default: the loop's own
+    # 2.17e-3 / wc, wc = 0.217347 rad/s the gain crossover of Example 1's loop (mpmath
+    # findroot of |L(jw)| = 1 gives 0.21734737...), i.e. 0.0099840 s
+    G, C2, C1, _ = ex1
+    a = ex1_fits[4][0]
+    assert a.info["u_t_min"] == pytest.approx(2.17e-3 / 0.21734737, rel=1e-6)
+    assert a.info["u_t_min"] == default_u_t_min(G, C2, C1, T1)
 
 
 @pytest.mark.parametrize("n, tol", [(4, 1e-3), (7, 1e-4)])

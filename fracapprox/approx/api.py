@@ -119,7 +119,7 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
                 dc_gain: bool | float = False, minimum_phase: bool = False,
                 hf_bound: float | None = None, vf_iterations: int = 10,
                 lawson_iterations: int = 40, loop=None, outputs=("y", "u"),
-                u_t_min: float = DEFAULT_U_T_MIN, loop_norm: str = "minimax",
+                u_t_min: float | None = DEFAULT_U_T_MIN, loop_norm: str = "minimax",
                 horizon: float | None = None) -> Approximation:
     """Integer-order approximation of ``H`` over a frequency band, with its error.
 
@@ -179,9 +179,9 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
         and without ``omega``, ``weight``, ``dc_gain``, ``minimum_phase``, ``hf_bound``.
     outputs : tuple of {"y", "u"}
         Loop fits: outputs whose errors are minimised (``("y",)`` for the output alone).
-    u_t_min : float
-        Loop fits: ``u`` is judged for ``t >= u_t_min`` (s; default as in
-        :func:`fracapprox.compare`).
+    u_t_min : float, optional
+        Loop fits: ``u`` is judged for ``t >= u_t_min`` (s); default the loop's own
+        ``U_T_MIN_CROSSOVER / wc``, as in :func:`fracapprox.compare`.
     loop_norm : {"minimax", "l1"}
         Loop fits: weighted minimax (default, measured better on the paper's loops) or
         weighted L1 (the bound itself) of the relative error.

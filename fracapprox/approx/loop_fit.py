@@ -39,6 +39,7 @@ from .loop_convex import LEAD_FLOOR, fit_loop_residues, mp_margin_deg
 from .loop_weight import DEFAULT_U_T_MIN, LoopData, LoopErrorBound, loop_error_bound
 from .relocate import initial_poles, relocate_poles
 from .result import Approximation, ApproximationError, approximation_error
+from .u_window import u_window_start
 
 __all__ = ["loop_weighted_fit", "LoopFitError", "OUTPUTS", "LOOP_NORMS"]
 
@@ -178,7 +179,8 @@ def _try(candidates, it, best, history, ld, s_all, h_all, wy, wu, absT, k_inf, w
     return best
 
 
-def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float = DEFAULT_U_T_MIN,
+def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
+                      u_t_min: float | None = DEFAULT_U_T_MIN,
                       norm: str = "minimax", band=None, iterations: int = 2, widen: float = 3.0,
                       vf_iterations: int = 10, lawson_iterations: int = 20,
                       horizon: float | None = None) -> Approximation:
@@ -194,8 +196,9 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
         Plant and controller of the loop ``r -> C2 -> C1 -> G -> y``.
     outputs : tuple of {"y", "u"}
         Outputs whose errors are minimised (the largest of their bounds).
-    u_t_min : float
-        Start (s) of the window after which ``u`` is judged.
+    u_t_min : float, optional
+        Start (s) of the window after which ``u`` is judged; default the loop's own
+        ``U_T_MIN_CROSSOVER / wc`` (:mod:`fracapprox.approx.u_window`).
     norm : {"l1", "minimax"}
         Weighted L1 of ``eps`` (the bound itself, default) or weighted minimax.
     band : (wb, wh), optional
@@ -232,12 +235,12 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
         raise TypeError("loop-weighted fits need the exact canceller C1 as a FracTF "
                         f"(its asymptote fixes the relative degree), got {type(C1).__name__}")
     G, C2 = check_loop(loop)
-    u_t_min = float(u_t_min)
+    u_t_min = None if u_t_min is None else float(u_t_min)
     if horizon is not None:
         horizon = float(horizon)
         if not (np.isfinite(horizon) and horizon > 0):
             raise ValueError(f"horizon must be a positive time in seconds, got {horizon!r}")
-    if not (np.isfinite(u_t_min) and u_t_min > 0):
+    if u_t_min is not None and not (np.isfinite(u_t_min) and u_t_min > 0):
         raise ValueError(f"u_t_min must be a positive time in seconds, got {u_t_min!r}")
     rho = Fraction(C1.relative_degree)
     if rho < 0:
@@ -250,6 +253,8 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
         raise ValueError(f"order must be >= {math.floor(rho)} (the relative degree the fit "
                          f"takes from C1, whose relative degree is {rho}), got {n}")
     ld = LoopData(G, C2, C1)
+    if u_t_min is None:  # the loop's own window, as fracapprox.compare's default
+        u_t_min = u_window_start(ld.wc)
     w_all, fit, dlnw = _grid(ld.wc, u_t_min, "u" in outputs)
     s_all = 1j * w_all
     h_all = np.asarray(C1(s_all), dtype=complex)

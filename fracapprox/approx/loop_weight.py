@@ -49,13 +49,15 @@ import numpy as np
 from ..exact.fractf import frac
 from .log_quadrature import LogIntegral, log_integral
 from .step_split import split_bound
+from .u_window import u_window_start
 
 __all__ = ["LoopData", "LoopErrorBound", "loop_error_bound", "crossover_frequency",
            "DEFAULT_U_T_MIN"]
 
-#: Start of the window after which ``u`` is judged (s); equal to ``fracapprox.compare.U_T_MIN``
-#: (a test checks it), so that a fit and its comparison use the same window by default.
-DEFAULT_U_T_MIN = 0.01
+#: Start of the window after which ``u`` is judged: ``None`` means the loop's own
+#: ``U_T_MIN_CROSSOVER / wc`` (:mod:`fracapprox.approx.u_window`, the rule of
+#: :func:`fracapprox.compare`), so that a fit and its comparison use the same window by default.
+DEFAULT_U_T_MIN = None
 #: Quadrature range of the bound: decades either side of the crossover frequency, widened
 #: (by ``_WIDEN_STEP`` decades up to ``_MAX_DECADES``) until both tails are power laws.
 _DECADES, _WIDEN_STEP, _MAX_DECADES = 6.0, 3.0, 15.0
@@ -269,7 +271,7 @@ def _u_bound(loop: LoopData, approx, u_t_min: float, w_lo: float, w_hi: float):
     return out[1] + abs(out[1] - out[0]), float(np.real(c))
 
 
-def loop_error_bound(loop: LoopData, approx, *, u_t_min: float = DEFAULT_U_T_MIN,
+def loop_error_bound(loop: LoopData, approx, *, u_t_min: float | None = DEFAULT_U_T_MIN,
                      rtol: float = BOUND_RTOL, with_u: bool = True,
                      split: bool = True, horizon: float | None = None) -> LoopErrorBound:
     """Step-error bounds of the loop with ``approx`` in place of ``C1`` (module docstring).
@@ -280,8 +282,10 @@ def loop_error_bound(loop: LoopData, approx, *, u_t_min: float = DEFAULT_U_T_MIN
         The exact loop.
     approx : callable
         The approximant ``C1a(s)`` (an :class:`~fracapprox.Approximation`).
-    u_t_min : float
-        Start (s) of the window over which ``u`` is bounded.
+    u_t_min : float, optional
+        Start (s) of the window over which ``u`` is bounded. Default
+        ``U_T_MIN_CROSSOVER / loop.wc`` (:func:`fracapprox.approx.u_window.u_window_start`:
+        0.00998 s on Example 1; ``L(s/k)`` gets ``u_t_min / k``).
     rtol : float
         Relative accuracy of the quadrature (its error estimate is added to the bound).
     with_u : bool
@@ -299,6 +303,8 @@ def loop_error_bound(loop: LoopData, approx, *, u_t_min: float = DEFAULT_U_T_MIN
     checks it (Matignon's theorem for the exact loop, python-control poles for the
     approximated one) before calling this function.
     """
+    if u_t_min is None:
+        u_t_min = u_window_start(loop.wc)
     dc = loop.dc_error(approx)
     r = _y_integral(loop, approx, dc, rtol)
     ub = r.upper

@@ -30,49 +30,22 @@ import control
 import numpy as np
 
 from ..approx._blas import single_thread_blas
+from ..approx.u_window import (
+    U_T_MIN_CROSSOVER,
+    U_T_MIN_FRACTION,
+    default_u_t_min,
+    highest_crossover,
+)
 from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError, NotIntegerOrderError, UnstableFitWarning
 from ..realize.controller import approximant_ss, plant_ss, split_c2, times_polynomial
 
 __all__ = ["Comparison", "compare", "approximated_loop", "ApproximatedLoop", "U_T_MIN",
-           "U_T_MIN_CROSSOVER", "default_u_t_min", "highest_crossover"]
+           "U_T_MIN_CROSSOVER", "U_T_MIN_FRACTION", "default_u_t_min", "highest_crossover"]
 
 #: Release 0.1.0's fixed start (s) of the u window; kept for reference (the default is now
-#: derived from the loop, :func:`default_u_t_min`).
+#: derived from the loop, :func:`default_u_t_min` of :mod:`fracapprox.approx.u_window`).
 U_T_MIN = 0.01
-#: Default start of the u window (u is singular at 0+) in units of the loop's time scale
-#: ``1 / wc``: ``u_t_min = U_T_MIN_CROSSOVER / wc``; with Example 1's ``wc = 0.21735 rad/s``
-#: (v = 20, C2 = 0.1 + 0.5 s) it is 0.00998 s, just below the 0.01 s of release 0.1.0 (so the
-#: sample at 0.01 s of the usual grids is still in the window). Scale-free: the
-#: loop ``L(s/k)`` gets ``u_t_min / k``.
-U_T_MIN_CROSSOVER = 2.17e-3
-#: Without a gain crossover, ``u_t_min = U_T_MIN_FRACTION * t[-1]`` (0.01 s on ``[0, 20]``).
-U_T_MIN_FRACTION = 5e-4
-
-
-def highest_crossover(L) -> float | None:
-    """Highest gain-crossover frequency ``|L(j wc)| = 1`` of ``L`` (``None`` if none).
-
-    From :func:`fracapprox.margins` (scan on the system's own scales, brentq to 4 eps).
-    """
-    from ..exact.loop_margins import margins
-
-    gains = [c.omega for c in margins(L).crossings if c.kind == "gain" and c.omega > 0]
-    return max(gains) if gains else None
-
-
-def default_u_t_min(G, C2, C1, t) -> float:
-    """Default start of the u window: ``U_T_MIN_CROSSOVER / wc`` (module constants).
-
-    ``wc`` is the highest gain crossover of ``C2 C1 G``; without one,
-    ``U_T_MIN_FRACTION * t[-1]``. Both scale with the loop: ``s -> s/k`` gives
-    ``u_t_min / k``.
-    """
-    wc = highest_crossover(frac(C2) * frac(C1) * frac(G))
-    t_end = float(np.asarray(t, dtype=float)[-1])
-    if wc is None:
-        return U_T_MIN_FRACTION * t_end
-    return min(U_T_MIN_CROSSOVER / wc, t_end)
 
 
 @dataclass(frozen=True)

@@ -22,9 +22,10 @@ import numpy as np
 
 from ..approx.log_quadrature import LogIntegral
 from ..approx.loop_weight import LoopData, LoopErrorBound, loop_error_bound
+from ..approx.u_window import u_window_start
 from ..exact.fractf import frac
 from ..exceptions import UnstableFitWarning, UnstableSystemError
-from .comparison import U_T_MIN, approximated_loop
+from .comparison import approximated_loop
 
 __all__ = ["step_error_bound", "certify"]
 
@@ -39,7 +40,7 @@ def _unstable_bound(u_t_min: float, why: str) -> LoopErrorBound:
                           integral=empty, settled=False)
 
 
-def certify(G, C2, C1, approx, *, u_t_min: float = U_T_MIN, form: str = "balanced",
+def certify(G, C2, C1, approx, *, u_t_min: float | None = None, form: str = "balanced",
             bound: LoopErrorBound | None = None, loop: LoopData | None = None,
             horizon: float | None = None) -> LoopErrorBound:
     """:func:`step_error_bound` reusing an already computed ``bound`` (e.g. ``a.error.bound``)."""
@@ -53,6 +54,9 @@ def certify(G, C2, C1, approx, *, u_t_min: float = U_T_MIN, form: str = "balance
     if not callable(approx):
         raise TypeError(f"approx must be an Approximation (callable of s), got "
                         f"{type(approx).__name__}")
+    if u_t_min is None:  # the loop's own window (fracapprox.approx.u_window), as compare's
+        loop = loop or LoopData(G, C2, C1)
+        u_t_min = u_window_start(loop.wc)
     if hasattr(approx, "is_stable") and not approx.is_stable:
         return _unstable_bound(float(u_t_min), "the approximant has right-half-plane poles")
     with warnings.catch_warnings():
@@ -65,7 +69,7 @@ def certify(G, C2, C1, approx, *, u_t_min: float = U_T_MIN, form: str = "balance
                             horizon=horizon)
 
 
-def step_error_bound(G, C2, C1, approx, *, u_t_min: float = U_T_MIN,
+def step_error_bound(G, C2, C1, approx, *, u_t_min: float | None = None,
                      form: str = "balanced", horizon: float | None = None) -> LoopErrorBound:
     """Certified upper bound on ``sup_t |y_a(t) - y(t)|`` for a unit step reference.
 
@@ -77,8 +81,11 @@ def step_error_bound(G, C2, C1, approx, *, u_t_min: float = U_T_MIN,
         The exact canceller.
     approx : Approximation
         Its integer-order approximant.
-    u_t_min : float
-        ``u`` is bounded over ``t >= u_t_min`` (s), as in :func:`fracapprox.compare`.
+    u_t_min : float, optional
+        ``u`` is bounded over ``t >= u_t_min`` (s). Default the loop's own
+        ``U_T_MIN_CROSSOVER / wc`` (``wc`` the highest gain crossover of ``C2 C1 G``;
+        :mod:`fracapprox.approx.u_window`), the default of :func:`fracapprox.compare`:
+        0.00998 s on Example 1, and ``u_t_min / k`` for the loop ``L(s/k)``.
     form : str
         Realisation used for the stability check of the approximated loop.
     horizon : float, optional

@@ -1,0 +1,109 @@
+"""Default start of the window over which the control effort ``u`` is judged.
+
+With an ideal PD and the canceller, ``U(s) ~ s**(1/v)`` at infinity, so the exact
+``u(t) ~ t**(-1/v)`` is unbounded at ``0+``; ``u`` errors, bounds and peaks are
+therefore taken over ``t >= u_t_min``. The default is a time of the loop itself,
+never an absolute number of seconds:
+
+    u_t_min = U_T_MIN_CROSSOVER / wc,
+
+``wc`` the highest gain-crossover frequency of the open loop ``L = C2 C1 G``
+(:func:`highest_crossover`). On Example 1 (``v = 20``, ``C2 = 0.1 + 0.5 s``,
+``wc = 0.21735 rad/s``) it is 0.00998 s, just below the fixed 0.01 s of release
+0.1.0 (so the sample at 0.01 s of the usual grids stays in the window). Without a
+gain crossover the window starts at ``U_T_MIN_FRACTION * t_end`` of the time grid
+(0.01 s on ``[0, 20]``). Both rules are scale-free: the loop ``L(s/k)`` (times
+``t/k``) gets ``u_t_min / k``. This module is the one place of the rule:
+:mod:`fracapprox.approx.loop_weight` (bounds), :mod:`fracapprox.approx.loop_fit`,
+:func:`fracapprox.compare`, :func:`fracapprox.choose_order` and
+:func:`fracapprox.step_error_bound` use it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..exact.fractf import frac
+
+__all__ = ["U_T_MIN_CROSSOVER", "U_T_MIN_FRACTION", "highest_crossover", "u_window_start",
+           "default_u_t_min"]
+
+#: Start of the u window in units of the loop's time scale ``1 / wc`` (see module docstring).
+U_T_MIN_CROSSOVER = 2.17e-3
+#: Without a gain crossover: the u window starts at this fraction of the last time.
+U_T_MIN_FRACTION = 5e-4
+
+
+def highest_crossover(L) -> float | None:
+    """Highest gain-crossover frequency ``|L(j wc)| = 1`` of ``L`` (``None`` if none).
+
+    Parameters
+    ----------
+    L : FracTF or control.TransferFunction
+        Open loop.
+
+    Returns
+    -------
+    float or None
+        From :func:`fracapprox.margins` (scan on the system's own scales, brentq to
+        4 eps), so ``L(s/k)`` gives ``k wc``.
+    """
+    from ..exact.loop_margins import margins
+
+    gains = [c.omega for c in margins(L).crossings if c.kind == "gain" and c.omega > 0]
+    return max(gains) if gains else None
+
+
+def u_window_start(wc: float | None, t_end: float | None = None) -> float:
+    """``U_T_MIN_CROSSOVER / wc``, capped at ``t_end``; ``U_T_MIN_FRACTION * t_end`` if ``wc``
+    is ``None``.
+
+    Parameters
+    ----------
+    wc : float or None
+        Highest gain crossover of the loop (rad/s), ``None`` when ``|L|`` never crosses 1.
+    t_end : float, optional
+        Last time of the grid (s); needed when ``wc`` is ``None``.
+
+    Returns
+    -------
+    float
+        Start of the u window (s).
+
+    Raises
+    ------
+    ValueError
+        ``wc`` is ``None`` and no ``t_end`` is given, or ``wc`` is not a positive
+        finite frequency.
+    """
+    if wc is None:
+        if t_end is None:
+            raise ValueError("t_end: the loop has no gain crossover, so the u window needs the "
+                             "time grid's end (or give u_t_min explicitly)")
+        return U_T_MIN_FRACTION * float(t_end)
+    wc = float(wc)
+    if not (np.isfinite(wc) and wc > 0):
+        raise ValueError(f"wc must be a positive finite frequency (rad/s), got {wc!r}")
+    start = U_T_MIN_CROSSOVER / wc
+    return start if t_end is None else min(start, float(t_end))
+
+
+def default_u_t_min(G, C2, C1, t=None) -> float:
+    """Default start of the u window of the loop ``C2 C1 G`` (module docstring).
+
+    Parameters
+    ----------
+    G, C2, C1 : FracTF or control.TransferFunction
+        Plant, controller and canceller.
+    t : array_like, optional
+        Time grid (s); its last value caps the window and is used without a crossover.
+
+    Returns
+    -------
+    float
+        ``U_T_MIN_CROSSOVER / wc`` (at most ``t[-1]``), or ``U_T_MIN_FRACTION * t[-1]``
+        without a gain crossover.
+    """
+    wc = highest_crossover(frac(C2) * frac(C1) * frac(G))
+    t_end = None if t is None else float(np.asarray(t, dtype=float).reshape(-1)[-1])
+    return u_window_start(wc, t_end)
