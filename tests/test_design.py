@@ -256,7 +256,7 @@ def test_step_metrics_closed_form():
     H = 12.0
     t, uni = time_grid(H)
     y = 1 - np.exp(-t)
-    u = 2 * np.exp(-3 * t)  # peak over t >= 0.01 s is u(0.01)
+    u = 2 * np.exp(-3 * t)  # peak over t >= H/6000 = 0.002 s (the window start) is u(0.002)
     m = step_metrics(t, y, u, uni)
     assert m["itae"] == pytest.approx(1 - (1 + H) * math.exp(-H), rel=1e-4)
     assert m["iae"] == pytest.approx(1 - math.exp(-H), rel=1e-4)
@@ -264,8 +264,8 @@ def test_step_metrics_closed_form():
         m["itae_error"] + 1e-12)
     assert m["settling_time"] == pytest.approx(math.log(50), rel=1e-4)
     assert m["undershoot"] == 0 and m["overshoot"] == 0
-    assert m["peak_u"] == pytest.approx(2 * math.exp(-0.03), rel=1e-12)
-    assert m["peak_u_time"] == 0.01  # u decreases: the peak is at the window edge
+    assert m["peak_u"] == pytest.approx(2 * math.exp(-3 * 0.002), rel=1e-12)
+    assert m["peak_u_time"] == pytest.approx(0.002, rel=1e-15)  # u decreases: window edge
     m3 = step_metrics(t, y, t * np.exp(-t), uni)  # t e^-t peaks at t = 1 (on the grid)
     assert m3["peak_u_time"] == pytest.approx(1.0, abs=1e-12)
     assert m3["peak_u"] == pytest.approx(math.exp(-1), rel=1e-12)
@@ -496,7 +496,8 @@ def test_refine_extrema_closed_form():
     assert m["undershoot"] < 0.02 - 1e-4  # the sampled value misses the true minimum
     refine_extrema(resp, t, r.y, r.u, m)
     assert m["undershoot"] == pytest.approx(0.02, abs=2e-6)
-    assert m["overshoot"] == 0 and m["peak_u"] == pytest.approx(2 * math.exp(-0.03), rel=1e-12)
+    assert m["overshoot"] == 0 and m["peak_u"] == pytest.approx(2 * math.exp(-3 * 0.002),
+                                                                 rel=1e-12)
 
 
 def test_undershoot_bound_holds_between_samples():

@@ -19,11 +19,31 @@ import numpy as np
 from ._interpolated import fraction_keys
 from .response_data import ClosedLoopResponse, TimeResponse
 
-__all__ = ["step_info", "peak_effort", "PEAK_T_MIN"]
+__all__ = ["step_info", "peak_effort", "peak_window_start", "PEAK_T_MIN_FRACTION"]
 
-#: Default start of the window for the peak control effort (s): with an ideal PD and a
-#: canceller, u(t) ~ t**(-1/v) is unbounded at t = 0+, so its peak is taken over t >= 0.01 s.
-PEAK_T_MIN = 0.01
+#: Default start of the window for the peak control effort, as a fraction of the last time of
+#: the grid: with an ideal PD and a canceller, u(t) ~ t**(-1/v) is unbounded at t = 0+, so its
+#: peak is taken over t >= PEAK_T_MIN_FRACTION * t[-1]. 1/6000 gives 0.01 s (the fixed window
+#: of release 0.1.0) on Example 1's 60 s design horizon, and scales with the time grid.
+PEAK_T_MIN_FRACTION = 1.0 / 6000.0
+
+
+def peak_window_start(t) -> float:
+    """Default start ``PEAK_T_MIN_FRACTION * t[-1]`` of the peak-effort window (s).
+
+    Parameters
+    ----------
+    t : array_like
+        Times (s) of the response, increasing; a scalar is taken as the last time.
+
+    Returns
+    -------
+    float
+        ``t[-1] / 6000``: 0.01 s on ``[0, 60]``; ``t_min / k`` for the times ``t / k`` of
+        the loop ``L(s/k)``.
+    """
+    t_end = float(np.asarray(t, dtype=float).reshape(-1)[-1])
+    return PEAK_T_MIN_FRACTION * max(t_end, 0.0)
 
 
 def _as_ty(resp, y=None) -> tuple[np.ndarray, np.ndarray]:
@@ -177,7 +197,7 @@ def _control_keys_unrisen(t: np.ndarray, y: np.ndarray, yf: float, settling: flo
     }
 
 
-def peak_effort(resp, u=None, *, t_min: float = PEAK_T_MIN) -> tuple[float, float]:
+def peak_effort(resp, u=None, *, t_min: float | None = None) -> tuple[float, float]:
     """Peak control effort ``max |u(t)|`` over ``t >= t_min`` and the time it occurs.
 
     Parameters
@@ -186,22 +206,34 @@ def peak_effort(resp, u=None, *, t_min: float = PEAK_T_MIN) -> tuple[float, floa
         The control effort.
     u : array_like, optional
         Values when ``resp`` is the time vector.
-    t_min : float
-        Start of the window (default ``PEAK_T_MIN`` = 0.01 s). With an ideal
-        PD and the canceller ``U(s) ~ s**(1/v)`` at infinity, so
-        ``u(t) ~ t**(-1/v)`` is unbounded at ``0+`` and ``max |u|`` over
-        ``t >= 0`` is infinite; over ``t >= t_min`` it is finite and compares
-        loops fairly (the realisation work compares ``u`` after 0.01 s).
+    t_min : float, optional
+        Start of the window (s). With an ideal PD and the canceller
+        ``U(s) ~ s**(1/v)`` at infinity, so ``u(t) ~ t**(-1/v)`` is unbounded at
+        ``0+`` and ``max |u|`` over ``t >= 0`` is infinite; over ``t >= t_min`` it
+        is finite and compares loops fairly. Default :func:`peak_window_start`:
+        ``t[-1] / 6000`` of the response's own time grid (0.01 s on ``[0, 60]``,
+        Example 1's design horizon), the same rule for every response, with or
+        without a loop: a scale-free time (``t / k`` for the loop ``L(s/k)``), and
+        the rule :func:`fracapprox.design` uses on ``[0, horizon]``.
 
     Returns
     -------
     (peak, time) : tuple of float
+
+    Notes
+    -----
+    The window is not taken from the loop's gain crossover (the rule of the u window of
+    :func:`fracapprox.compare`): a response does not carry its loop, and the crossover
+    of a fractional loop costs a frequency scan (seconds on Example 2's loop) that a
+    metric evaluated for every candidate of a design cannot pay.
     """
     if u is None and hasattr(resp, "u"):
         t, uu = _as_ty(resp.t, resp.u)
     else:
         t, uu = _as_ty(resp, u)
     _reject_nan(t, uu, "u")
+    if t_min is None:
+        t_min = peak_window_start(t)
     if not t_min >= 0:
         raise ValueError(f"t_min must be >= 0, got {t_min!r}")
     sel = (t >= t_min) & np.isfinite(uu)

@@ -17,34 +17,45 @@ grid :func:`time_grid` over ``[0, horizon]``, against the reference ``r = 1``
     reference, 2 % band). A response still outside the band at ``H`` has
     ``settling_time = inf`` (not ``nan``, so that comparisons order it last).
 ``peak_u``
-    :func:`fracapprox.peak_effort`: ``max |u(t)|`` over ``t >= PEAK_T_MIN``
-    (0.01 s). With an ideal PD and the canceller ``u(t) ~ t**(-1/v)`` is
-    unbounded at ``0+``, so the peak over ``t >= 0`` is infinite; over
-    ``t >= 0.01 s`` it is finite and compares designs fairly (the definition
-    of :mod:`fracapprox.responses.characteristics`, reused unchanged). ``peak_u_time`` records where
-    the peak is: at ``PEAK_T_MIN`` itself (the window edge, e.g. both of
-    Example 1's designs) the bound compares ``|u(0.01 s)|``, not the effort
-    later in the response.
+    :func:`fracapprox.peak_effort`: ``max |u(t)|`` over ``t >= t_u``,
+    ``t_u = PEAK_T_MIN_FRACTION H = H / 6000`` (0.01 s on Example 1's 60 s
+    horizon, 1.67e-3 s on Example 2's 10 s). With an ideal PD and the canceller
+    ``u(t) ~ t**(-1/v)`` is unbounded at ``0+``, so the peak over ``t >= 0`` is
+    infinite; over ``t >= t_u`` it is finite and compares designs fairly (the
+    definition of :mod:`fracapprox.responses.characteristics`, reused unchanged).
+    ``peak_u_time`` records where the peak is: at ``t_u`` itself (the window edge,
+    e.g. both of Example 1's designs) the bound compares ``|u(t_u)|``, not the
+    effort later in the response.
     When ``u`` contains a Dirac impulse (``C2 C1`` has a ``kd s`` term not
     softened by the canceller: an ideal PD/PID with every ``v_i = 1``), ``peak_u``
     is ``inf``, so such a loop cannot pass a peak-effort bound by hiding its
-    impulse before 0.01 s.
+    impulse before ``t_u``.
 
-The grid adds ``N_EARLY`` log-spaced points on ``[PEAK_T_MIN, min(1, H/10)]``
-to the uniform grid so that the early peak of ``u`` is resolved. An
+Every time of the grid is a fixed fraction of the horizon ``H`` (the design's own time
+scale, given by the user or the paper's 60 s / 10 s), so the loop ``L(s/k)`` on the horizon
+``H / k`` is evaluated at the times ``t / k`` and has the same metrics (times divided by
+``k``). The grid adds ``N_EARLY`` log-spaced points on ``[H/6000, H/60]`` (``[0.01, 1]`` s
+on Example 1) to the uniform grid so that the early peak of ``u`` is resolved. An
 integer-order loop (``v = 1`` everywhere) is simulated by python-control, which
 is exact and fast on a uniform grid but needs one simulation per point on a
 non-uniform one; it gets instead a uniform grid refined ``m`` times (step
-``<= INTEGER_DT``) whose every ``m``-th point forms the quadrature grid.
+``<= INTEGER_DT_FRACTION H``, a quarter of ``t_u``) whose every ``m``-th point forms the
+quadrature grid.
 """
 
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
-from ..responses.characteristics import PEAK_T_MIN, peak_effort, step_info
+from ..responses.characteristics import (
+    PEAK_T_MIN_FRACTION,
+    peak_effort,
+    peak_window_start,
+    step_info,
+)
 
 __all__ = ["METRIC_KEYS", "OBJECTIVES", "N_UNIFORM", "N_EARLY", "N_REFINE", "time_grid",
            "step_metrics", "refine_extrema", "objective_value"]
@@ -56,12 +67,15 @@ OBJECTIVES = ("itae", "iae", "settling_time")
 #: Uniform intervals on [0, H]: 1200 keeps the ITAE quadrature error below ~1e-4 relative on
 #: the paper's loops (measured by the Richardson estimate) at ~50 ms per exact step.
 N_UNIFORM = 1200
-#: Extra log-spaced samples on [PEAK_T_MIN, min(1, H/10)] for the early peak of u.
+#: Extra log-spaced samples on [H/6000, H/60] for the early peak of u.
 N_EARLY = 120
+#: End of the early log-spaced samples as a fraction of the horizon (1 s on Example 1's 60 s).
+EARLY_END_FRACTION = 1.0 / 60.0
 #: Points of the local grid on which :func:`refine_extrema` re-evaluates each extremum.
 N_REFINE = 33
-#: Largest step of the uniform grid of an integer-order loop (s): a quarter of PEAK_T_MIN.
-INTEGER_DT = PEAK_T_MIN / 4
+#: Largest step of the uniform grid of an integer-order loop, as a fraction of the horizon: a
+#: quarter of the peak-effort window start (0.0025 s on Example 1's 60 s horizon).
+INTEGER_DT_FRACTION = PEAK_T_MIN_FRACTION / 4
 
 
 def time_grid(horizon: float, n_uniform: int = N_UNIFORM, n_early: int = N_EARLY, *,
@@ -71,7 +85,7 @@ def time_grid(horizon: float, n_uniform: int = N_UNIFORM, n_early: int = N_EARLY
     Parameters
     ----------
     horizon : float
-        End of the window (s).
+        End of the window (s); every time of the grid is a fixed fraction of it.
     n_uniform, n_early : int
         Uniform intervals and early log-spaced samples.
     integer_order : bool
@@ -81,29 +95,29 @@ def time_grid(horizon: float, n_uniform: int = N_UNIFORM, n_early: int = N_EARLY
     -------
     t : ndarray
         Sorted union of ``linspace(0, horizon, n_uniform + 1)`` and
-        ``geomspace(PEAK_T_MIN, min(1, horizon/10), n_early)``; for
+        ``geomspace(horizon/6000, horizon/60, n_early)``; for
         ``integer_order``: ``linspace(0, horizon, m n_uniform + 1)`` with
-        ``m = ceil(horizon / (n_uniform INTEGER_DT))``.
+        ``m = ceil(1 / (n_uniform INTEGER_DT_FRACTION))`` (20 for ``N_UNIFORM``).
     uniform : ndarray of bool
         Mask of the samples of ``linspace(0, horizon, n_uniform + 1)`` (used for
         the ITAE/IAE quadrature).
     """
     if not (isinstance(horizon, (int, float, np.floating)) and math.isfinite(horizon)
-            and horizon > 10 * PEAK_T_MIN):
+            and horizon * INTEGER_DT_FRACTION / max(n_uniform, 1) >= sys.float_info.min):
         raise ValueError(
-            f"horizon must be a finite time > {10 * PEAK_T_MIN} s (the window of the step "
-            f"metrics), got {horizon!r}"
+            f"horizon must be a finite time > 0 s (the window of the step metrics; its grid "
+            f"steps, fractions of it, must be normal floats), got {horizon!r}"
         )
     if n_uniform < 4 or n_uniform % 2:
         raise ValueError(f"n_uniform must be an even integer >= 4, got {n_uniform!r}")
     if integer_order:
-        m = max(1, math.ceil(horizon / (n_uniform * INTEGER_DT)))
+        m = max(1, math.ceil(1.0 / (n_uniform * INTEGER_DT_FRACTION)))
         t = np.linspace(0.0, float(horizon), m * n_uniform + 1)
         uniform = np.zeros(t.shape, dtype=bool)
         uniform[::m] = True
         return t, uniform
     tu = np.linspace(0.0, float(horizon), n_uniform + 1)
-    te = np.geomspace(PEAK_T_MIN, min(1.0, horizon / 10), n_early)
+    te = np.geomspace(PEAK_T_MIN_FRACTION * horizon, EARLY_END_FRACTION * horizon, n_early)
     t = np.union1d(tu, te)
     uniform = np.isin(t, tu)
     return t, uniform
@@ -119,7 +133,7 @@ def _trapz_richardson(t: np.ndarray, f: np.ndarray) -> tuple[float, float]:
 
 
 def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarray,
-                 impulse_u: float = 0.0) -> dict[str, float]:
+                 impulse_u: float = 0.0, *, t_min: float | None = None) -> dict[str, float]:
     """The metrics of the module docstring from an exact step response.
 
     Parameters
@@ -132,7 +146,11 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
         Weight of a Dirac impulse in ``u`` at ``t = 0``
         (:attr:`fracapprox.ClosedLoopResponse.impulse_u`, e.g. an ideal PD with
         ``v = 1``): ``peak_u`` is then ``inf`` (the effort is unbounded), not
-        the peak of the regular part after 0.01 s.
+        the peak of the regular part after the window start.
+    t_min : float, optional
+        Start of the ``peak_u`` window (s); default ``t[-1] / 6000``
+        (:func:`fracapprox.responses.characteristics.peak_window_start`), i.e.
+        ``horizon / 6000`` on a :func:`time_grid`.
 
     Returns
     -------
@@ -148,7 +166,7 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
     iae, iae_err = _trapz_richardson(tu, e)
     info = step_info(t, y, final_value=1.0)
     settle = info["settling_time"]
-    peak, t_peak = peak_effort(t, u)
+    peak, t_peak = peak_effort(t, u, t_min=t_min)
     if impulse_u != 0:
         peak, t_peak = math.inf, 0.0
     return {
@@ -165,7 +183,7 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
 
 
 def refine_extrema(step, t: np.ndarray, y: np.ndarray, u: np.ndarray, metrics: dict,
-                   n: int = N_REFINE) -> dict:
+                   n: int = N_REFINE, *, t_min: float | None = None) -> dict:
     """Refine ``undershoot``, ``overshoot`` and ``peak_u`` between grid samples.
 
     A sampled extremum underestimates the true one by ``~ |f''| h**2 / 8``
@@ -187,6 +205,9 @@ def refine_extrema(step, t: np.ndarray, y: np.ndarray, u: np.ndarray, metrics: d
         returned, with ``extrema_refined = True``.
     n : int
         Points per local grid.
+    t_min : float, optional
+        Start of the ``peak_u`` window (s), as in :func:`step_metrics` (default
+        ``t[-1] / 6000``); the local grid of ``peak_u`` does not reach below it.
     """
     wins = []
     if metrics["undershoot"] > 0:
@@ -199,10 +220,11 @@ def refine_extrema(step, t: np.ndarray, y: np.ndarray, u: np.ndarray, metrics: d
         metrics["extrema_refined"] = True
         return metrics
     local = {}
+    t_u = peak_window_start(t) if t_min is None else float(t_min)
     for name, i in wins:
         a, b = t[max(i - 1, 0)], t[min(i + 1, t.size - 1)]
         if name == "peak_u":
-            a = max(a, PEAK_T_MIN)
+            a = max(a, t_u)
         local[name] = np.linspace(a, b, n)
     tt = np.unique(np.concatenate(list(local.values())))
     r = step(tt)
