@@ -32,7 +32,6 @@ import numpy as np
 
 from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError
-from .contours import PARABOLA_NODES
 from .integer_order import control_response, simulation_error
 from .timeresp import (
     TimeResponse,
@@ -41,6 +40,7 @@ from .timeresp import (
     _raise_unstable,
     check_times,
     invert_fractf,
+    nodes_for,
 )
 
 __all__ = ["forced_response", "FORCED_METHODS", "DIRECT_MAX_WORK", "NONUNIFORM_MAX_PAIRS"]
@@ -53,18 +53,6 @@ DIRECT_MAX_WORK = 4_000_000
 #: Non-uniform grids: largest number of kernel values r(t_k - t_i) accepted (each costs
 #: ``nodes_for(G/s^2) + 1`` evaluations of G, computed in chunks of ``_CHUNK`` times).
 NONUNIFORM_MAX_PAIRS = 4_000_000
-#: Parabola nodes for a kernel whose transform has a pole of order ``k`` at the origin:
-#: ``max(PARABOLA_NODES, 12 + 4 ceil(k))``. The parabola's discretisation constant grows with
-#: that order: measured against mpmath (40 digits), 16 nodes leave 3e-12 relative on
-#: ``1/(s^2 (s^0.5 + 1))`` and 3.5e-11 on ``1/s^3``, 1.3-3.6x *above* the model estimate
-#: of :func:`fracapprox.responses.contours.invert_contour`; with this rule every case
-#: ``s^-k``, k = 1..5 (and 2.5), is at 1e-15 and below its estimate.
-def nodes_for(F: FracTF) -> int:
-    """Parabola nodes used for the kernel transform ``F`` (see the rule above)."""
-    k = float(F.den.lowest - F.num.lowest)
-    return max(PARABOLA_NODES, 12 + 4 * math.ceil(k)) if k > 0 else PARABOLA_NODES
-
-
 #: Time points per call of the contour inversion (bounds memory: ~25 complex nodes each).
 _CHUNK = 50_000
 _EPS = np.finfo(float).eps

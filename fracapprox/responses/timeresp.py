@@ -33,6 +33,7 @@ of an ideal PD with a canceller).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -45,7 +46,7 @@ from .integer_order import control_response, simulation_error
 from .residues import abs_poly, residues_with_errors
 from .response_data import TimeResponse
 
-__all__ = ["TimeResponse", "step", "impulse", "response", "METHODS"]
+__all__ = ["TimeResponse", "step", "impulse", "response", "METHODS", "nodes_for"]
 
 #: Accepted values of ``method``.
 METHODS = ("auto", "contour", "python-control", "dehoog", "talbot")
@@ -143,7 +144,7 @@ def invert_fractf(
     ``"talbot"`` (no routing, no stability check). ``poles`` are the zeros of
     ``F.den`` (computed when not given); ``nodes`` the parabola's node count
     (``"contour"``; more for strong singularities at the origin, see
-    :func:`fracapprox.responses.forced.nodes_for`).
+    :func:`nodes_for`).
     """
     y = np.empty(t.shape)
     err = np.zeros(t.shape)
@@ -198,6 +199,36 @@ def _clear_negative(T: FracTF) -> FracTF:
     return FracTF(T.num.shift(k), T.den.shift(k)) if k > 0 else T
 
 
+#: Parabola nodes for a transform that has a pole of order ``k`` at the origin:
+#: ``max(PARABOLA_NODES, 12 + 4 ceil(k))``. The parabola's discretisation constant grows
+#: with that order: measured against mpmath (40 digits), 16 nodes leave 3e-12 relative on
+#: ``1/(s^2 (s^0.5 + 1))`` and 3.5e-11 on ``1/s^3``, 1.3-3.6x *above* the model estimate
+#: of :func:`fracapprox.responses.contours.invert_contour`; with this rule every case
+#: ``s^-k``, k = 1..5 (and 2.5), is at 1e-15 and below its estimate. The step of a system
+#: with a double pole at the origin, e.g. ``1/(s^2 (s + 1))``, had with 16 nodes an error
+#: 700x its estimate (4.8e-9 against mpmath); with this rule 6-20x *below* the estimate at
+#: every time scale (tests/test_scale_defaults.py).
+def nodes_for(F: FracTF) -> int:
+    """Parabola nodes for inverting ``F`` (the rule above; :func:`step`, :func:`impulse`,
+    :func:`response` and :func:`fracapprox.forced_response` use it).
+
+    Parameters
+    ----------
+    F : FracTF
+        The transform to invert.
+
+    Returns
+    -------
+    int
+        ``PARABOLA_NODES`` (16), or ``12 + 4 ceil(k)`` for a pole of order ``k > 1`` at the
+        origin (``k = F.den.lowest - F.num.lowest``): 1/s^3 (step of 1/s^2) gets 28.
+    """
+    k = float(F.den.lowest - F.num.lowest)
+    n0 = contours.PARABOLA_NODES
+    return max(n0, 12 + 4 * math.ceil(k)) if k > 0 else n0
+
+
+
 def _route(F: FracTF, t: np.ndarray, method: str, kind: str, sys_for_control, what: str,
            pole_source: FracTF, strict: bool, allow_unstable: bool) -> TimeResponse:
     _check_method(method)
@@ -217,7 +248,8 @@ def _route(F: FracTF, t: np.ndarray, method: str, kind: str, sys_for_control, wh
         return TimeResponse(t=t, y=y, error_estimate=err, method="python-control")
     m = "contour" if method == "auto" else method
     # the nonzero poles of F are those of pole_source (F = T/s, T or F itself)
-    return invert_fractf(F, t, method=m, poles=poles if m == "contour" else None, cut=has_cut)
+    return invert_fractf(F, t, method=m, poles=poles if m == "contour" else None, cut=has_cut,
+                         nodes=nodes_for(F))
 
 
 def step(T, t, *, method: str = "auto", allow_unstable: bool = False) -> TimeResponse:
