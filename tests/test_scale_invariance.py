@@ -12,6 +12,7 @@ of ``max |y|``. Also: the loop of ``c G`` with ``C / c`` is the loop of ``G`` wi
 
 from __future__ import annotations
 
+import warnings
 from fractions import Fraction
 
 import numpy as np
@@ -49,7 +50,9 @@ def loops(draw):
     z = draw(st.floats(0.05, 0.7))
     K = draw(st.floats(0.2, 3.0))
     kp = draw(st.floats(0.1, 2.0))
-    kd = draw(st.one_of(st.just(0.0), st.floats(0.01, 1.0)))  # subnormal kd: see report
+    # any kd in [0, 1], and subnormal ones explicitly (kd = 2.2e-311 overflowed margins' corner
+    # frequencies before they were computed in logarithms)
+    kd = draw(st.one_of(st.floats(0.0, 1.0), st.sampled_from([2.2e-311, 5e-324, 1e-300])))
     G = fa.FracTF(K, {a: tau, 0: 1.0}) * fa.FracTF(1.0, [1 / w**2, 2 * z / w, 1.0])
     C = fa.FracTF({0: kp, m: kd} if kd > 0 else {0: kp}, 1.0)
     return G, C
@@ -110,6 +113,22 @@ def test_random_fractional_loops_are_scale_invariant(loop, lk):
 def test_paper_loops_are_scale_invariant(i, lk):
     G, C, t = EXAMPLES[i]
     check_loop(G, C, t, 10.0**lk)
+
+
+@pytest.mark.parametrize("kd", [2.2e-311, 5e-324, 1e-300])
+def test_margins_with_a_negligible_derivative_gain(kd):
+    # issue 11: hypothesis drew kd = 2.2e-311 and margins overflowed (|c_k / c_k+1| of the
+    # corner frequencies). The kd s^0.5 term acts only above ~1e600 rad/s, so the margins
+    # are those of the loop without it (the reference: the same code at kd = 0, and
+    # python-control's margin for the integer-order factor checked in test_margins)
+    G = fa.FracTF(1.0, {Fraction(1, 2): 1.0, 0: 1.0}) * fa.FracTF(1.0, [0.25, 0.3, 1.0])
+    ref = fa.margins(G * fa.FracTF(0.5, 1.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        m = fa.margins(G * fa.FracTF({0: 0.5, Fraction(1, 2): kd}, 1.0))
+    assert m.gm_db == pytest.approx(ref.gm_db, rel=1e-12)
+    assert m.w_pc == pytest.approx(ref.w_pc, rel=1e-12)
+    assert m.pm_deg == ref.pm_deg and m.omega_range == ref.omega_range
 
 
 @pytest.mark.parametrize("k", [1e-6, 1e-4, 1e-2, 1e4, 1e6])

@@ -155,15 +155,29 @@ class Margins:
         return iter((self.gm_db, self.pm_deg, self.w_pc, self.w_gc))
 
 
+#: Largest |ln w| of a scale the scan may use: corners beyond e^700 (about 1e304 rad/s) or
+#: below e^-700 come from coefficients whose ratio is not representable (e.g. a subnormal
+#: derivative gain kd = 2.2e-311 puts the corner of 0.5 + kd s^0.5 at 5e620 rad/s): they are
+#: dropped, as the term they belong to does not act on any representable frequency.
+_MAX_LOG_SCALE = 700.0
+
+
+def _ratio_root(a: float, b: float, r: float) -> float | None:
+    """``|a / b| ** (1 / r)`` computed in logarithms (no overflow or underflow of ``a / b``
+    for subnormal or huge coefficients); ``None`` when it is not a representable scale."""
+    if a == 0 or b == 0 or not (np.isfinite(a) and np.isfinite(b)):
+        return None
+    lw = (math.log(abs(a)) - math.log(abs(b))) / r
+    return math.exp(lw) if abs(lw) <= _MAX_LOG_SCALE else None
+
+
 def _corner_frequencies(p: FracPoly) -> list[float]:
     out = []
     exps, coefs = p.exponents, p.coefficients
     for k in range(len(exps) - 1):
-        da = float(exps[k + 1] - exps[k])
-        with np.errstate(all="ignore"):
-            w = abs(coefs[k] / coefs[k + 1]) ** (1.0 / da)
-        if np.isfinite(w) and w > 0:
-            out.append(float(w))
+        w = _ratio_root(float(coefs[k]), float(coefs[k + 1]), float(exps[k + 1] - exps[k]))
+        if w is not None:
+            out.append(w)
     return out
 
 
@@ -171,17 +185,17 @@ def _monomial_crossover(cn: float, an, cd: float, ad) -> list[float]:
     r = float(an - ad)
     if r == 0:
         return []
-    w = abs(cd / cn) ** (1.0 / r)
-    return [float(w)] if np.isfinite(w) and w > 0 else []
+    w = _ratio_root(float(cd), float(cn), r)
+    return [] if w is None else [w]
 
 
 def _default_range(L: FracTF) -> tuple[float, float]:
     num, den = L.num, L.den
     scales = _corner_frequencies(num) + _corner_frequencies(den)
-    asymptotic = _monomial_crossover(num.coefficients[0], num.lowest,
-                                     den.coefficients[0], den.lowest)
-    asymptotic += _monomial_crossover(num.coefficients[-1], num.degree,
-                                      den.coefficients[-1], den.degree)
+    low = _monomial_crossover(num.coefficients[0], num.lowest, den.coefficients[0], den.lowest)
+    high = _monomial_crossover(num.coefficients[-1], num.degree,
+                               den.coefficients[-1], den.degree)
+    asymptotic = low + high
     if not scales:
         scales = asymptotic or [1.0]
     w0 = math.exp(float(np.mean(np.log(scales))))
@@ -190,10 +204,14 @@ def _default_range(L: FracTF) -> tuple[float, float]:
     if not lo < hi:
         lo, hi = w0 / SPAN, w0 * SPAN
     # the asymptotic gain crossovers are always scanned, even beyond the clip
-    # (k / s^0.1 with k = 0.06 crosses 0 dB near 1e-12 rad/s)
-    if asymptotic:
-        lo = min(lo, min(asymptotic) / 10.0)
-        hi = max(hi, max(asymptotic) * 10.0)
+    # (k / s^0.1 with k = 0.06 crosses 0 dB near 1e-12 rad/s): the low-frequency one widens
+    # the range downwards, the high-frequency one upwards. The other way round they are not
+    # crossings (the high-frequency terms do not dominate below every corner: with a tiny
+    # kd, 0.5 + kd s^0.5 over s^2.5 has its top-terms "crossing" at 1e-155 rad/s)
+    if low:
+        lo = min(lo, low[0] / 10.0)
+    if high:
+        hi = max(hi, high[0] * 10.0)
     return lo, hi
 
 
