@@ -236,7 +236,9 @@ def peak_effort(resp, u=None, *, t_min: float | None = None) -> tuple[float, flo
         t_min = peak_window_start(t)
     if not t_min >= 0:
         raise ValueError(f"t_min must be >= 0, got {t_min!r}")
-    sel = (t >= t_min) & np.isfinite(uu)
+    # a sample within a few ulps below t_min is on the edge (the grid t/k of the loop L(s/k)
+    # meets the window start t_min/k only up to rounding)
+    sel = (t >= t_min * (1.0 - 8.0 * np.finfo(float).eps)) & np.isfinite(uu)
     if not sel.any():
         raise ValueError(f"t_min: no finite samples at t >= {t_min}")
     k = int(np.argmax(np.abs(uu[sel])))

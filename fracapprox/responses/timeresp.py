@@ -206,8 +206,8 @@ def _clear_negative(T: FracTF) -> FracTF:
 #: of :func:`fracapprox.responses.contours.invert_contour`; with this rule every case
 #: ``s^-k``, k = 1..5 (and 2.5), is at 1e-15 and below its estimate. The step of a system
 #: with a double pole at the origin, e.g. ``1/(s^2 (s + 1))``, had with 16 nodes an error
-#: 700x its estimate (4.8e-9 against mpmath); with this rule 6-20x *below* the estimate at
-#: every time scale (tests/test_scale_defaults.py).
+#: 700x its estimate (4.8e-9 against mpmath); with this rule the estimate is 6-20x above it at
+#: every time scale (tests/test_origin_poles.py, against mpmath).
 def nodes_for(F: FracTF) -> int:
     """Parabola nodes for inverting ``F`` (the rule above; :func:`step`, :func:`impulse`,
     :func:`response` and :func:`fracapprox.forced_response` use it).

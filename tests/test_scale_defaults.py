@@ -1,0 +1,127 @@
+"""Defaults that are times come from the loop's own scale (issue 11).
+
+Under ``s -> s/k`` the responses satisfy ``y_k(t/k) = y(t)`` and ``u_k(t/k) = u(t)``
+(exact identities), so every default window or grid must move to ``t/k`` and every
+derived quantity keep its value (times divided by ``k``; ITAE by ``k^2``, IAE by ``k``).
+The references are the same functions on the unscaled loop plus closed forms for the
+rules themselves; what is tested is that no default is an absolute number of seconds
+(``PEAK_T_MIN = 0.01 s``, ``U_T_MIN = 0.01 s``, ``min(1 s, H/10)``, ``INTEGER_DT = 2.5 ms``
+were). ``k`` spans 1e-6 .. 1e6.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import fracapprox as fa
+from fracapprox.approx.u_window import U_T_MIN_CROSSOVER, u_window_start
+from fracapprox.responses.characteristics import PEAK_T_MIN_FRACTION, peak_window_start
+from fracapprox.tuning.objectives import step_metrics, time_grid
+
+REL = 1e-10
+log_k = st.floats(min_value=-6.0, max_value=6.0, allow_nan=False)
+# Example 1's gain crossover with v = 20, C2 = 0.1 + 0.5 s: mpmath findroot of |L(jw)| = 1
+WC_EX1 = 0.21734737011724792
+
+
+def scaled(T, k: float) -> fa.FracTF:
+    """``T(s / k)``."""
+    T = fa.frac(T)
+    return fa.FracTF(T.num.scale_variable(1.0 / k), T.den.scale_variable(1.0 / k))
+
+
+def _ex1(k):
+    G = fa.plants.example1()
+    C1, _ = fa.partial_cancel(G, 20)
+    return scaled(G, k), scaled(fa.pid(0.1, kd=0.5), k), scaled(C1, k)
+
+
+def test_rules_on_example1():
+    # the documented values: 0.01 s on Example 1's 60 s grid, 0.00998 s for the u window
+    assert peak_window_start(np.linspace(0, 60, 7)) == pytest.approx(0.01, rel=1e-15)
+    assert PEAK_T_MIN_FRACTION * 60 == pytest.approx(0.01, rel=1e-15)
+    assert u_window_start(WC_EX1) == pytest.approx(0.00998401774, rel=1e-9)
+    assert u_window_start(None, 20.0) == pytest.approx(0.01, rel=1e-15)
+    t, _ = time_grid(60.0)
+    assert t[np.searchsorted(t, 0.01)] == pytest.approx(0.01, rel=1e-15)  # the window edge
+    # Example 1's grid is release 0.1's: uniform on [0, 60] plus 120 log samples on [0.01, 1]
+    old = np.union1d(np.linspace(0, 60, 1201), np.geomspace(0.01, 1.0, 120))
+    np.testing.assert_allclose(t, old, rtol=1e-15, atol=0)
+    with pytest.raises(ValueError, match="t_end"):
+        u_window_start(None)
+    with pytest.raises(ValueError, match="wc"):
+        u_window_start(-1.0)
+
+
+@settings(max_examples=3, deadline=None)
+@given(lk=log_k)
+def test_peak_effort_of_closed_loop_u_is_scale_invariant(lk):
+    k = 10.0**lk
+    t = np.union1d(np.linspace(0.0, 60.0, 601), np.geomspace(0.01, 1.0, 41))
+    G0, C20, C10 = _ex1(1.0)
+    Gk, C2k, C1k = _ex1(k)
+    r0 = fa.closed_loop(G0, fa.frac(C20) * C10).step(t)
+    rk = fa.closed_loop(Gk, fa.frac(C2k) * C1k).step(t / k)
+    p0, t0 = fa.peak_effort(r0)
+    pk, tk = fa.peak_effort(rk)
+    sel = t >= 0.01
+    assert t0 == pytest.approx(0.01, rel=1e-12)  # u ~ t^(-1/20): the peak is the window edge
+    assert abs(pk - p0) <= REL * np.max(np.abs(r0.u[sel]))
+    assert tk * k == pytest.approx(t0, rel=1e-12)
+
+
+@settings(max_examples=3, deadline=None)
+@given(lk=log_k)
+def test_design_metrics_of_one_candidate_are_scale_invariant(lk):
+    # one fixed candidate (no search): ITAE / k^2, IAE / k, settling / k, undershoot,
+    # overshoot and peak u unchanged, on the horizon H / k
+    k = 10.0**lk
+    G0 = fa.plants.example1()
+    d0 = fa.evaluate_design(G0, 20, {"kp": 0.1, "kd": 0.5}, horizon=60.0)
+    dk = fa.evaluate_design(scaled(G0, k), 20, {"kp": 0.1, "kd": 0.5 / k}, horizon=60.0 / k)
+    m0, mk = d0.metrics, dk.metrics
+    assert mk["itae"] * k**2 == pytest.approx(m0["itae"], rel=REL)
+    assert mk["iae"] * k == pytest.approx(m0["iae"], rel=REL)
+    assert mk["settling_time"] * k == pytest.approx(m0["settling_time"], rel=REL)
+    for key in ("undershoot", "overshoot", "peak_u"):
+        assert abs(mk[key] - m0[key]) <= REL * max(1.0, abs(m0[key])), key
+    assert mk["peak_u_time"] * k == pytest.approx(m0["peak_u_time"], rel=1e-12)
+    assert m0["peak_u_time"] == pytest.approx(0.01, rel=1e-12)  # Example 1: as in release 0.1
+
+
+@pytest.mark.parametrize("k", [1e-6, 1.0, 1e6])
+def test_step_metrics_closed_form_at_every_scale(k):
+    # y = 1 - exp(-k t), u = 2 exp(-3 k t) on the horizon 12 / k: ITAE = (1 - 13 e^-12)/k^2,
+    # settling ln(50)/k, peak u at the window edge (12/k)/6000; integer-order grid too
+    H = 12.0 / k
+    for integer in (False, True):
+        t, uni = time_grid(H, integer_order=integer)
+        m = step_metrics(t, 1 - np.exp(-k * t), 2 * np.exp(-3 * k * t), uni)
+        assert m["itae"] * k**2 == pytest.approx(1 - 13 * math.exp(-12), rel=1e-4)
+        assert m["settling_time"] * k == pytest.approx(math.log(50), rel=1e-4)
+        assert m["peak_u_time"] * k == pytest.approx(0.002, rel=1e-12)
+        assert m["peak_u"] == pytest.approx(2 * math.exp(-0.006), rel=1e-12)
+
+
+@settings(max_examples=2, deadline=None)
+@given(lk=log_k)
+def test_step_error_bound_default_u_window_is_scale_invariant(lk):
+    k = 10.0**lk
+    band = (7.2e-3, 1e3)
+    G0, C20, C10 = _ex1(1.0)
+    Gk, C2k, C1k = _ex1(k)
+    a0 = fa.approximate(C10, order=8, band=band, method="lsq")
+    ak = fa.approximate(C1k, order=8, band=(band[0] * k, band[1] * k), method="lsq")
+    b0 = fa.step_error_bound(G0, C20, C10, a0)
+    bk = fa.step_error_bound(Gk, C2k, C1k, ak)
+    assert b0.u_t_min == pytest.approx(U_T_MIN_CROSSOVER / WC_EX1, rel=1e-9)
+    assert bk.u_t_min * k == pytest.approx(b0.u_t_min, rel=1e-9)
+    # the bounds themselves are certified to their quadrature / sampling tolerances
+    # (BOUND_RTOL = 1e-3 relative), not to 1e-10: their adaptive grids differ by rounding
+    assert bk.y == pytest.approx(b0.y, rel=1e-3)
+    assert bk.u == pytest.approx(b0.u, rel=1e-3)
