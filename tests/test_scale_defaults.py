@@ -125,3 +125,17 @@ def test_step_error_bound_default_u_window_is_scale_invariant(lk):
     # (BOUND_RTOL = 1e-3 relative), not to 1e-10: their adaptive grids differ by rounding
     assert bk.y == pytest.approx(b0.y, rel=1e-3)
     assert bk.u == pytest.approx(b0.u, rel=1e-3)
+
+
+@pytest.mark.parametrize("k", [1e-6, 1e6])
+def test_step_info_window_of_a_system_without_poles_is_scale_invariant(k):
+    # 1/(s^0.5 + 1) has no poles on the principal sheet: the window comes from the bandwidth,
+    # whose scan was a fixed 1e-8 .. 1e8 rad/s grid (with 1 rad/s as fallback)
+    from fractions import Fraction
+
+    def T(kk):
+        return fa.FracTF(kk**0.5, {Fraction(1, 2): 1.0, 0: kk**0.5})  # 1/(s^0.5+1) at s/kk
+
+    i0, ik = fa.step_info(T(1.0)), fa.step_info(T(k))
+    for key in ("rise_time", "settling_time", "peak_time"):
+        assert ik[key] * k == pytest.approx(i0[key], rel=1e-9), key

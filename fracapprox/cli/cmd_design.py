@@ -8,7 +8,7 @@ Examples::
     fracapprox design --plant -1 2 / 1 3 2 0 --start 0.3 0.05 --horizon 30
 
 For the paper's examples the default constraints are those of issue 7:
-undershoot <= 1 % and peak control effort (max |u| over t >= 0.01 s) <= the
+undershoot <= 1 % and peak control effort (max |u| over t >= horizon/6000) <= the
 paper design's; ``--max-peak-u 0`` removes the effort bound.
 """
 
@@ -46,7 +46,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     d.add_argument("--max-undershoot", type=float, default=0.01, help="fraction (default 0.01)")
     d.add_argument("--max-overshoot", type=float, help="fraction")
     d.add_argument("--max-peak-u", type=float,
-                   help="peak |u| over t >= 0.01 s (default for the examples: the paper's; "
+                   help="peak |u| over t >= horizon/6000 (default for the examples: the paper's; "
                         "0 for no bound)")
     d.add_argument("--min-phase-margin", type=float, help="degrees")
     d.add_argument("--horizon", type=float, help="metrics window (s)")

@@ -27,6 +27,7 @@ import control
 import numpy as np
 
 from ..exact.fractf import FracTF, frac
+from ..exact.loop_margins import _default_range
 from ._interpolated import fraction_keys
 from .timeresp import _clear_negative, _poles, step
 
@@ -79,10 +80,16 @@ def dc_gain(T: FracTF) -> float:
 
 
 def _bandwidth(T: FracTF, gain: float) -> float:
-    w = np.logspace(-8, 8, 321)
+    """First frequency of a log grid (20 per decade) on the system's own scales (the scan
+    range of :func:`fracapprox.margins`: corner frequencies and asymptotic crossings, two
+    decades wider each side) where ``|T(jw)| <= |gain| / 2``; the top of the range if none
+    (a fixed 1e-8 .. 1e8 rad/s grid and 1 rad/s were used before)."""
+    lo, hi = _default_range(T)
+    lo, hi = lo / 100.0, hi * 100.0
+    w = np.geomspace(lo, hi, max(2, int(np.ceil(20 * np.log10(hi / lo))) + 1))
     mag = np.abs(T(1j * w))
     below = np.nonzero(mag <= 0.5 * abs(gain))[0]
-    return float(w[below[0]]) if below.size else 1.0
+    return float(w[below[0]]) if below.size else float(hi)
 
 
 def _settled_at_end(y: np.ndarray, gain: float, settling: float) -> bool:

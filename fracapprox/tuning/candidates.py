@@ -37,7 +37,8 @@ DEFAULT_CONSTRAINTS = {"undershoot": 0.01, "overshoot": None, "peak_u": None,
 #: Penalty weight relative to the starting design's objective (10: a 10 % relative violation
 #: costs as much as the whole starting objective, so feasible regions dominate quickly).
 PENALTY_FACTOR = 10.0
-#: Floors of the relative-violation scales (a bound of 0 still gives a finite scale).
+#: Floors of the relative-violation scales (a bound of 0 still gives a finite scale); the
+#: settling-time floor is a fraction of the horizon (a time of the design's own scale).
 _FLOORS = {"undershoot": 1e-3, "overshoot": 1e-3, "peak_u": 1e-9, "settling_time": 1e-9,
            "phase_margin": 1.0}
 #: FOPID orders are rounded to multiples of 1/N_o, N_o >= this (see module docstring).

@@ -83,7 +83,7 @@ class _Evaluator:
         for k, b in self.constraints.items():
             if b is None:
                 continue
-            scale = max(abs(b), _FLOORS[k])
+            scale = max(abs(b), _FLOORS[k] * (self.horizon if k == "settling_time" else 1.0))
             if k == "phase_margin":
                 viol += max(0.0, b - m["phase_margin"]) / scale
             else:

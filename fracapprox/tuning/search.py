@@ -16,7 +16,8 @@ Method
   A stable one gets its exact step response ``y`` and control effort ``u``
   on :func:`fracapprox.tuning.objectives.time_grid` (``[0, horizon]``) and the
   metrics of :mod:`fracapprox.tuning.objectives` (ITAE, IAE, undershoot,
-  overshoot, 2 % settling time, peak ``|u|`` over ``t >= 0.01 s``, ``inf``
+  overshoot, 2 % settling time, peak ``|u|`` over ``t >= horizon / 6000`` (0.01 s
+  on Example 1's 60 s), ``inf``
   with an impulse in ``u``); the extrema (undershoot, overshoot, peak ``u``)
   of fractional loops are refined between samples
   (:func:`fracapprox.tuning.objectives.refine_extrema`) so that a bound holds
@@ -136,7 +137,11 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
         (deg, lower bound); ``None`` for no bound.
     horizon : float, optional
         Time window ``[0, horizon]`` of the metrics (s). Default: the paper's
-        (60 s for Example 1, 10 s for Example 2); required for other plants.
+        (60 s for Example 1, 10 s for Example 2); required for other plants. It is
+        the design's time scale: every time of the evaluation grid, the peak-effort
+        window (``horizon / 6000``) and the settling-time floor are fractions of it
+        (:mod:`fracapprox.tuning.objectives`), so the plant ``G(s/k)`` with the
+        horizon ``horizon / k`` gives the same design with times divided by ``k``.
     start : dict, optional
         Starting controller parameters (default: the paper's ``C2`` for its
         plants; required otherwise). Missing ``ki`` defaults to ``kp/100``,
