@@ -56,3 +56,36 @@ def positive_real_zeros(desc):
     rts = polyroots(desc)
     return sorted((r.real for r in rts if abs(r.imag) < mp.mpf(10) ** -20 and r.real > 0),
                   reverse=True)
+
+
+def foh_response(num, den, t, u, idx):
+    """Response of a strictly proper ``num/den`` (descending float coefficients, simple
+    non-zero poles) to the
+    first-order-hold interpolant of the samples ``(t, u)``, at rest before ``t[0]``, at the
+    samples ``t[k]``, ``k in idx``: ``y(t_k) = u_0 s(t_k - t_0) + sum_{i<k} c_i r(t_k - t_i)``
+    with ``c_i`` the slope changes and the step ``s`` and ramp ``r`` responses from partial
+    fractions (poles by :func:`polyroots`, residues ``N(p)/D'(p)``) at ``DPS`` digits."""
+    with mp.workdps(DPS):
+        nm, dn = [mp.mpf(float(x)) for x in num], [mp.mpf(float(x)) for x in den]
+        poles = polyroots(dn)
+        dd = [c * (len(dn) - 1 - i) for i, c in enumerate(dn[:-1])]
+        res = [polyval(nm, p) / polyval(dd, p) for p in poles]
+        g0 = polyval(nm, 0) / polyval(dn, 0)
+        g1 = mp.diff(lambda s: polyval(nm, s) / polyval(dn, s), 0)  # G'(0)
+
+        def ramp(x):
+            return mp.re(g0 * x + g1 + sum(r / p**2 * mp.exp(p * x) for r, p in zip(res, poles)))
+
+        def step(x):
+            return mp.re(g0 + sum(r / p * mp.exp(p * x) for r, p in zip(res, poles)))
+
+        tt = [mp.mpf(float(x)) for x in t]
+        uu = [mp.mpf(float(x)) for x in u]
+        m = [(uu[i + 1] - uu[i]) / (tt[i + 1] - tt[i]) for i in range(len(tt) - 1)]
+        c = [m[0]] + [m[i] - m[i - 1] for i in range(1, len(m))]
+        out = []
+        for k in idx:
+            y = uu[0] * step(tt[k] - tt[0])
+            y += sum(c[i] * ramp(tt[k] - tt[i]) for i in range(k) if c[i] != 0)
+            out.append(float(y))
+        return out

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError
-from .integer_order import control_response, simulation_error
+from .integer_order import NORM_SAMPLES, control_response, expm_times, simulation_error
 from .timeresp import (
     TimeResponse,
     _clear_negative,
@@ -217,6 +217,44 @@ def _nonuniform(K: _Kernels, t: np.ndarray, u: np.ndarray, c: np.ndarray, dc: np
     return y, err
 
 
+def _simulation_error(ss, t: np.ndarray, y: np.ndarray, u: np.ndarray,
+                      x: np.ndarray) -> np.ndarray:
+    """Error estimate of python-control's forced response (integer order, uniform grid).
+
+    ``simulation_error(step) max(1, max|u|)`` (the step model scaled by the input's size,
+    superposition) plus the state term
+    ``eps kappa(V) (||M||_1 t + (n + 2) k) ||C||_1 S (max_j ||x_j||_1 + max|u|)`` at the
+    ``k``-th sample: an error ``eps kappa ||M||`` per unit time of the discretised
+    propagator and ``(n + 2) eps`` per step of the recursion, applied to the state and
+    carried to ``t`` by ``e^(A (t - tau))`` (``S = max ||e^(M t)||_max``
+    sampled as in :func:`~fracapprox.responses.integer_order.simulation_error`). The step
+    model alone assumes states of the size of the step response's; a lightly damped mode
+    driven at resonance has states ``1/zeta`` times larger: measured against mpmath
+    (partial fractions at 40 digits, the same first-order-hold input), ``z = 1e-4`` driven
+    by ``sin t`` on ``[0, 2e4]`` (4001 samples) had an error 5.2x *above* the step model
+    (1.5e-9 against 2.8e-10). With the state term every case of
+    ``benchmarks/bench_forced_accuracy.py`` is below its estimate.
+    """
+    base = simulation_error(ss, t, y, "step") * max(1.0, float(np.max(np.abs(u))))
+    A, B, C = (np.asarray(m, dtype=float) for m in (ss.A, ss.B, ss.C))
+    n = A.shape[0]
+    if n == 0 or t.size < 2:
+        return base
+    with np.errstate(all="ignore"):
+        kappa = float(np.linalg.cond(np.linalg.eig(A)[1]))
+    if not np.isfinite(kappa):
+        kappa = 1.0 / _EPS
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n], M[:n, n:] = A, B
+    idx = np.unique(np.linspace(0, t.size - 1, min(t.size, NORM_SAMPLES)).astype(int))
+    S = float(np.max(np.abs(expm_times(M, t[idx] - t[0])[:, :n, :])))
+    xmax = float(np.max(np.abs(x).sum(axis=0))) + float(np.max(np.abs(u)))
+    norm = float(np.abs(M).sum(axis=0).max())
+    # propagator error per unit time (norm t) and rounding per recursion step ((n + 2) k)
+    growth = norm * (t - t[0]) + (n + 2) * np.arange(t.size)
+    return base + _EPS * kappa * growth * float(np.abs(C[0]).sum()) * S * xmax
+
+
 def forced_response(sys, t, u, *, method: str = "auto", allow_unstable: bool = False
                     ) -> TimeResponse:
     """Exact response of a (fractional) system to a sampled input, first-order hold.
@@ -313,10 +351,10 @@ def forced_with_poles(sys, t, u, *, method: str = "auto", allow_unstable: bool =
             )
         p = _poles(G.den)[0] if poles is None else np.asarray(poles, dtype=complex)
         _raise_unstable(p, "sys", allow_unstable, False)
-        ctl = sys if is_control else G.to_control()
-        y = np.asarray(control.forced_response(ctl, T=t, U=u).outputs, dtype=float).reshape(-1)
-        # the step model of simulation_error, scaled by the input's size (superposition)
-        err = simulation_error(ctl, t, y, "step") * max(1.0, float(np.max(np.abs(u))))
+        ctl = control.ss(sys if is_control else G.to_control())
+        sim = control.forced_response(ctl, T=t, U=u, return_x=True)
+        y = np.asarray(sim.outputs, dtype=float).reshape(-1)
+        err = _simulation_error(ctl, t, y, u, np.asarray(sim.states, dtype=float))
         return TimeResponse(t=t, y=y, error_estimate=err, method="python-control")
     K = _Kernels(G, method, allow_unstable, poles, cut)
     c, dc = _slopes(t, u) if t.size > 1 else (np.zeros(0), np.zeros(0))
