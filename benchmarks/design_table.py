@@ -286,8 +286,9 @@ Metrics (`fracapprox.tuning.objectives`): reference `r = 1`, horizon 60 s (Examp
 IAE = int |1 - y| dt by the trapezoid rule (Richardson error estimate recorded); undershoot and
 overshoot as fractions of the reference, refined between samples (`refine_extrema`: a sampled
 minimum missed 0.0009 percentage point of Example 2's undershoot); 2 % settling time;
-**peak u = max |u(t)| over t >= 0.01 s** (`fa.peak_effort`: with an ideal PD and the canceller
-`u(t) ~ t^(-1/v)` is infinite at 0+, so the window starts at 0.01 s; an impulse in `u`, as with
+**peak u = max |u(t)| over t >= H/6000** (0.01 s on Example 1's 60 s horizon, 1.67 ms on Example
+2's 10 s; `fa.peak_effort`: with an ideal PD and the canceller `u(t) ~ t^(-1/v)` is infinite at
+0+, so the window starts after 0+, at a fixed fraction of the horizon; an impulse in `u`, as with
 `v = 1`, counts as infinite). Search: uniform `v` in (1, 2, 3, 4, 5, 6, 8, 10, 12, 15,
 20, 25), one bounded Nelder-Mead run (40 evaluations, log-gains) per `v` started from the paper's
 gains; for several zeros a coordinate search on (v1, v2, v3) (+-1 moves); a final polish (120

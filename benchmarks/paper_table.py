@@ -50,7 +50,7 @@ def run_case(example: int, v: int, gains, t_end: float, n: int = 6001) -> dict:
     t = np.linspace(0.0, t_end, n)
     r = loop.step(t)
     info = fa.step_info(r.t, r.y, final_value=1.0)
-    peak_u, t_u = fa.peak_effort(r.t, r.u)  # t = 0.01 is on the grid
+    peak_u, t_u = fa.peak_effort(r.t, r.u, t_min=0.01)  # the paper table's window; on the grid
     late_u, _ = fa.peak_effort(r.t, r.u, t_min=1.0)
     k = int(np.argmin(r.y))
     row.update(
