@@ -223,8 +223,10 @@ def nodes_for(F: FracTF) -> int:
         ``PARABOLA_NODES`` (16), or ``12 + 4 ceil(k)`` for a pole of order ``k > 1`` at the
         origin (``k = F.den.lowest - F.num.lowest``): 1/s^3 (step of 1/s^2) gets 28.
     """
-    k = float(F.den.lowest - F.num.lowest)
     n0 = contours.PARABOLA_NODES
+    if F.num.is_zero:  # the zero transform: nothing to invert
+        return n0
+    k = float(F.den.lowest - F.num.lowest)
     return max(n0, 12 + 4 * math.ceil(k)) if k > 0 else n0
 
 
