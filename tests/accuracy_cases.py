@@ -140,11 +140,14 @@ def rational_step(num_desc, den_desc, t, dps: int = 40) -> np.ndarray:
         dd = [mp.mpf(float(c)) for c in den_desc]
         roots = mp.polyroots(dd[::-1], maxsteps=400, extraprec=300, asc=True)
         ddp = [c * (len(dd) - 1 - i) for i, c in enumerate(dd[:-1])]
+        # mpmath >= 1.4 deprecates descending coefficients: pass them ascending, asc=True
+        na, da, dpa = nd[::-1], dd[::-1], ddp[::-1]
         y = []
         for tt in t:
-            acc = mp.polyval(nd, 0) / mp.polyval(dd, 0)
+            acc = mp.polyval(na, 0, asc=True) / mp.polyval(da, 0, asc=True)
             for p in roots:
-                acc += mp.polyval(nd, p) * mp.exp(p * mp.mpf(float(tt))) / (p * mp.polyval(ddp, p))
+                acc += (mp.polyval(na, p, asc=True) * mp.exp(p * mp.mpf(float(tt)))
+                        / (p * mp.polyval(dpa, p, asc=True)))
             y.append(float(mp.re(acc)))
     return np.array(y)
 
