@@ -199,3 +199,24 @@ def test_compare_and_choose_order_are_scale_invariant(lk):
     np.testing.assert_allclose(np.array(rk.band) / k, r0.band, rtol=1e-9)
     for row0, rowk in zip(r0.table, rk.table):
         assert abs(row0["err_y"] - rowk["err_y"]) <= REL
+
+
+# The default search (objective="bound": certified bounds of loop-weighted "optimal" fits, one
+# python-control simulation): the order and the simulated error are scale-invariant to 1e-10 of
+# max|y| (measured drift 2e-11); the certified bound only to its quadrature tolerance, and the
+# fit's residues to the conic solver's (about 1e-8 relative: docs/accuracy.md).
+@settings(max_examples=2, deadline=None)
+@given(lk=log_k)
+def test_default_choose_order_is_scale_invariant(lk):
+    k = 10.0**lk
+    t = np.linspace(0.0, 40.0, 801)
+    r0 = fa.choose_order(*_ex1_parts(1.0), t, 1e-3)
+    rk = fa.choose_order(*_ex1_parts(k), t / k, 1e-3)
+    assert r0.met and rk.order == r0.order and rk.met == r0.met
+    np.testing.assert_allclose(np.array(rk.band) / k, r0.band, rtol=1e-9)
+    assert len(rk.table) == len(r0.table)
+    for row0, rowk in zip(r0.table, rk.table):
+        assert row0["order"] == rowk["order"]
+        assert abs(row0["err_y"] - rowk["err_y"]) <= REL  # max|y| of Example 1's step: ~1
+        assert rowk["bound_y"] == pytest.approx(row0["bound_y"], rel=1e-3)
+        assert rowk["bound_y"] >= rowk["err_y"]
