@@ -71,7 +71,7 @@ class FracPoly:
     (5+0j)
     """
 
-    __slots__ = ("_exps", "_coefs", "_plan")
+    __slots__ = ("_exps", "_coefs", "_plan", "_deriv")
 
     def __init__(self, terms=(), *, exponent_tol: float | None = None, name: str = "terms"):
         acc: dict[Fraction, float] = {}
@@ -93,11 +93,36 @@ class FracPoly:
         self._set(acc)
 
     def _set(self, acc: Mapping[Fraction, float]) -> None:
-        keys = sorted(k for k, v in acc.items() if v != 0.0)
-        self._exps = tuple(keys)
-        self._coefs = np.array([acc[k] for k in keys], dtype=float)
+        # sorted by exact integer keys n * (L / d) over the common denominator L (the same
+        # order as comparing the Fractions, without their slow comparisons and hashes)
+        items = [(k, v) for k, v in acc.items() if v != 0.0]
+        if items:
+            L = math.lcm(*(k.denominator for k, _ in items))
+            items.sort(key=lambda kv: kv[0].numerator * (L // kv[0].denominator))
+        self._exps = tuple(k for k, _ in items)
+        self._coefs = np.array([v for _, v in items], dtype=float)
         self._coefs.setflags(write=False)
         self._plan = None
+        self._deriv = None
+
+    def _scaled(self, L: int) -> list[int]:
+        """The exponents times ``L`` (a multiple of every denominator), as exact ints."""
+        return [e.numerator * (L // e.denominator) for e in self._exps]
+
+    @classmethod
+    def _from_scaled(cls, acc: Mapping[int, float], L: int) -> FracPoly:
+        """From ``{L * exponent: coefficient}`` with integer keys (exact, no Fraction keys)."""
+        obj = cls.__new__(cls)
+        keys = sorted(k for k, v in acc.items() if v != 0.0)
+        obj._exps = tuple(Fraction(k, L) for k in keys)
+        obj._coefs = np.array([acc[k] for k in keys], dtype=float)
+        obj._coefs.setflags(write=False)
+        obj._plan = None
+        obj._deriv = None
+        return obj
+
+    def _denominator(self) -> int:
+        return math.lcm(*(e.denominator for e in self._exps)) if self._exps else 1
 
     @classmethod
     def _from_dict(cls, acc: Mapping[Fraction, float]) -> FracPoly:
@@ -230,30 +255,61 @@ class FracPoly:
         (the contour blocks, Newton steps) do not redo the exact-fraction grouping.
         """
         if self._plan is None:
-            m = math.floor(self._exps[0])
-            groups: dict[Fraction, dict[int, float]] = {}
+            # integer arithmetic on (numerator, denominator): floor and fractional part
+            # exactly as with Fractions, without their arithmetic and hashing
+            e0 = self._exps[0]
+            m = e0.numerator // e0.denominator
+            groups: dict[tuple[int, int], dict[int, float]] = {}
             for e, c in zip(self._exps, self._coefs):
-                k = math.floor(e)
-                groups.setdefault(e - k, {})[k - m] = float(c)
+                n, d = e.numerator, e.denominator
+                k = n // d
+                groups.setdefault((n - k * d, d), {})[k - m] = float(c)
             plan = []
-            for f, poly in groups.items():
+            for (fn, fd), poly in groups.items():
                 deg = max(poly)
-                plan.append((float(f), [poly.get(k, 0.0) for k in range(deg, -1, -1)]))
+                plan.append((fn / fd, [poly.get(k, 0.0) for k in range(deg, -1, -1)]))
             self._plan = (m, plan)
         return self._plan
 
+    def abs_evaluate(self, r) -> np.ndarray:
+        """``sum_k |c_k| r**a_k`` at real ``r >= 0`` (the round-off scale of ``p(s)``, ``|s| = r``)
+        by the grouped Horner plan on ``|c_k|`` (non-negative terms: no cancellation)."""
+        r = np.asarray(r, dtype=float)
+        if self.is_zero:
+            return np.zeros(r.shape)
+        m, plan = self._evaluation_plan()
+        total = np.zeros(r.shape)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            logs = None
+            for f, desc in plan:
+                acc = np.full(r.shape, abs(desc[0]))
+                for c in desc[1:]:
+                    acc = acc * r + abs(c)
+                if f != 0:
+                    if logs is None:
+                        logs = np.log(r)
+                    acc = acc * np.where(r == 0, 0.0, np.exp(f * logs))
+                total = total + acc
+            if m != 0:
+                total = total * r ** float(m)
+        return total
+
     def derivative(self) -> FracPoly:
-        """d/ds, term by term: ``c a s**(a-1)``."""
-        return FracPoly._from_dict(
-            {e - 1: float(c) * float(e) for e, c in zip(self._exps, self._coefs) if e != 0}
-        )
+        """d/ds, term by term: ``c a s**(a-1)`` (built once per polynomial)."""
+        if self._deriv is None:
+            L = self._denominator()
+            self._deriv = FracPoly._from_scaled(
+                {k - L: float(c) * (k / L) for k, c in zip(self._scaled(L), self._coefs)
+                 if k != 0}, L)
+        return self._deriv
 
     # -------------------------------------------------------------- arithmetic
     def __add__(self, other: FracPoly) -> FracPoly:
-        acc = self.as_dict()
-        for e, c in zip(other._exps, other._coefs):
-            acc[e] = acc.get(e, 0.0) + float(c)
-        return FracPoly._from_dict(acc)
+        L = math.lcm(self._denominator(), other._denominator())
+        acc = {k: float(c) for k, c in zip(self._scaled(L), self._coefs)}
+        for k, c in zip(other._scaled(L), other._coefs):
+            acc[k] = acc.get(k, 0.0) + float(c)
+        return FracPoly._from_scaled(acc, L)
 
     def __neg__(self) -> FracPoly:
         return FracPoly._from_dict({e: -float(c) for e, c in zip(self._exps, self._coefs)})
@@ -265,12 +321,14 @@ class FracPoly:
         if not isinstance(other, FracPoly):
             c = _real_coefficient(other, "factor")
             return FracPoly._from_dict({e: float(v) * c for e, v in zip(self._exps, self._coefs)})
-        acc: dict[Fraction, float] = {}
-        for e1, c1 in zip(self._exps, self._coefs):
-            for e2, c2 in zip(other._exps, other._coefs):
-                e = e1 + e2
-                acc[e] = acc.get(e, 0.0) + float(c1) * float(c2)
-        return FracPoly._from_dict(acc)
+        L = math.lcm(self._denominator(), other._denominator())
+        acc: dict[int, float] = {}
+        k2s = list(zip(other._scaled(L), other._coefs.tolist()))
+        for k1, c1 in zip(self._scaled(L), self._coefs.tolist()):
+            for k2, c2 in k2s:
+                k = k1 + k2
+                acc[k] = acc.get(k, 0.0) + c1 * c2
+        return FracPoly._from_scaled(acc, L)
 
     __rmul__ = __mul__
 
@@ -282,7 +340,10 @@ class FracPoly:
     def shift(self, a) -> FracPoly:
         """Multiply by ``s**a``."""
         a = exponent(a)
-        return FracPoly._from_dict({e + a: float(c) for e, c in zip(self._exps, self._coefs)})
+        L = math.lcm(self._denominator(), a.denominator)
+        ka = a.numerator * (L // a.denominator)
+        return FracPoly._from_scaled(
+            {k + ka: float(c) for k, c in zip(self._scaled(L), self._coefs)}, L)
 
     def scale_variable(self, k: float) -> FracPoly:
         """The pseudo-polynomial ``p(k s)`` for ``k > 0``."""

@@ -49,8 +49,4 @@ def residues_with_errors(F, p: np.ndarray):
 
 def abs_poly(p, r: np.ndarray) -> np.ndarray:
     """``sum_k |c_k| r**a_k`` for ``r = |s|`` (the scale of the evaluation's round-off)."""
-    out = np.zeros(r.shape)
-    with np.errstate(divide="ignore", over="ignore"):
-        for c, e in p.terms():
-            out = out + abs(c) * r ** float(e)
-    return out
+    return p.abs_evaluate(r)
