@@ -14,7 +14,6 @@ Run: ``python benchmarks/bench_speed_responses.py`` (writes ``results/bench_spee
 from __future__ import annotations
 
 import csv
-import functools
 import pathlib
 import time
 
@@ -22,7 +21,7 @@ import control
 import numpy as np
 
 import fracapprox as fa
-from fracapprox.responses import pole_subtraction
+from fracapprox.responses import contours
 from fracapprox.validation.comparison import approximated_loop
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -49,12 +48,12 @@ def main() -> None:
     print(f"approximated loop: {T_a.nstates} states (canceller order {a.order})")
 
     r = fa.step(loop.T, t)
-    inv = pole_subtraction.invert_subtracted
-    pole_subtraction.invert_subtracted = functools.partial(inv, block_ratio=1.0)
+    ratio = contours.BLOCK_RATIO  # read at call time by the block inversion
+    contours.BLOCK_RATIO = 1.0
     try:
         r_old = fa.step(loop.T, t[::20])  # per-time contours (0.1.0), 200 points suffice
     finally:
-        pole_subtraction.invert_subtracted = inv
+        contours.BLOCK_RATIO = ratio
     diff = float(np.max(np.abs(r.y[::20] - r_old.y)))
 
     times = {"python-control step_response (16 states)": [], "fa.step": [],

@@ -31,7 +31,7 @@ from scipy.special import logsumexp
 from ..exceptions import AccuracyWarning
 from .fracpoly import FracPoly
 
-__all__ = ["newton_refine", "principal_zeros_argument_principle"]
+__all__ = ["newton_refine", "principal_zeros_argument_principle", "polynomial_roots"]
 
 #: Largest phase increment (rad) between consecutive samples when counting zeros.
 MAX_PHASE_STEP = 0.3
@@ -249,3 +249,54 @@ def _unique(z: np.ndarray, tol: float = 1e-7, relative: bool = False) -> np.ndar
         if all(abs(v - u) > tol * (abs(u) if relative else max(1.0, abs(u))) for u in out):
             out.append(complex(v))
     return np.array(out, dtype=complex)
+
+
+def _polish(coefs: np.ndarray, roots: np.ndarray, iters: int = 8) -> np.ndarray:
+    """Newton refinement of polynomial roots on the original coefficients."""
+    d = np.polyder(coefs)
+    out = roots.astype(complex).copy()
+    for _ in range(iters):
+        f = np.polyval(coefs, out)
+        fp = np.polyval(d, out)
+        step = np.where(fp != 0, f / np.where(fp == 0, 1, fp), 0)
+        cand = out - step
+        better = np.abs(np.polyval(coefs, cand)) <= np.abs(f)
+        out = np.where(better, cand, out)
+        # converged (every step at round-off) or stuck: the further iterations changed
+        # nothing but the last ulps (each costs three Horner passes of the full degree)
+        if not better.any() or np.all(np.abs(step) <= 4 * np.finfo(float).eps * np.abs(out)):
+            break
+    return out
+
+
+def polynomial_roots(coefs: np.ndarray, polish=None) -> np.ndarray:
+    """Roots of a polynomial (descending coefficients), scaled then Newton-polished.
+
+    The variable is scaled by ``rho = |c_0 / c_n|^(1/n)`` (the geometric mean of
+    the root moduli) before ``numpy.roots`` so that coefficients spanning many
+    decades (Example 2: 1e-4 .. 1e15) give a balanced companion matrix; each
+    root is then refined by Newton's method on the unscaled polynomial.
+    ``polish``: optional ``mask = polish(roots)`` selecting the roots to refine
+    (the others are returned as the companion matrix gives them; the Matignon
+    test refines only those near its sector: 6 of Example 1's 124).
+    """
+    c = np.trim_zeros(np.asarray(coefs, dtype=float), "f")
+    nzero = len(c) - len(np.trim_zeros(c, "b"))
+    c = np.trim_zeros(c, "b")
+    n = len(c) - 1
+    if n < 1:
+        return np.zeros(nzero, dtype=complex)
+    # in logs, so that extreme coefficients (1e-200 s^2 + s + 1e200) neither under- nor
+    # overflow: log|c_k rho^(n-k)| normalised by its maximum before exponentiating
+    log_rho = (math.log(abs(c[-1])) - math.log(abs(c[0]))) / n
+    with np.errstate(divide="ignore"):
+        logs = np.log(np.abs(c)) + log_rho * np.arange(n, -1, -1)
+    scaled = np.sign(c) * np.exp(logs - np.max(logs))
+    r = np.roots(scaled) * math.exp(log_rho)
+    if polish is None:
+        r = _polish(c, r)
+    else:
+        r = r.astype(complex)
+        sel = np.asarray(polish(r), dtype=bool)
+        r[sel] = _polish(c, r[sel])
+    return np.concatenate([r, np.zeros(nzero, dtype=complex)])

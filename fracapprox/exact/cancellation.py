@@ -24,6 +24,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..exceptions import UnsupportedZeroError
+from ._roots import polynomial_roots  # noqa: F401  (re-exported: used here and by callers)
 from .fracpoly import FracPoly
 from .fractf import FracTF, frac
 
@@ -149,45 +150,6 @@ def _integer_coefficients(p: FracPoly, name: str) -> np.ndarray:
     if p.is_zero:
         raise ValueError(f"{name}: the plant is identically zero (G = 0), so it has no zeros")
     return p.descending(name)
-
-
-def _polish(coefs: np.ndarray, roots: np.ndarray, iters: int = 8) -> np.ndarray:
-    """Newton refinement of polynomial roots on the original coefficients."""
-    d = np.polyder(coefs)
-    out = roots.astype(complex).copy()
-    for _ in range(iters):
-        f = np.polyval(coefs, out)
-        fp = np.polyval(d, out)
-        step = np.where(fp != 0, f / np.where(fp == 0, 1, fp), 0)
-        cand = out - step
-        better = np.abs(np.polyval(coefs, cand)) <= np.abs(f)
-        out = np.where(better, cand, out)
-    return out
-
-
-def polynomial_roots(coefs: np.ndarray) -> np.ndarray:
-    """Roots of a polynomial (descending coefficients), scaled then Newton-polished.
-
-    The variable is scaled by ``rho = |c_0 / c_n|^(1/n)`` (the geometric mean of
-    the root moduli) before ``numpy.roots`` so that coefficients spanning many
-    decades (Example 2: 1e-4 .. 1e15) give a balanced companion matrix; each
-    root is then refined by Newton's method on the unscaled polynomial.
-    """
-    c = np.trim_zeros(np.asarray(coefs, dtype=float), "f")
-    nzero = len(c) - len(np.trim_zeros(c, "b"))
-    c = np.trim_zeros(c, "b")
-    n = len(c) - 1
-    if n < 1:
-        return np.zeros(nzero, dtype=complex)
-    # in logs, so that extreme coefficients (1e-200 s^2 + s + 1e200) neither under- nor
-    # overflow: log|c_k rho^(n-k)| normalised by its maximum before exponentiating
-    log_rho = (math.log(abs(c[-1])) - math.log(abs(c[0]))) / n
-    with np.errstate(divide="ignore"):
-        logs = np.log(np.abs(c)) + log_rho * np.arange(n, -1, -1)
-    scaled = np.sign(c) * np.exp(logs - np.max(logs))
-    r = np.roots(scaled) * math.exp(log_rho)
-    r = _polish(c, r)
-    return np.concatenate([r, np.zeros(nzero, dtype=complex)])
 
 
 def nmp_zeros(G, *, complex_zeros: str = "raise") -> np.ndarray:

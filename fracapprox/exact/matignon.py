@@ -10,7 +10,7 @@ Method ``"matignon"`` (commensurate exponents, the default)
     sector ``|arg w| < q pi`` and ``D(s) = P(w)``, an ordinary polynomial of
     degree ``deg(D)/q``. Matignon (1996): the system is stable iff every root
     of ``P`` satisfies ``|arg w| > q pi / 2``. Roots come from a scaled
-    companion matrix (:func:`fracapprox.exact.cancellation.polynomial_roots`); those with
+    companion matrix (:func:`fracapprox.exact._roots.polynomial_roots`); those with
     ``|arg w| < q pi`` are mapped to ``s = w**(1/q)`` and refined by Newton's
     method on the original ``D(s)`` to near machine precision. The stability
     margin is ``min |arg w| / (q pi / 2)`` over all roots (> 1 means stable).
@@ -189,8 +189,10 @@ def _matignon(D0: FracPoly, N: int, degree: int) -> tuple[np.ndarray, float]:
     coefs = np.zeros(degree + 1)
     for c, e in D0.terms():
         coefs[degree - int(e * N)] = c
-    w = polynomial_roots(coefs)
     q = 1.0 / N
+    # Newton-polish only the roots near the sector |arg w| <= q pi (within twice its angle):
+    # the others (about 1 - 2/N of them) are not poles and polishing cannot move one by q pi
+    w = polynomial_roots(coefs, polish=lambda r: np.abs(np.angle(r)) <= 2 * q * math.pi)
     argw = np.abs(np.angle(w))
     margin = float(np.min(argw) / (q * math.pi / 2))
     # Roots on the sector's edge (|arg w| = q pi) are zeros on the negative real axis, limits

@@ -88,6 +88,9 @@ PARABOLA_NODES = 16
 #: Largest t_max / t_min of a block of times sharing one parabola (Weideman-Trefethen 2007
 #: Sec. 3 use Lambda = t1 / t0 of a few to ten; 4 costs ceil(16 sqrt(33) / 3) = 31 nodes).
 BLOCK_RATIO = 4.0
+#: Poles whose parabola preimage has Im u >= LEAVE_DEPTH are left to the contour
+#: (:func:`fracapprox.responses.pole_subtraction.invert_subtracted`).
+LEAVE_DEPTH = 0.95
 #: Constant of the discretisation-error model K exp(-2 pi N / 3) (empirical, see invert_contour).
 DISCRETISATION_CONSTANT = 200.0
 _EPS = np.finfo(float).eps

@@ -26,9 +26,17 @@ import numpy as np
 from ..exact.fracpoly import FracPoly
 from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError
+from .common_den import invert_over_den
 from .integer_order import control_response, simulation_error
 from .response_data import ClosedLoopResponse
-from .timeresp import _check_method, _poles, _raise_unstable, check_times, invert_fractf
+from .timeresp import (
+    _check_method,
+    _initial_value,
+    _poles,
+    _raise_unstable,
+    check_times,
+    invert_fractf,
+)
 
 __all__ = ["ClosedLoop", "ClosedLoopResponse", "closed_loop"]
 
@@ -46,6 +54,26 @@ def _split_direct(F: FracTF) -> tuple[float, FracTF]:
     rest = (F.num - F.den * k).as_dict()
     rest.pop(F.den.degree, None)  # cancelled exactly
     return float(k), FracTF(FracPoly(rest), F.den)
+
+
+def _invert_pair(FY: FracTF, FU: FracTF, t: np.ndarray, poles: np.ndarray, cut: bool):
+    """``y`` and ``u`` (values, error estimates) of the step over the shared ``s D``: the
+    same poles, ``s D`` evaluated once per node, one matrix product per block
+    (:func:`fracapprox.responses.shared_contours.invert_over_den`)."""
+    out = []
+    zero = t == 0
+    live = [F for F in (FY, FU) if not F.num.is_zero]
+    for F in (FY, FU):
+        y = np.zeros(t.shape)
+        if not F.num.is_zero and np.any(zero):
+            y[zero] = _initial_value(F)
+        out.append((y, np.zeros(t.shape)))
+    if live and np.any(~zero):
+        invs = invert_over_den([F.num for F in live], FY.den, t[~zero], poles, cut)
+        for F, inv in zip(live, invs):
+            y, e = out[0] if F is FY else out[1]
+            y[~zero], e[~zero] = inv.y, inv.error_estimate
+    return out
 
 
 class ClosedLoop:
@@ -94,8 +122,7 @@ class ClosedLoop:
         """
         _check_method(method)
         t = check_times(t)
-        FY = FracTF(self.T.num, self.T.den.shift(1))
-        FU = FracTF(self.U.num, self.U.den.shift(1))
+        FY, FU = self._step_transforms
         k, FU = _split_direct(FU)
         if self.T.den.is_integer_order:
             poles, cut = _poles(self.T.den)
@@ -112,9 +139,18 @@ class ClosedLoop:
             ey, eu = simulation_error(Tc, t, y, "step"), simulation_error(FUc, t, u, "impulse")
             return ClosedLoopResponse(t, y, u, k, ey, eu, "python-control")
         m = "contour" if method == "auto" else method
+        if m == "contour":  # y and u from one decomposition (module docstring)
+            (y, ey), (u, eu) = _invert_pair(FY, FU, t, poles, cut)
+            return ClosedLoopResponse(t, y, u, k, ey, eu, m)
         ry = invert_fractf(FY, t, method=m, poles=poles, cut=cut)
         ru = invert_fractf(FU, t, method=m, poles=poles, cut=cut)
         return ClosedLoopResponse(t, ry.y, ru.y, k, ry.error_estimate, ru.error_estimate, m)
+
+    @cached_property
+    def _step_transforms(self) -> tuple[FracTF, FracTF]:
+        """``T/s`` and ``U/s`` over one shared ``s D`` (built once per loop)."""
+        den = self.T.den.shift(1)
+        return FracTF._make(self.T.num, den), FracTF._make(self.U.num, den)
 
     def gang_of_four(self) -> tuple[FracTF, FracTF, FracTF, FracTF]:
         """``(S, PS, CS, T)`` as exact ``FracTF`` (python-control's ``gangof4`` order).

@@ -19,12 +19,10 @@ import numpy as np
 from .contours import (
     _EPS,
     BLOCK_RATIO,
-    DISCRETISATION_CONSTANT,
+    LEAVE_DEPTH,
     PARABOLA_NODES,
     Inversion,
     evaluate,
-    parabola_block,
-    time_blocks,
 )
 
 __all__ = ["PrincipalParts", "principal_parts", "invert_subtracted", "LEAVE_DEPTH", "CLUSTER_TOL"]
@@ -34,8 +32,6 @@ __all__ = ["PrincipalParts", "principal_parts", "invert_subtracted", "LEAVE_DEPT
 #: (it was ``CLUSTER_TOL * max(1, |p|)``, an absolute 1e-3 below ``|p| = 1``, which lumped the
 #: distinct poles ``1e-4 exp(+-2i pi/3)`` of ``1/(s^1.5 + 1e-6)`` into one cluster on the cut).
 CLUSTER_TOL = 1e-3
-#: Poles whose parabola preimage has Im u >= LEAVE_DEPTH are left to the contour.
-LEAVE_DEPTH = 0.95
 #: Trapezoidal nodes on the circle used for Laurent coefficients of clusters.
 CIRCLE_NODES = 64
 
@@ -349,50 +345,10 @@ def invert_subtracted(
         ``evaluations`` is the number of evaluations of ``F`` per time point
         (rounded up).
     """
-    t = np.asarray(t, dtype=float)
-    y = np.empty(t.shape)
-    err = np.empty(t.shape)
-    blocks = [(i0, i1, *parabola_block(t[i0], t[i1 - 1], n)) for i0, i1 in time_blocks(
-        t, block_ratio)]
-    # one evaluation of F (and of its condition) on all the blocks' nodes at once
-    s_all = np.concatenate([b[2] for b in blocks])
-    f_all = evaluate(F, s_all)
-    c_all = condition(s_all) if condition is not None else None
-    start = 0
-    for i0, i1, s, w, rate in blocks:
-        sl = slice(start, start + s.size)
-        start += s.size
-        yb, eb = _invert_block(t[i0:i1], s, w, rate, f_all[sl], None if c_all is None
-                               else c_all[sl], parts)
-        y[i0:i1], err[i0:i1] = yb, eb
-    return Inversion(y=y, error_estimate=err, evaluations=-(-s_all.size // max(t.size, 1)))
+    from .shared_contours import invert_shared
 
+    def values(s):
+        f = evaluate(F, s)[None, :]
+        return f, (None if condition is None else np.asarray(condition(s))[None, :])
 
-def _invert_block(tb, s, w, rate, fvals, cond, parts):
-    """One block: shared nodes ``s`` (1-D), weights ``w``, rate ``exp(-c N)``, ``F(s)``."""
-    mu = s[0].real  # s(0) = mu
-    vals = fvals.copy()
-    yp = np.zeros(tb.shape, dtype=complex)
-    ep = np.zeros(tb.shape)
-    disc = DISCRETISATION_CONSTANT * rate
-    for k, c in enumerate(parts.centers):
-        sub = bool(np.real(np.sqrt(c / mu)) > 1.0 - LEAVE_DEPTH)
-        yk, ek = parts.time_term(k, tb)
-        # a pole left to the contour costs the rate's relative error on its own contribution
-        # (at small t it can dwarf the response: relative degree 2.6, y(0.1) = 3e-4, error 2e-14)
-        if sub:
-            ep = ep + ek
-            vals = vals - parts.part(k, s)
-            yp = yp + yk
-        else:
-            ep = ep + disc * np.abs(yk)
-    kernel = np.exp(np.multiply.outer(tb, s)) * w[None, :]
-    terms = kernel * vals[None, :]
-    y = np.imag(terms.sum(axis=1)) + yp.real
-    scale = np.abs(terms).sum(axis=1)
-    roundoff = 8 * _EPS * scale
-    if cond is not None:
-        # error of F(s) is ~ eps cond |F(s)|; that of the rest of the sum ~ 8 eps |term|
-        roundoff = roundoff + 2 * _EPS * (np.abs(kernel) @ (cond * np.abs(fvals)))
-    err = disc * scale + roundoff + np.abs(terms[:, -1]) + ep
-    return y, err
+    return invert_shared(values, t, [parts], n, block_ratio)[0]

@@ -41,8 +41,8 @@ from ..exact.fracpoly import FracPoly
 from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError, UnstableSystemError
 from . import contours, pole_subtraction
+from .common_den import invert_over_den
 from .integer_order import control_response, simulation_error
-from .residues import abs_poly, residues_with_errors
 from .response_data import TimeResponse
 
 __all__ = ["TimeResponse", "step", "impulse", "response", "METHODS"]
@@ -162,11 +162,8 @@ def invert_fractf(
             cut = has_cut if cut is None else cut
         if cut is None:
             cut = not F.is_integer_order
-        nz = poles[poles != 0]
-        res, dp, dr = residues_with_errors(F, nz)
-        parts = pole_subtraction.principal_parts(F, nz, res, cut=cut, pole_errors=dp,
-                                                 residue_errors=dr)
-        inv = pole_subtraction.invert_subtracted(F, tp, parts, n=nodes, condition=_condition(F))
+        # N and D evaluated once per node, the condition numbers from the same values
+        inv = invert_over_den([F.num], F.den, tp, poles, cut, nodes)[0]
     elif method == "dehoog":
         inv = contours.dehoog(F, tp)
     elif method == "talbot":
@@ -176,18 +173,6 @@ def invert_fractf(
     y[pos] = inv.y
     err[pos] = inv.error_estimate
     return TimeResponse(t=t, y=y, error_estimate=err, method=method)
-
-
-def _condition(F: FracTF) -> Callable:
-    """Relative condition number of evaluating ``F = N/D`` at ``s`` (sum of those of N and D)."""
-
-    def cond(s: np.ndarray) -> np.ndarray:
-        r = np.abs(s)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return (abs_poly(F.num, r) / np.abs(F.num(s))
-                    + abs_poly(F.den, r) / np.abs(F.den(s)))
-
-    return cond
 
 
 def _clear_negative(T: FracTF) -> FracTF:
