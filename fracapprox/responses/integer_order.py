@@ -97,6 +97,49 @@ def expm_times(M: np.ndarray, t: np.ndarray) -> np.ndarray:
     return E
 
 
+#: Longest uniform grid handed to python-control's own simulation loop (one Python-level
+#: step per sample: 0.4-0.6 s for the 24,001 samples of a design's integer-order loop);
+#: longer ones use the same recursion in blocks (:func:`_blocked_recursion`).
+UNIFORM_BLOCK = 2048
+
+
+def _blocked_recursion(A, B, C, D: float, t: np.ndarray, kind: str) -> np.ndarray:
+    """python-control's recursion on a uniform grid from 0, evaluated in blocks of ``b``.
+
+    ``x_(k+1) = Ad x_k + Bd u_k`` with ``[[Ad, Bd], [0, 1]] = expm([[A, B], [0, 0]] dt)``
+    (the zero-order hold of ``control.forced_response``, exact for a step; its
+    first-order hold coincides for a constant input), step: ``x_0 = 0``, ``u = 1``,
+    ``y = C x + D``; impulse: ``x_0 = B``, ``u = 0``, ``y = C x`` (as
+    ``control.impulse_response``). With ``P_j = Ad**j`` and ``Q_j = sum_(i<j) Ad**i Bd``
+    (``j < b``, built by the same recursion), ``x_(m b + j) = P_j S_m + Q_j`` where
+    ``S_(m+1) = Ad**b S_m + Q_b``: every sample is at most ``N / b + b`` recursion
+    steps from ``x_0`` (``N`` in the loop of python-control), so the round-off
+    model of :func:`control_error` still covers it.
+    """
+    from scipy.linalg import expm
+
+    n, N = A.shape[0], t.size
+    b = max(2, int(np.ceil(np.sqrt(N))))
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n], M[:n, n] = A, B
+    E = expm(M * (t[1] - t[0]))
+    Ad, Bd = E[:n, :n], (E[:n, n] if kind == "step" else np.zeros(n))
+    P = np.empty((b + 1, n, n))
+    Q = np.empty((b + 1, n))
+    P[0], Q[0] = np.eye(n), 0.0
+    for j in range(b):
+        P[j + 1] = Ad @ P[j]
+        Q[j + 1] = Ad @ Q[j] + Bd
+    nb = -(-N // b)
+    S = np.empty((nb, n))
+    S[0] = 0.0 if kind == "step" else B
+    for m in range(nb - 1):
+        S[m + 1] = P[b] @ S[m] + Q[b]
+    CP = np.einsum("i,jik->jk", C, P[:b])  # (b, n): C Ad**j
+    y = (S @ CP.T + (Q[:b] @ C)[None, :]).reshape(-1)[:N]
+    return y + D if kind == "step" else y
+
+
 def control_response(sys, t: np.ndarray, kind: str) -> np.ndarray:
     """Exact simulation of an integer-order system at times ``t`` (from rest at 0).
 
@@ -116,13 +159,16 @@ def control_response(sys, t: np.ndarray, kind: str) -> np.ndarray:
     # through, and python-control then silently simulated them as uniform)
     uniform = t.size > 2 and bool(np.max(np.abs(t - np.linspace(t[0], t[-1], t.size)))
                                   <= 16 * np.finfo(float).eps * t[-1])
-    if t[0] == 0 and (uniform or t.size == 2):
-        return np.asarray(fn(sys, T=t).outputs, dtype=float).reshape(-1)
+    if t[0] == 0 and t.size <= UNIFORM_BLOCK:
+        if uniform or t.size == 2:
+            return np.asarray(fn(sys, T=t).outputs, dtype=float).reshape(-1)
     ss = control.ss(sys)
     A, B, C, D = (np.asarray(x, dtype=float) for x in (ss.A, ss.B, ss.C, ss.D))
     n = A.shape[0]
     if n == 0:
         return np.full(t.shape, float(D[0, 0]) if kind == "step" else 0.0)
+    if t[0] == 0 and uniform:
+        return _blocked_recursion(A, B[:, 0], C[0], float(D[0, 0]), t, kind)
     out = np.empty(t.shape)
     chunk = max(1, 2_000_000 // (n + 1) ** 2)  # bounded memory for long time vectors
     for i in range(0, t.size, chunk):
