@@ -61,8 +61,11 @@ def _invert_block(tb, s, w, rate, fvals, cond, parts_list):
     """One block: nodes ``s`` (1-D), weights ``w``, rate ``exp(-c N)``, ``F`` (rows)."""
     mu = s[0].real  # s(0) = mu
     disc = DISCRETISATION_CONSTANT * rate
-    kernel = np.exp(np.multiply.outer(tb, s)) * w[None, :]
-    akernel = np.abs(kernel)
+    # exp(t s) w as exp(t Re s) (cos(t Im s) + i sin(t Im s)) w, in real arithmetic: numpy's
+    # complex exp costs twice its three real parts, and the sums become real products
+    E = np.exp(np.multiply.outer(tb, s.real))
+    ph = np.multiply.outer(tb, s.imag)
+    EC, ES = E * np.cos(ph), E * np.sin(ph)
     vals = fvals.copy()
     yp = np.zeros((len(parts_list), tb.size))
     ep = np.zeros((len(parts_list), tb.size))
@@ -78,12 +81,18 @@ def _invert_block(tb, s, w, rate, fvals, cond, parts_list):
                 yp[i] += yk.real
             else:
                 ep[i] += disc * np.abs(yk)
-    y = np.imag(kernel @ vals.T).T + yp
-    avals = np.abs(vals)
-    scale = (akernel @ avals.T).T  # sum_k |w_k e^(s_k t) R(s_k)|
+    z = vals * w[None, :]  # Im(e^(ts) z) = e^(t Re s) (cos(t Im s) Im z + sin(t Im s) Re z)
+    y = (EC @ z.imag.T + ES @ z.real.T).T + yp
+    aw = np.abs(w)
+    m = len(parts_list)
+    cols = [np.abs(vals) * aw]  # sum_k |w_k e^(s_k t) R(s_k)| = E @ (|w| |R|)
+    if cond is not None:
+        cols.append(cond * np.abs(fvals) * aw)
+    sums = E @ np.concatenate(cols).T
+    scale = sums[:, :m].T
     roundoff = 8 * _EPS * scale
     if cond is not None:
         # error of F(s) is ~ eps cond |F(s)|; that of the rest of the sum ~ 8 eps |term|
-        roundoff = roundoff + 2 * _EPS * (akernel @ (cond * np.abs(fvals)).T).T
-    err = disc * scale + roundoff + akernel[:, -1][None, :] * avals[:, -1][:, None] + ep
+        roundoff = roundoff + 2 * _EPS * sums[:, m:].T
+    err = disc * scale + roundoff + E[:, -1][None, :] * cols[0][:, -1][:, None] + ep
     return y, err
