@@ -8,7 +8,9 @@ same points, measured in the same run (median of ``REPEATS`` timings each, inter
 Also the accuracy of ``fa.step`` there against the per-time-point contours of release 0.1.0
 (``block_ratio=1``), the error estimate, and the evaluations of ``T(s)`` per point.
 
-Run: ``python benchmarks/bench_speed_responses.py`` (writes ``results/bench_speed_responses.csv``).
+Run: ``python benchmarks/bench_speed_responses.py`` (writes ``results/bench_speed_responses.csv``;
+from a checkout, ``PYTHONPATH=. python benchmarks/...`` so that its ``fracapprox`` is imported:
+the script prints which one).
 """
 
 from __future__ import annotations
@@ -45,7 +47,8 @@ def main() -> None:
     t = np.linspace(0.0, 20.0, 4000)
     a = fa.approximate(C1, order=12)
     T_a = approximated_loop(G, C2, a).T
-    print(f"approximated loop: {T_a.nstates} states (canceller order {a.order})")
+    print(f"fracapprox: {fa.__file__}\napproximated loop: {T_a.nstates} states (canceller "
+          f"order {a.order})")
 
     r = fa.step(loop.T, t)
     ratio = contours.BLOCK_RATIO  # read at call time by the block inversion

@@ -10,11 +10,13 @@ characteristic pseudo-polynomial ``D = D_C D_G + N_C N_G``:
 * ``S = D_C D_G / D = 1 / (1 + C G)``: sensitivity (reference to error).
 
 All three share ``D``, so their poles (from :func:`fracapprox.stability`) are
-computed once for a step. With an ideal PD (the paper's ``C2``) and no
-canceller, ``U`` is improper and ``U/s`` tends to a constant ``k``: ``u``
-then contains ``k delta(t)``, reported as ``impulse_u`` with the regular part
-in ``u``; with the canceller ``U ~ s**(1/v)`` and ``u(t) ~ t**(-1/v)`` (``u(0)
-= inf``), see :func:`fracapprox.peak_effort`.
+computed once for a step, and ``y`` and ``u`` come from one decomposition: ``T/s``
+and ``U/s`` over one ``s D``, evaluated once per parabola node and inverted in one
+matrix product per block (:mod:`fracapprox.responses.shared_contours`).
+With an ideal PD (the paper's ``C2``) and no canceller, ``U`` is improper and
+``U/s`` tends to a constant ``k``: ``u`` then contains ``k delta(t)``, reported as
+``impulse_u`` with the regular part in ``u``; with the canceller ``U ~ s**(1/v)``
+and ``u(t) ~ t**(-1/v)`` (``u(0) = inf``), see :func:`fracapprox.peak_effort`.
 """
 
 from __future__ import annotations
