@@ -93,8 +93,7 @@ class FracPoly:
         self._set(acc)
 
     def _set(self, acc: Mapping[Fraction, float]) -> None:
-        # sorted by exact integer keys n * (L / d) over the common denominator L (the same
-        # order as comparing the Fractions, without their slow comparisons and hashes)
+        # sorted by the exact ints n (L / d), L the common denominator (no Fraction compares)
         items = [(k, v) for k, v in acc.items() if v != 0.0]
         if items:
             L = math.lcm(*(k.denominator for k, _ in items))
@@ -102,8 +101,7 @@ class FracPoly:
         self._exps = tuple(k for k, _ in items)
         self._coefs = np.array([v for _, v in items], dtype=float)
         self._coefs.setflags(write=False)
-        self._plan = None
-        self._deriv = None
+        self._plan = self._deriv = None
 
     def _scaled(self, L: int) -> list[int]:
         """The exponents times ``L`` (a multiple of every denominator), as exact ints."""
@@ -114,11 +112,10 @@ class FracPoly:
         """From ``{L * exponent: coefficient}`` with integer keys (exact, no Fraction keys)."""
         obj = cls.__new__(cls)
         keys = sorted(k for k, v in acc.items() if v != 0.0)
-        obj._exps = tuple(Fraction(k, L) for k in keys)
+        obj._exps = tuple(_fraction(k, L) for k in keys)
         obj._coefs = np.array([acc[k] for k in keys], dtype=float)
         obj._coefs.setflags(write=False)
-        obj._plan = None
-        obj._deriv = None
+        obj._plan = obj._deriv = None
         return obj
 
     def _denominator(self) -> int:
@@ -280,19 +277,13 @@ class FracPoly:
         m, plan = self._evaluation_plan()
         total = np.zeros(r.shape)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            logs = None
+            logs = np.log(r)
             for f, desc in plan:
                 acc = np.full(r.shape, abs(desc[0]))
                 for c in desc[1:]:
                     acc = acc * r + abs(c)
-                if f != 0:
-                    if logs is None:
-                        logs = np.log(r)
-                    acc = acc * np.where(r == 0, 0.0, np.exp(f * logs))
-                total = total + acc
-            if m != 0:
-                total = total * r ** float(m)
-        return total
+                total = total + (acc * np.where(r == 0, 0.0, np.exp(f * logs)) if f else acc)
+            return total * r ** float(m) if m else total
 
     def derivative(self) -> FracPoly:
         """d/ds, term by term: ``c a s**(a-1)`` (built once per polynomial)."""
@@ -379,6 +370,15 @@ class FracPoly:
 
     def __repr__(self) -> str:
         return f"FracPoly({self.to_str()})"
+
+
+#: ``Fraction(k, L)`` interned: the same exponents recur in every candidate of a design
+_FRACTIONS: dict[tuple[int, int], Fraction] = {}
+
+
+def _fraction(k: int, L: int) -> Fraction:
+    f = _FRACTIONS.get((k, L))
+    return f if f is not None else _FRACTIONS.setdefault((k, L), Fraction(k, L))
 
 
 def _int_power(s: np.ndarray, m: int) -> np.ndarray:

@@ -69,7 +69,9 @@ PROMOTE = 3
 #: Nelder-Mead evaluations of the final polish on the fine grid (after the coarse polish),
 #: from a simplex this fraction of the search's (the coarse optimum is within a few 0.1 % of
 #: the fine one; the full factor-3 simplex would leave it): 0.02 -> steps of ~2 % in each gain.
-FINE_POLISH_MAXFEV = 24
+#: 60: Example 1's optimum lies on the undershoot bound, where the simplex creeps; 24 stopped
+#: at ITAE 28.3752, 9x the quadrature estimate above 0.1.0's 28.3718; 60 reach 28.3719.
+FINE_POLISH_MAXFEV = 60
 FINE_SIMPLEX_SCALE = 0.02
 
 

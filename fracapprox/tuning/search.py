@@ -58,7 +58,7 @@ Method
   half the inversions). Then the best coarse candidates of ``PROMOTE = 3``
   distinct degree tuples are re-evaluated on the fine grid of
   :func:`~fracapprox.tuning.objectives.time_grid`, and the best of those is polished
-  there (``FINE_POLISH_MAXFEV = 24`` Nelder-Mead evaluations, at most
+  there (``FINE_POLISH_MAXFEV = 60`` Nelder-Mead evaluations, at most
   ``polish_maxfev``, from a simplex ``FINE_SIMPLEX_SCALE = 0.02`` times the search's,
   started at the best penalised value so that a coarse optimum on an active bound is
   moved back inside it rather than lost). The returned design, its metrics and its
