@@ -4,7 +4,9 @@ Issue 15, the responses part: ``fa.step`` of Example 1's closed loop (v = 20, C2
 at 4000 points of ``[0, 20]`` s, and ``fa.closed_loop(G, C2 * C1).step`` (y and u), each as a
 ratio to ``control.step_response`` of the 16-state approximated loop (12-state fitted
 canceller ``fa.approximate(C1, order=12)`` through ``fa.compare``'s approximated loop) at the
-same points, measured in the same run (median of ``REPEATS`` timings each, interleaved).
+same points, measured in the same run (median of ``REPEATS`` timings each, interleaved), in
+wall time and in CPU time (``time.process_time``; on the shared machine the CPU ratio is the
+figure to read, as in ``bench_speed.py``).
 Also the accuracy of ``fa.step`` there against the per-time-point contours of release 0.1.0
 (``block_ratio=1``), the error estimate, and the evaluations of ``T(s)`` per point.
 
@@ -30,13 +32,15 @@ HERE = pathlib.Path(__file__).resolve().parent
 REPEATS = 7
 
 
-def _median_time(fn) -> float:
-    out = []
+def _median_time(fn) -> tuple[float, float]:
+    """Median wall and CPU (``time.process_time``) time of ``REPEATS`` calls."""
+    wall, cpu = [], []
     for _ in range(REPEATS):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        out.append(time.perf_counter() - t0)
-    return float(np.median(out))
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return float(np.median(wall)), float(np.median(cpu))
 
 
 def main() -> None:
@@ -69,20 +73,22 @@ def main() -> None:
     for _ in range(3):  # interleaved rounds, the median of all
         for k, fn in fns.items():
             times[k].append(_median_time(fn))
-    med = {k: float(np.median(v)) for k, v in times.items()}
+    med = {k: (float(np.median([x[0] for x in v])), float(np.median([x[1] for x in v])))
+           for k, v in times.items()}
     ref = med["python-control step_response (16 states)"]
     rows = []
-    print("| what | time (ms) | ratio to python-control |")
-    print("|---|---|---|")
-    for k, v in med.items():
-        rows.append({"what": k, "ms": 1e3 * v, "ratio": v / ref})
-        print(f"| {k} | {1e3 * v:.1f} | {v / ref:.2f}x |")
+    print("| what | wall (ms) | CPU (ms) | ratio wall | ratio CPU |")
+    print("|---|---|---|---|---|")
+    for k, (w, c) in med.items():
+        rows.append({"what": k, "ms": 1e3 * w, "ratio": w / ref[0], "cpu_ms": 1e3 * c,
+                     "ratio_cpu": c / ref[1]})
+        print(f"| {k} | {1e3 * w:.1f} | {1e3 * c:.1f} | {w / ref[0]:.2f}x | {c / ref[1]:.2f}x |")
     print(f"\nfa.step at 4000 points: max error estimate {r.max_error:.2e}; max |y - y_0.1.0| "
           f"(per-time contours) {diff:.2e}")
     out = HERE / "results" / "bench_speed_responses.csv"
     out.parent.mkdir(exist_ok=True)
     with out.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=["what", "ms", "ratio"])
+        w = csv.DictWriter(f, fieldnames=["what", "ms", "ratio", "cpu_ms", "ratio_cpu"])
         w.writeheader()
         w.writerows(rows)
 
