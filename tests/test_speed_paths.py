@@ -55,3 +55,45 @@ def test_loop_y_and_u_match_separate_inversions_and_closed_form():
     assert np.max(np.abs(r.y - ry.y)) <= np.max(r.error_y + ry.error_estimate)
     # u = 2 (1 - y) exactly for a unity loop with C = 2
     assert np.max(np.abs(r.u[1:] - 2 * (1 - r.y[1:]))) <= np.max(r.error_u[1:] + 2 * r.error_y[1:])
+
+
+def test_aberth_from_a_nearby_polynomial_finds_every_root():
+    import mpmath
+
+    from fracapprox.exact._roots import aberth_from
+
+    rng = np.random.default_rng(3)
+    roots = np.concatenate([rng.uniform(0.2, 3, 20) * np.exp(1j * rng.uniform(0, np.pi, 20))])
+    roots = np.concatenate([roots, roots.conj(), [-0.2 + 4e-5j, -0.2 - 4e-5j]])  # a near pair
+    c = np.real(np.poly(roots))
+    start = roots * (1 + 1e-3 * rng.standard_normal(roots.size))  # the previous candidate's
+    got = aberth_from(c, start)
+    assert got is not None and got.size == c.size - 1
+    ref = np.array([complex(r) for r in mpmath.polyroots(c.tolist(), maxsteps=200, extraprec=200)])
+    d = np.abs(got[:, None] - ref[None, :])
+    assert np.all(d.min(axis=1) <= 1e-9 * np.abs(got))  # each found root is a true root
+    assert np.all(d.min(axis=0) <= 1e-9 * np.abs(ref))  # and every true root is found
+
+
+def test_aberth_from_refuses_a_start_it_cannot_certify():
+    from fracapprox.exact._roots import aberth_from
+
+    c = np.real(np.poly([1.0, 2.0, 3.0, -1.0 + 1j, -1.0 - 1j]))
+    assert aberth_from(c, np.full(5, 1.0 + 0j)) is None  # coincident starts
+    assert aberth_from(c, np.ones(4, dtype=complex)) is None  # wrong degree
+
+
+def test_warm_roots_give_the_cold_poles_and_verdicts():
+    from fracapprox.exact.matignon import stability, warm_roots
+
+    G = fa.plants.example1()
+    C1, _ = fa.partial_cancel(G, 20)
+    loops = [fa.closed_loop(G, fa.pid(kp, kd=kd) * C1)
+             for kp, kd in [(0.1, 0.5), (0.11, 0.52), (0.3, 3.0), (2.0, 0.1), (0.12, 0.49)]]
+    cold = [stability(lp.T) for lp in loops]
+    with warm_roots():
+        warm = [stability(lp.T) for lp in loops]
+    for a, b in zip(cold, warm):
+        assert a.stable == b.stable and a.poles.size == b.poles.size
+        np.testing.assert_allclose(b.poles, a.poles, rtol=1e-12)
+        assert abs(a.margin - b.margin) <= 1e-12

@@ -300,3 +300,51 @@ def polynomial_roots(coefs: np.ndarray, polish=None) -> np.ndarray:
         sel = np.asarray(polish(r), dtype=bool)
         r[sel] = _polish(c, r[sel])
     return np.concatenate([r, np.zeros(nzero, dtype=complex)])
+
+
+def aberth_from(coefs: np.ndarray, start: np.ndarray, iters: int = 16) -> np.ndarray | None:
+    """All roots of a polynomial (descending coefficients, ``c_0, c_n != 0``) by the
+    Aberth-Ehrlich iteration from ``start`` (the roots of a nearby polynomial of the same
+    degree, e.g. the previous candidate of a design), or ``None`` when not certain.
+
+    ``z_i <- z_i - r_i / (1 - r_i sum_(j != i) 1 / (z_i - z_j))``, ``r_i = p(z_i) / p'(z_i)``,
+    in the variable scaled as in :func:`polynomial_roots`. Accepted only when the last
+    correction is below ``1e-13 |z_i|`` for every root, every residual ``|p(z_i)|`` is within
+    ``1e3 eps sum_k |c_k| |z_i|**k`` (the round-off of evaluating ``p``) and the ``n``
+    approximations are pairwise distinct (relative gap ``> 1e-9``): then they are the ``n``
+    roots. Otherwise ``None`` (the caller uses the companion matrix). Reference: O. Aberth,
+    Math. Comp. 27 (1973) 339-344; D. A. Bini, Numer. Algorithms 13 (1996) 179-200.
+    """
+    c = np.asarray(coefs, dtype=float)
+    n = c.size - 1
+    z = np.asarray(start, dtype=complex)
+    if n < 2 or z.size != n or c[0] == 0 or c[-1] == 0 or not np.all(np.isfinite(z)):
+        return None
+    log_rho = (math.log(abs(c[-1])) - math.log(abs(c[0]))) / n
+    rho = math.exp(log_rho)
+    with np.errstate(divide="ignore"):
+        logs = np.log(np.abs(c)) + log_rho * np.arange(n, -1, -1)
+    sc = np.sign(c) * np.exp(logs - np.max(logs))
+    dsc = np.polyder(sc)
+    z = z / rho
+    off = ~np.eye(n, dtype=bool)
+    with np.errstate(all="ignore"):
+        for _ in range(iters):
+            r = np.polyval(sc, z) / np.polyval(dsc, z)
+            d = z[:, None] - z[None, :]
+            inv = np.where(off, 1.0 / np.where(off, d, 1.0), 0.0)
+            corr = r / (1.0 - r * inv.sum(axis=1))
+            z = z - corr
+            if not np.all(np.isfinite(z)):
+                return None
+            if np.all(np.abs(corr) <= 1e-13 * np.abs(z)):
+                break
+        else:
+            return None
+        scale = np.polyval(np.abs(sc), np.abs(z))
+        if not np.all(np.abs(np.polyval(sc, z)) <= 1e3 * np.finfo(float).eps * scale):
+            return None
+        gap = np.abs(z[:, None] - z[None, :])[off].reshape(n, n - 1).min(axis=1)
+        if not np.all(gap > 1e-9 * np.abs(z)):
+            return None
+    return z * rho

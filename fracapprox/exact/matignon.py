@@ -35,12 +35,13 @@ from __future__ import annotations
 
 import math
 import numbers
+from contextlib import contextmanager
 from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
 
-from ._roots import newton_refine, principal_zeros_argument_principle
+from ._roots import _polish, aberth_from, newton_refine, principal_zeros_argument_principle
 from .cancellation import polynomial_roots
 from .fracpoly import FracPoly
 from .fractf import frac
@@ -192,7 +193,17 @@ def _matignon(D0: FracPoly, N: int, degree: int) -> tuple[np.ndarray, float]:
     q = 1.0 / N
     # Newton-polish only the roots near the sector |arg w| <= q pi (within twice its angle):
     # the others (about 1 - 2/N of them) are not poles and polishing cannot move one by q pi
-    w = polynomial_roots(coefs, polish=lambda r: np.abs(np.angle(r)) <= 2 * q * math.pi)
+    near = lambda r: np.abs(np.angle(r)) <= 2 * q * math.pi  # noqa: E731
+    w = None
+    if _WARM is not None and (N, degree) in _WARM:
+        w = aberth_from(coefs, _WARM[(N, degree)])
+        if w is not None:
+            sel = near(w)
+            w[sel] = _polish(coefs, w[sel])
+    if w is None:
+        w = polynomial_roots(coefs, polish=near)
+    if _WARM is not None:
+        _WARM[(N, degree)] = w
     argw = np.abs(np.angle(w))
     margin = float(np.min(argw) / (q * math.pi / 2))
     # Roots on the sector's edge (|arg w| = q pi) are zeros on the negative real axis, limits
@@ -201,6 +212,26 @@ def _matignon(D0: FracPoly, N: int, degree: int) -> tuple[np.ndarray, float]:
     s0 = np.exp(N * np.log(principal))
     poles = newton_refine(D0, s0)
     return poles, margin
+
+
+#: Roots of the last Matignon polynomial per (N, degree) inside :func:`warm_roots`, else None.
+_WARM: dict | None = None
+
+
+@contextmanager
+def warm_roots():
+    """Inside it, each Matignon polynomial's roots start the Aberth iteration of the next of
+    the same degree (:func:`fracapprox.exact._roots.aberth_from`: accepted only when all the
+    roots are certified, else the companion matrix as outside). :func:`fracapprox.design`
+    uses it: its candidates differ by small steps of the gains, the roots barely move, and
+    the companion eigenvalues were a third of a candidate's cost."""
+    global _WARM
+    outer = _WARM
+    _WARM = {} if outer is None else outer
+    try:
+        yield
+    finally:
+        _WARM = outer
 
 
 def is_stable(T, **kwargs) -> bool:

@@ -86,6 +86,7 @@ import numpy as np
 
 from ..approx._blas import single_thread_blas
 from ..exact.cancellation import _check_v
+from ..exact.matignon import warm_roots
 from ..validation.reporting import Reporter, check_progress
 from .candidates import (
     DEFAULT_V_VALUES,
@@ -199,7 +200,9 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     v0 = vfix or ((paper[0],) * len(zeros) if paper else (vals[len(vals) // 2],) * len(zeros))
 
     ev = _Evaluator(H, zeros, controller, objective, cons, hz, max_degree, None)
-    with single_thread_blas():  # small dense algebra throughout (fracapprox.approx._blas)
+    # small dense algebra throughout (fracapprox.approx._blas); each candidate's Matignon roots
+    # start the next one's (certified Aberth iteration, else the companion matrix)
+    with single_thread_blas(), warm_roots():
         c0 = ev.evaluate(v0, st)
         ref = objective_value(c0.metrics, objective, hz) if c0.status == "ok" else math.nan
         ev.weight = PENALTY_FACTOR * (ref if math.isfinite(ref) and ref > 0 else hz)
