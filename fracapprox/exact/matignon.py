@@ -10,7 +10,7 @@ Method ``"matignon"`` (commensurate exponents, the default)
     sector ``|arg w| < q pi`` and ``D(s) = P(w)``, an ordinary polynomial of
     degree ``deg(D)/q``. Matignon (1996): the system is stable iff every root
     of ``P`` satisfies ``|arg w| > q pi / 2``. Roots come from a scaled
-    companion matrix (:func:`fracapprox.exact.cancellation.polynomial_roots`); those with
+    companion matrix (:func:`fracapprox.exact._roots.polynomial_roots`); those with
     ``|arg w| < q pi`` are mapped to ``s = w**(1/q)`` and refined by Newton's
     method on the original ``D(s)`` to near machine precision. The stability
     margin is ``min |arg w| / (q pi / 2)`` over all roots (> 1 means stable).
@@ -35,12 +35,13 @@ from __future__ import annotations
 
 import math
 import numbers
+from contextlib import contextmanager
 from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
 
-from ._roots import newton_refine, principal_zeros_argument_principle
+from ._roots import _polish, aberth_from, newton_refine, principal_zeros_argument_principle
 from .cancellation import polynomial_roots
 from .fracpoly import FracPoly
 from .fractf import frac
@@ -189,8 +190,20 @@ def _matignon(D0: FracPoly, N: int, degree: int) -> tuple[np.ndarray, float]:
     coefs = np.zeros(degree + 1)
     for c, e in D0.terms():
         coefs[degree - int(e * N)] = c
-    w = polynomial_roots(coefs)
     q = 1.0 / N
+    # Newton-polish only the roots near the sector |arg w| <= q pi (within twice its angle):
+    # the others (about 1 - 2/N of them) are not poles and polishing cannot move one by q pi
+    near = lambda r: np.abs(np.angle(r)) <= 2 * q * math.pi  # noqa: E731
+    w = None
+    if _WARM is not None and (N, degree) in _WARM:
+        w = aberth_from(coefs, _WARM[(N, degree)])
+        if w is not None:
+            sel = near(w)
+            w[sel] = _polish(coefs, w[sel])
+    if w is None:
+        w = polynomial_roots(coefs, polish=near)
+    if _WARM is not None:
+        _WARM[(N, degree)] = w
     argw = np.abs(np.angle(w))
     margin = float(np.min(argw) / (q * math.pi / 2))
     # Roots on the sector's edge (|arg w| = q pi) are zeros on the negative real axis, limits
@@ -199,6 +212,26 @@ def _matignon(D0: FracPoly, N: int, degree: int) -> tuple[np.ndarray, float]:
     s0 = np.exp(N * np.log(principal))
     poles = newton_refine(D0, s0)
     return poles, margin
+
+
+#: Roots of the last Matignon polynomial per (N, degree) inside :func:`warm_roots`, else None.
+_WARM: dict | None = None
+
+
+@contextmanager
+def warm_roots():
+    """Inside it, each Matignon polynomial's roots start the Aberth iteration of the next of
+    the same degree (:func:`fracapprox.exact._roots.aberth_from`: accepted only when all the
+    roots are certified, else the companion matrix as outside). :func:`fracapprox.design`
+    uses it: its candidates differ by small steps of the gains, the roots barely move, and
+    the companion eigenvalues were a third of a candidate's cost."""
+    global _WARM
+    outer = _WARM
+    _WARM = {} if outer is None else outer
+    try:
+        yield
+    finally:
+        _WARM = outer
 
 
 def is_stable(T, **kwargs) -> bool:
