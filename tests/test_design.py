@@ -165,6 +165,21 @@ def test_unstable_candidates_are_rejected_not_simulated(monkeypatch):
         assert (c.metrics is None) == (c.status == "unstable")
 
 
+def test_degrees_past_the_canceller_limit_are_skipped_not_fatal():
+    # Example 2 has three zeros: v = 25 each is 25**3 = 15625 products of terms, more than
+    # partial_cancel accepts; the default v_values contain 25, so the search must skip it
+    from fracapprox.exact.cancellation import MAX_CANCELLER_TERMS
+
+    G = fa.plants.example2()
+    assert 25 ** 3 > MAX_CANCELLER_TERMS
+    with pytest.raises(ValueError, match="MAX_CANCELLER_TERMS"):
+        fa.partial_cancel(G, 25)
+    d = fa.design(G, "pd", v_values=(2, 25), maxfev=2, polish_maxfev=0, dissimilar=False)
+    big = [c for c in d.history if c.v == (25, 25, 25)]
+    assert big and all(c.status == "skipped" and c.metrics is None for c in big)
+    assert d.v == (2, 2, 2)
+
+
 def test_all_unstable_raises():
     G = fa.plants.example1()
     with pytest.raises(ValueError, match="unstable"):
@@ -256,7 +271,7 @@ def test_step_metrics_closed_form():
     H = 12.0
     t, uni = time_grid(H)
     y = 1 - np.exp(-t)
-    u = 2 * np.exp(-3 * t)  # peak over t >= 0.01 s is u(0.01)
+    u = 2 * np.exp(-3 * t)  # peak over t >= H/6000 = 0.002 s (the window start) is u(0.002)
     m = step_metrics(t, y, u, uni)
     assert m["itae"] == pytest.approx(1 - (1 + H) * math.exp(-H), rel=1e-4)
     assert m["iae"] == pytest.approx(1 - math.exp(-H), rel=1e-4)
@@ -264,8 +279,8 @@ def test_step_metrics_closed_form():
         m["itae_error"] + 1e-12)
     assert m["settling_time"] == pytest.approx(math.log(50), rel=1e-4)
     assert m["undershoot"] == 0 and m["overshoot"] == 0
-    assert m["peak_u"] == pytest.approx(2 * math.exp(-0.03), rel=1e-12)
-    assert m["peak_u_time"] == 0.01  # u decreases: the peak is at the window edge
+    assert m["peak_u"] == pytest.approx(2 * math.exp(-3 * 0.002), rel=1e-12)
+    assert m["peak_u_time"] == pytest.approx(0.002, rel=1e-15)  # u decreases: window edge
     m3 = step_metrics(t, y, t * np.exp(-t), uni)  # t e^-t peaks at t = 1 (on the grid)
     assert m3["peak_u_time"] == pytest.approx(1.0, abs=1e-12)
     assert m3["peak_u"] == pytest.approx(math.exp(-1), rel=1e-12)
@@ -496,7 +511,8 @@ def test_refine_extrema_closed_form():
     assert m["undershoot"] < 0.02 - 1e-4  # the sampled value misses the true minimum
     refine_extrema(resp, t, r.y, r.u, m)
     assert m["undershoot"] == pytest.approx(0.02, abs=2e-6)
-    assert m["overshoot"] == 0 and m["peak_u"] == pytest.approx(2 * math.exp(-0.03), rel=1e-12)
+    assert m["overshoot"] == 0 and m["peak_u"] == pytest.approx(2 * math.exp(-3 * 0.002),
+                                                                 rel=1e-12)
 
 
 def test_undershoot_bound_holds_between_samples():

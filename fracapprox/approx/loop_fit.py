@@ -53,6 +53,7 @@ from .loop_weight import (
 )
 from .relocate import initial_poles, relocate_poles
 from .result import Approximation, ApproximationError, approximation_error
+from .u_window import u_window_start
 
 __all__ = ["loop_weighted_fit", "LoopFitError", "OUTPUTS", "LOOP_NORMS"]
 
@@ -226,7 +227,8 @@ def _pipeline(poles, u_scale, norm, iterations, degrees, history, consts, rnd, v
     return best
 
 
-def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float = DEFAULT_U_T_MIN,
+def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
+                      u_t_min: float | None = DEFAULT_U_T_MIN,
                       norm: str = "auto", band=None, iterations: int = 2, widen: float = 3.0,
                       vf_iterations: int = 10, lawson_iterations: int = 20,
                       horizon: float | None = None, target: float | None = None
@@ -243,8 +245,9 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
         Plant and controller of the loop ``r -> C2 -> C1 -> G -> y``.
     outputs : tuple of {"y", "u"}
         Outputs whose errors are minimised (the largest of their certified bounds).
-    u_t_min : float
-        Start (s) of the window after which ``u`` is judged.
+    u_t_min : float, optional
+        Start (s) of the window after which ``u`` is judged; default the loop's own
+        ``U_T_MIN_CROSSOVER / wc`` (:mod:`fracapprox.approx.u_window`).
     norm : {"auto", "l1", "minimax"}
         Weighted L1 of ``eps`` (the bound itself) or weighted minimax; ``"auto"``
         (default): both, the one with the smaller certified bound kept (step 5).
@@ -285,12 +288,12 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
         raise TypeError("loop-weighted fits need the exact canceller C1 as a FracTF "
                         f"(its asymptote fixes the relative degree), got {type(C1).__name__}")
     G, C2 = check_loop(loop)
-    u_t_min = float(u_t_min)
+    u_t_min = None if u_t_min is None else float(u_t_min)
     if horizon is not None:
         horizon = float(horizon)
         if not (np.isfinite(horizon) and horizon > 0):
             raise ValueError(f"horizon must be a positive time in seconds, got {horizon!r}")
-    if not (np.isfinite(u_t_min) and u_t_min > 0):
+    if u_t_min is not None and not (np.isfinite(u_t_min) and u_t_min > 0):
         raise ValueError(f"u_t_min must be a positive time in seconds, got {u_t_min!r}")
     if target is not None and not (isinstance(target, (int, float)) and np.isfinite(target)
                                    and target > 0):
@@ -307,6 +310,8 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS, u_t_min: float =
         raise ValueError(f"order must be >= {math.floor(rho)} (the relative degree the fit "
                          f"takes from C1, whose relative degree is {rho}), got {n}")
     ld = LoopData(G, C2, C1)
+    if u_t_min is None:  # the loop's own window, as fracapprox.compare's default
+        u_t_min = u_window_start(ld.wc)
     w_all, fit, dlnw = _grid(ld.wc, u_t_min, "u" in outputs)
     s_all = 1j * w_all
     h_all = np.asarray(C1(s_all), dtype=complex)

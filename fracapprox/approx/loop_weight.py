@@ -52,14 +52,15 @@ import numpy as np
 from ..exact.fractf import frac
 from .log_quadrature import LogIntegral, log_integral
 from .step_split import SPLIT_ORDER, split_bound, u_split
+from .u_window import u_window_start
 
 __all__ = ["LoopData", "LoopErrorBound", "loop_error_bound", "u_error_bound",
-           "crossover_frequency",
-           "DEFAULT_U_T_MIN"]
+           "crossover_frequency", "DEFAULT_U_T_MIN"]
 
-#: Start of the window after which ``u`` is judged (s); equal to ``fracapprox.compare.U_T_MIN``
-#: (a test checks it), so that a fit and its comparison use the same window by default.
-DEFAULT_U_T_MIN = 0.01
+#: Start of the window after which ``u`` is judged: ``None`` means the loop's own
+#: ``U_T_MIN_CROSSOVER / wc`` (:mod:`fracapprox.approx.u_window`, the rule of
+#: :func:`fracapprox.compare`), so that a fit and its comparison use the same window by default.
+DEFAULT_U_T_MIN = None
 #: Quadrature range of the bound: decades either side of the crossover frequency, widened
 #: (by ``_WIDEN_STEP`` decades up to ``_MAX_DECADES``) until both tails are power laws.
 _DECADES, _WIDEN_STEP, _MAX_DECADES = 6.0, 3.0, 15.0
@@ -226,13 +227,9 @@ class LoopErrorBound:
 
 
 def _hf_limit(loop: LoopData, approx) -> float:
-    """``dT(inf) = T_a(inf) - T(inf)``, exactly, from the asymptotes (0 unless a loop is
-    biproper).
-
-    ``C2 G ~ k2 s^-r2`` (integer order), ``C1 ~ k1 s^-rho``, ``C1a -> d`` (its direct term):
-    ``L_a(inf) = k2 d`` if ``r2 = 0`` (else 0) and ``L(inf) = k2 k1`` if ``r2 + rho = 0``
-    (0 above, ``T -> 1`` below); ``T = L / (1 + L)``.
-    """
+    """``dT(inf) = T_a(inf) - T(inf)`` from the asymptotes ``C2 G ~ k2 s^-r2``, ``C1 ~ k1
+    s^-rho``, ``C1a -> d``: ``L_a(inf) = k2 d`` if ``r2 = 0`` (else 0), ``L(inf) = k2 k1`` if
+    ``r2 + rho = 0`` (0 above, ``T -> 1`` below); ``T = L / (1 + L)``."""
     d = getattr(approx, "direct", None)
     c2g = loop._C2G
     r2 = float(c2g.relative_degree)
@@ -332,7 +329,7 @@ def u_error_bound(loop: LoopData, approx, u_t_min: float, w_lo: float, w_hi: flo
     return u, float(np.real(c)), parts
 
 
-def loop_error_bound(loop: LoopData, approx, *, u_t_min: float = DEFAULT_U_T_MIN,
+def loop_error_bound(loop: LoopData, approx, *, u_t_min: float | None = DEFAULT_U_T_MIN,
                      rtol: float = BOUND_RTOL, with_u: bool = True,
                      split: bool = True, horizon: float | None = None) -> LoopErrorBound:
     """Step-error bounds of the loop with ``approx`` in place of ``C1`` (module docstring).
@@ -343,8 +340,10 @@ def loop_error_bound(loop: LoopData, approx, *, u_t_min: float = DEFAULT_U_T_MIN
         The exact loop.
     approx : callable
         The approximant ``C1a(s)`` (an :class:`~fracapprox.Approximation`).
-    u_t_min : float
-        Start (s) of the window over which ``u`` is bounded.
+    u_t_min : float, optional
+        Start (s) of the window over which ``u`` is bounded. Default
+        ``U_T_MIN_CROSSOVER / loop.wc`` (:func:`fracapprox.approx.u_window.u_window_start`:
+        0.00998 s on Example 1; ``L(s/k)`` gets ``u_t_min / k``).
     rtol : float
         Relative accuracy of the quadrature (its error estimate is added to the bound).
     with_u : bool
@@ -362,6 +361,8 @@ def loop_error_bound(loop: LoopData, approx, *, u_t_min: float = DEFAULT_U_T_MIN
     checks it (Matignon's theorem for the exact loop, python-control poles for the
     approximated one) before calling this function.
     """
+    if u_t_min is None:
+        u_t_min = u_window_start(loop.wc)
     dc = loop.dc_error(approx)
     # a biproper loop (L(inf) finite): dT -> d_inf, whose L1 integral diverges; the part
     # h = d_inf s / (s + wc) (step response d_inf exp(-wc t), at most |d_inf|) is split off

@@ -37,7 +37,8 @@ DEFAULT_CONSTRAINTS = {"undershoot": 0.01, "overshoot": None, "peak_u": None,
 #: Penalty weight relative to the starting design's objective (10: a 10 % relative violation
 #: costs as much as the whole starting objective, so feasible regions dominate quickly).
 PENALTY_FACTOR = 10.0
-#: Floors of the relative-violation scales (a bound of 0 still gives a finite scale).
+#: Floors of the relative-violation scales (a bound of 0 still gives a finite scale); the
+#: settling-time floor is a fraction of the horizon (a time of the design's own scale).
 _FLOORS = {"undershoot": 1e-3, "overshoot": 1e-3, "peak_u": 1e-9, "settling_time": 1e-9,
            "phase_margin": 1.0}
 #: FOPID orders are rounded to multiples of 1/N_o, N_o >= this (see module docstring).
@@ -69,7 +70,9 @@ PROMOTE = 3
 #: Nelder-Mead evaluations of the final polish on the fine grid (after the coarse polish),
 #: from a simplex this fraction of the search's (the coarse optimum is within a few 0.1 % of
 #: the fine one; the full factor-3 simplex would leave it): 0.02 -> steps of ~2 % in each gain.
-FINE_POLISH_MAXFEV = 24
+#: 60: Example 1's optimum lies on the undershoot bound, where the simplex creeps; 24 stopped
+#: at ITAE 28.3752, 9x the quadrature estimate above 0.1.0's 28.3718; 60 reach 28.3719.
+FINE_POLISH_MAXFEV = 60
 FINE_SIMPLEX_SCALE = 0.02
 
 
@@ -82,7 +85,9 @@ class Candidate:
     """One evaluated candidate of a search (an entry of :attr:`Design.history`).
 
     ``status`` is ``"ok"``, ``"unstable"`` (rejected by the exact stability test,
-    not simulated), ``"skipped"`` (Matignon degree above ``max_degree``) or
+    not simulated), ``"skipped"`` (Matignon degree above ``max_degree``, or more than
+    ``MAX_CANCELLER_TERMS`` products of canceller terms, which
+    :func:`fracapprox.partial_cancel` refuses) or
     ``"improper"`` (``U(s)/s`` improper, e.g. a FOPID with ``mu > 2 - 1/v``: ``u``
     would contain derivatives of impulses; rejected).
     ``value`` is the penalised objective (``inf`` unless ``status == "ok"``).

@@ -16,13 +16,16 @@ Method
   A stable one gets its exact step response ``y`` and control effort ``u``
   on :func:`fracapprox.tuning.objectives.time_grid` (``[0, horizon]``) and the
   metrics of :mod:`fracapprox.tuning.objectives` (ITAE, IAE, undershoot,
-  overshoot, 2 % settling time, peak ``|u|`` over ``t >= 0.01 s``, ``inf``
+  overshoot, 2 % settling time, peak ``|u|`` over ``t >= horizon / 6000`` (0.01 s
+  on Example 1's 60 s), ``inf``
   with an impulse in ``u``); the extrema (undershoot, overshoot, peak ``u``)
   of fractional loops are refined between samples
   (:func:`fracapprox.tuning.objectives.refine_extrema`) so that a bound holds
   between grid points too.
   Candidates whose Matignon polynomial would exceed ``max_degree`` in ``w``
-  (large ``lcm(v_i)``) are skipped (recorded in the history).
+  (large ``lcm(v_i)``), or whose canceller would have more than
+  ``MAX_CANCELLER_TERMS`` products of terms (``prod(v_i)``, e.g. ``v = 25`` for each
+  of Example 2's three zeros), are skipped (recorded in the history).
 * **Constraints** (``constraints=``): ``undershoot`` (default 0.01),
   ``overshoot``, ``peak_u``, ``settling_time``, ``phase_margin`` (degrees,
   :func:`fracapprox.margins` of ``L = C2 C1 G``). They enter the search as
@@ -58,7 +61,7 @@ Method
   half the inversions). Then the best coarse candidates of ``PROMOTE = 3``
   distinct degree tuples are re-evaluated on the fine grid of
   :func:`~fracapprox.tuning.objectives.time_grid`, and the best of those is polished
-  there (``FINE_POLISH_MAXFEV = 24`` Nelder-Mead evaluations, at most
+  there (``FINE_POLISH_MAXFEV = 60`` Nelder-Mead evaluations, at most
   ``polish_maxfev``, from a simplex ``FINE_SIMPLEX_SCALE = 0.02`` times the search's,
   started at the best penalised value so that a coarse optimum on an active bound is
   moved back inside it rather than lost). The returned design, its metrics and its
@@ -86,6 +89,7 @@ import numpy as np
 
 from ..approx._blas import single_thread_blas
 from ..exact.cancellation import _check_v
+from ..exact.matignon import warm_roots
 from ..validation.reporting import Reporter, check_progress
 from .candidates import (
     DEFAULT_V_VALUES,
@@ -136,7 +140,11 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
         (deg, lower bound); ``None`` for no bound.
     horizon : float, optional
         Time window ``[0, horizon]`` of the metrics (s). Default: the paper's
-        (60 s for Example 1, 10 s for Example 2); required for other plants.
+        (60 s for Example 1, 10 s for Example 2); required for other plants. It is
+        the design's time scale: every time of the evaluation grid, the peak-effort
+        window (``horizon / 6000``) and the settling-time floor are fractions of it
+        (:mod:`fracapprox.tuning.objectives`), so the plant ``G(s/k)`` with the
+        horizon ``horizon / k`` gives the same design with times divided by ``k``.
     start : dict, optional
         Starting controller parameters (default: the paper's ``C2`` for its
         plants; required otherwise). Missing ``ki`` defaults to ``kp/100``,
@@ -199,7 +207,9 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     v0 = vfix or ((paper[0],) * len(zeros) if paper else (vals[len(vals) // 2],) * len(zeros))
 
     ev = _Evaluator(H, zeros, controller, objective, cons, hz, max_degree, None)
-    with single_thread_blas():  # small dense algebra throughout (fracapprox.approx._blas)
+    # small dense algebra throughout (fracapprox.approx._blas); each candidate's Matignon roots
+    # start the next one's (certified Aberth iteration, else the companion matrix)
+    with single_thread_blas(), warm_roots():
         c0 = ev.evaluate(v0, st)
         ref = objective_value(c0.metrics, objective, hz) if c0.status == "ok" else math.nan
         ev.weight = PENALTY_FACTOR * (ref if math.isfinite(ref) and ref > 0 else hz)
