@@ -46,6 +46,18 @@ def test_readme_is_a_short_guide_without_issue_numbers_or_outside_paths():
         assert heading in lines, heading
 
 
+def test_user_docs_speak_of_the_package_not_of_its_work_items():
+    # docs/ pages and the benchmarks' guide are user docs too: no work items, no paths
+    # outside the repository
+    pages = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "benchmarks" / "README.md"]
+    assert len(pages) > 5
+    for page in pages:
+        text = page.read_text(encoding="utf-8")
+        assert not re.search(r"\bissues?\b", text, re.I), page.name
+        for outside in ("/tmp/", "/work/", "shared/notes"):
+            assert outside not in text, (page.name, outside)
+
+
 def _console(line: str, tmp_path: Path) -> None:
     from fracapprox.cli import main
 
