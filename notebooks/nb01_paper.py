@@ -62,7 +62,7 @@ def run(example, v, kp, kd, n=N_T):
     t = np.linspace(0.0, T_END[example], n)
     r = loop.step(t)
     info = fa.step_info(r.t, r.y, final_value=1.0)
-    peak_u, t_u = fa.peak_effort(r.t, r.u)
+    peak_u, t_u = fa.peak_effort(r.t, r.u, t_min=0.01)  # the paper's window, as in its table
     k10 = int(np.argmax(r.y >= 0.1))  # the initial phase: before y first reaches 10 %
     case.update(t=r.t, y=r.y, u=r.u, info=info, peak_u=peak_u, peak_u_time=t_u,
                 initial_undershoot=max(0.0, -float(r.y[:k10 + 1].min())),
@@ -262,7 +262,7 @@ they have no step response to show; the stable plain PD of Fig. 4 shows the unde
 
 With the ideal PD and the canceller, `U(s) = C / (1 + C G) ~ s^(1/v)` at infinity, so
 `u(t) ~ t^(-1/v)` is unbounded at `t = 0+`; the peak is taken over `t >= 0.01 s`
-(`fa.peak_effort`), and the time axis is logarithmic.
+(`fa.peak_effort(..., t_min=0.01)`, the window of the paper's table), and the time axis is logarithmic.
 """),
 ("code", r"""
 fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))

@@ -158,7 +158,7 @@ for name, case in CANCELLERS.items():
 for name, rows in canceller_rows.items():
     fits = [r for r in rows if r["method"] in FITS]
     assert all(r["stable"] and r["loop_stable"] for r in fits), name
-    # a closed-loop error below 1e-3 with at most 16 states (optimal), as issue 5 requires
+    # a closed-loop error below 1e-3 with at most 16 states (optimal)
     best = min(r["err_y"] for r in fits if r["method"] == "optimal" and r["states"] <= 16)
     assert best < 1e-3, (name, best)
     # the closed-loop error shrinks with the frequency error (optimal fits)
