@@ -139,3 +139,23 @@ def test_step_info_window_of_a_system_without_poles_is_scale_invariant(k):
     i0, ik = fa.step_info(T(1.0)), fa.step_info(T(k))
     for key in ("rise_time", "settling_time", "peak_time"):
         assert ik[key] * k == pytest.approx(i0[key], rel=1e-9), key
+
+
+@pytest.mark.parametrize("k", [1e-6, 1.0, 1e6])
+def test_loop_scale_without_gain_crossover_is_the_loops_own(k):
+    # |L| < 1 everywhere (a small PD, no integrator): the loop's scale is the peak of |T S|,
+    # found on the margins scan range (set by the loop's corners), not on a fixed
+    # 1e-6..1e8 rad/s grid
+    from fracapprox.approx.loop_weight import LoopData, crossover_frequency
+
+    G0 = (1 - fa.s / 2) / (fa.s + 1) ** 2  # no integrator: |L(0)| = 0.1
+    C10, _ = fa.partial_cancel(G0, 4)
+    C20 = fa.pid(0.1, kd=0.01)
+    G, C2, C1 = scaled(G0, k), scaled(C20, k), scaled(C10, k)
+    assert crossover_frequency(C2 * C1 * G) is None
+    ld = LoopData(G, C2, C1)
+    assert np.isfinite(ld.wc) and ld.wc > 0
+    # (|T S| of this loop is largest at DC, so wc is the low edge of the scan: a fixed grid
+    # put it at 1e-6 rad/s for every k)
+    ref = LoopData(G0, C20, C10).wc
+    assert ld.wc / k == pytest.approx(ref, rel=1e-10)

@@ -112,15 +112,18 @@ class LoopData:
     G, C2, C1 : FracTF
     wc : float
         Highest gain-crossover frequency of ``L = C2 C1 G`` (the loop's frequency
-        scale; if ``|L|`` never crosses 1, the frequency of the largest ``|T S|``).
+        scale; if ``|L|`` never crosses 1, the frequency of the largest ``|T S|`` on the
+        scan range of :func:`fracapprox.margins`, set by the loop's own corner frequencies).
     """
 
     def __init__(self, G, C2, C1):
         self.G, self.C2, self.C1 = frac(G), frac(C2), frac(C1)
         self._C2G = self.C2 * self.G
         wc = crossover_frequency(self._C2G * self.C1)
-        if wc is None:
-            w = np.geomspace(1e-6, 1e8, 2000)
+        if wc is None:  # |L| never crosses 1: the scan range of margins, the loop's own
+            from ..exact.loop_margins import _default_range
+
+            w = np.geomspace(*_default_range(self._C2G * self.C1), 2000)
             wc = float(w[np.argmax(np.abs(self.sensitivity_weights(w)[0]))])
         self.wc = float(wc)
         #: states of C2 G (the approximated loop has these plus the approximant's)
