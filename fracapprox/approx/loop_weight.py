@@ -122,7 +122,6 @@ class LoopData:
         wc = crossover_frequency(self._C2G * self.C1)
         if wc is None:  # |L| never crosses 1: the scan range of margins, the loop's own
             from ..exact.loop_margins import _default_range
-
             w = np.geomspace(*_default_range(self._C2G * self.C1), 2000)
             wc = float(w[np.argmax(np.abs(self.sensitivity_weights(w)[0]))])
         self.wc = float(wc)
