@@ -69,7 +69,8 @@ def test_aberth_from_a_nearby_polynomial_finds_every_root():
     start = roots * (1 + 1e-3 * rng.standard_normal(roots.size))  # the previous candidate's
     got = aberth_from(c, start)
     assert got is not None and got.size == c.size - 1
-    ref = np.array([complex(r) for r in mpmath.polyroots(c.tolist(), maxsteps=200, extraprec=200)])
+    ref = np.array([complex(r) for r in mpmath.polyroots(c[::-1].tolist(), maxsteps=200,
+                                                         extraprec=200, asc=True)])
     d = np.abs(got[:, None] - ref[None, :])
     assert np.all(d.min(axis=1) <= 1e-9 * np.abs(got))  # each found root is a true root
     assert np.all(d.min(axis=0) <= 1e-9 * np.abs(ref))  # and every true root is found
