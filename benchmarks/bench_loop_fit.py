@@ -47,6 +47,8 @@ from fracapprox.validation.comparison import default_u_t_min  # noqa: E402
 from fracapprox.validation.order import loop_band  # noqa: E402
 
 RESULTS = pathlib.Path(__file__).resolve().parent / "results"
+#: run_all.py hang guard (s): about 15 min on a quiet 2-core machine, twice that when loaded.
+HANG_GUARD_S = 3600
 TOLS = (1e-3, 1e-4)
 MAX_ORDER = {"band": 15, "loop-y": 12, "loop-yu": 13, "oustaloup": 3}
 #: First order tried by the loop sweeps (below it the loops need more; saves fits).
