@@ -15,7 +15,6 @@ Run: ``python benchmarks/bench_accuracy.py [--quick]`` (``--quick``: 40 cases).
 
 from __future__ import annotations
 
-import csv
 import os
 import pathlib
 import sys
@@ -25,6 +24,7 @@ import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[0] / "tests"))
+from _results import write_csv  # noqa: E402 (benchmarks/_results.py)
 from accuracy_cases import KINDS, cases, fracapprox_step, integer_case, reference  # noqa: E402
 
 import fracapprox as fa  # noqa: E402
@@ -59,12 +59,7 @@ def main() -> None:
                 rows.append({"kind": c.kind, "case": i, "k": c.k, "t": tt,
                              "error": abs(yy - yr), "estimate": e})
     rows += _integer_rows(np.random.default_rng(5))
-    out = HERE / "results" / "bench_accuracy.csv"
-    out.parent.mkdir(exist_ok=True)
-    with out.open("w", newline="") as f:
-        wr = csv.DictWriter(f, fieldnames=list(rows[0]))
-        wr.writeheader()
-        wr.writerows(rows)
+    write_csv("bench_accuracy.csv", rows)
     print(f"{N_CASES} fractional systems ({discarded} points discarded: Talbot degrees "
           f"disagree), {N_INTEGER} integer-order systems; {time.perf_counter() - t0:.0f} s\n")
     print("| kind | points | worst error | min estimate/error |"

@@ -11,7 +11,6 @@ estimate, smallest estimate / true error over the sampled times) and writes
 
 from __future__ import annotations
 
-import csv
 import pathlib
 import sys
 
@@ -19,6 +18,7 @@ import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[0] / "tests"))
+from _results import write_csv  # noqa: E402 (benchmarks/_results.py)
 from mpref import foh_response  # noqa: E402
 
 import fracapprox as fa  # noqa: E402
@@ -74,12 +74,7 @@ def main() -> None:
     worst = min(r["min_estimate_over_true"] for r in rows)
     print(f"\n{len(rows)} cases; smallest estimate / true error: {worst:.3g} "
           f"({'a bound everywhere' if worst >= 1 else 'UNDER-REPORTED'})")
-    out = HERE / "results" / "bench_forced_accuracy.csv"
-    out.parent.mkdir(exist_ok=True)
-    with out.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv("bench_forced_accuracy.csv", rows)
 
 
 if __name__ == "__main__":

@@ -24,20 +24,20 @@ T1 = np.linspace(0, 40, 4001)
 T2 = np.linspace(0, 6, 6001)
 
 
+def _paper_loop(G, C2, v, t):
+    """``(G, C2, C1, exact closed-loop step on t)`` of a paper loop with canceller degree v."""
+    C1 = fa.partial_cancel(G, v)[0]
+    return G, C2, C1, fa.closed_loop(G, fa.frac(C2) * C1).step(t)
+
+
 @pytest.fixture(scope="module")
 def ex1():
-    G = fa.plants.example1()
-    C2 = fa.pid(0.1, kd=0.5)
-    C1 = fa.partial_cancel(G, 20)[0]
-    return G, C2, C1, fa.closed_loop(G, fa.frac(C2) * C1).step(T1)
+    return _paper_loop(fa.plants.example1(), fa.pid(0.1, kd=0.5), 20, T1)
 
 
 @pytest.fixture(scope="module")
 def ex2():
-    G = fa.plants.example2()
-    C2 = fa.pid(5, kd=2)
-    C1 = fa.partial_cancel(G, 5)[0]
-    return G, C2, C1, fa.closed_loop(G, fa.frac(C2) * C1).step(T2)
+    return _paper_loop(fa.plants.example2(), fa.pid(5, kd=2), 5, T2)
 
 
 def _fit(loop, n, t, outputs=("y",)):
