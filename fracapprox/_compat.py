@@ -23,7 +23,7 @@ OLD_MODULES = {
     "export": ("realize.sections", "realize.files", "realize.ccode"),
     "fracpoly": ("exact.fracpoly",),
     "fractf": ("exact.fractf",),
-    "improper": ("realize.improper_factors", "realize.controller"),
+    "improper": ("approx.improper_factors", "realize.controller"),
     "interconnect": ("exact.interconnect",),
     "invlap": ("responses.contours", "responses.pole_subtraction"),
     "objectives": ("tuning.objectives",),

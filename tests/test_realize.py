@@ -181,7 +181,7 @@ class _PR:
 
 
 def test_times_polynomial_matches_direct_product():
-    from fracapprox.realize.improper_factors import times_polynomial
+    from fracapprox.approx.improper_factors import times_polynomial
 
     p = np.array([-1.0, -20.0, -3.0 + 4.0j, -3.0 - 4.0j])
     r = np.array([1.0, -2.0, 0.5 + 1.0j, 0.5 - 1.0j])
@@ -286,7 +286,7 @@ def test_to_ss_improper_without_tau_raises():
 
 def test_plant_cascade_matches_exact_example_plants():
     import fracapprox as fa
-    from fracapprox.realize.improper_factors import plant_ss
+    from fracapprox.approx.improper_factors import plant_ss
 
     for G, rtol in ((fa.plants.example1(), 1e-11), (fa.plants.example2(), 1e-8)):
         sys = plant_ss(G)
@@ -396,7 +396,7 @@ def test_plant_ss_biproper_and_repeated_poles(num, den):
     # these proper plants raised "could not pair numerator factors (improper plant)", or were
     # realised with a 7e-6 error (triple pole); reference: numpy polyval of the coefficients
     import fracapprox as fa
-    from fracapprox.realize.improper_factors import plant_ss
+    from fracapprox.approx.improper_factors import plant_ss
 
     sys = plant_ss(fa.FracTF(num, den))
     assert sys.nstates == len(den) - 1

@@ -35,9 +35,15 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from ..approx.improper_factors import (
+    _num_den,
+    approximant_ss,
+    plant_ss,
+    split_c2,
+    times_polynomial,
+)
 from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError
-from .improper_factors import _num_den, approximant_ss, plant_ss, times_polynomial
 
 __all__ = [
     "TAU_FACTOR",
@@ -138,12 +144,6 @@ def _default_tau(approx, A: np.ndarray) -> float:
     fastest = np.max(np.abs(np.linalg.eigvals(A))) if A.size else 1.0
     return 1.0 / (TAU_FACTOR * fastest)
 
-
-def split_c2(C2) -> tuple[np.ndarray, control.StateSpace]:
-    """``C2 = N2 / D2`` (integer order) as (N2 coefficients, state space of ``1 / D2``)."""
-    num, den = _num_den(C2)
-    den = np.trim_zeros(den, "f")
-    return np.trim_zeros(num, "f"), control.tf2ss(control.tf([1.0], den))
 
 
 def realize_controller(

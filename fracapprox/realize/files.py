@@ -20,11 +20,11 @@ import scipy.io
 import scipy.signal
 
 from .._version import __version__
+from ..approx.improper_factors import approximant_ss, check_finite_ss
 from ..exact.fractf import FracTF
 from ..exceptions import FracApproxError
 from .exact_files import read_fractf, save_fractf
 from .file_checks import FileFields
-from .improper_factors import approximant_ss, check_finite_ss
 from .matlab_files import is_plain_mat, read_matlab_ss
 from .sections import to_sos
 

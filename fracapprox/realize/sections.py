@@ -16,8 +16,8 @@ import control
 import numpy as np
 import scipy.signal
 
+from ..approx.improper_factors import check_finite_ss
 from ..exceptions import AccuracyWarning, FracApproxError
-from .improper_factors import check_finite_ss
 
 __all__ = ["to_sos", "SOS_RTOL"]
 

@@ -9,7 +9,7 @@ feedback. :func:`compare` builds
 * the **approximated** loop with ``C1`` replaced by its integer-order
   approximant realised in state space (``approx.ss(form)``), the plant
   realised as a cascade of first/second-order sections and the ideal PD
-  folded into the realisation exactly (``fracapprox.realize.improper_factors``): python-control
+  folded into the realisation exactly (``fracapprox.approx.improper_factors``): python-control
   ``feedback`` and ``forced_response`` (matrix exponential, exact for a step),
   never a numerical inverse Laplace transform.
 
@@ -26,19 +26,19 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass, field
 
-import control
 import numpy as np
 
-from ..approx._blas import single_thread_blas
+from ..approx.improper_factors import approximant_ss
+from ..approx.loop_sim import ApproximatedLoop, approximated_loop
+from ..approx.loop_sim import step_on_grid as _step
 from ..approx.u_window import (
     U_T_MIN_CROSSOVER,
     U_T_MIN_FRACTION,
     default_u_t_min,
     highest_crossover,
 )
-from ..exact.fractf import FracTF, frac
-from ..exceptions import ImproperSystemError, NotIntegerOrderError, UnstableFitWarning
-from ..realize.controller import approximant_ss, plant_ss, split_c2, times_polynomial
+from ..exact.fractf import frac
+from ..exceptions import UnstableFitWarning
 
 __all__ = ["Comparison", "compare", "approximated_loop", "ApproximatedLoop", "U_T_MIN",
            "U_T_MIN_CROSSOVER", "U_T_MIN_FRACTION", "default_u_t_min", "highest_crossover"]
@@ -46,112 +46,6 @@ __all__ = ["Comparison", "compare", "approximated_loop", "ApproximatedLoop", "U_
 #: Release 0.1.0's fixed start (s) of the u window; kept for reference (the default is now
 #: derived from the loop, :func:`default_u_t_min` of :mod:`fracapprox.approx.u_window`).
 U_T_MIN = 0.01
-
-
-@dataclass(frozen=True)
-class ApproximatedLoop:
-    """State-space loop with the approximated canceller (see :func:`approximated_loop`).
-
-    Attributes
-    ----------
-    L : control.StateSpace
-        Loop transfer ``C2 C1a G``.
-    T : control.StateSpace
-        Reference to output ``y``.
-    U : control.StateSpace
-        Proper part of reference to control effort ``u``.
-    u_remainder : numpy.ndarray
-        Polynomial part of ``U`` (descending; ``[c, 0]`` means ``c s``, i.e. a
-        step response ``c delta(t)``).
-    """
-
-    L: control.StateSpace
-    T: control.StateSpace
-    U: control.StateSpace
-    u_remainder: np.ndarray
-
-    @property
-    def poles(self) -> np.ndarray:
-        return np.asarray(self.T.poles())
-
-    @property
-    def is_stable(self) -> bool:
-        return bool(np.all(self.poles.real < 0))
-
-    @property
-    def u_impulse(self) -> float:
-        """Weight of the Dirac impulse in the step response of ``u`` at ``t = 0``."""
-        rem = np.trim_zeros(self.u_remainder, "f")
-        return float(rem[-2]) if rem.size == 2 else (0.0 if rem.size < 2 else float("nan"))
-
-
-#: (G, plant_ss(G)) of the last FracTF plant: choose_order compares one plant at every order,
-#: and its sections (roots, Newton polishing) cost a tenth of a comparison. FracTF is immutable.
-_LAST_PLANT: list = []
-
-
-def _plant_ss(G) -> control.StateSpace:
-    if _LAST_PLANT and _LAST_PLANT[0][0] is G:
-        return _LAST_PLANT[0][1]
-    g = plant_ss(G)
-    if isinstance(G, FracTF):
-        _LAST_PLANT[:] = [(G, g)]
-    return g
-
-
-def approximated_loop(G, C2, approx, *, form: str = "balanced") -> ApproximatedLoop:
-    """The python-control loop ``C2 * C1a * G`` with unity negative feedback.
-
-    Parameters
-    ----------
-    G : FracTF or control.TransferFunction
-        Integer-order, proper plant.
-    C2 : FracTF or control.TransferFunction
-        Integer-order controller (ideal PD allowed: its derivative is folded
-        exactly into the state space of ``C1a G``).
-    approx : Approximation or control.StateSpace
-        Integer-order approximant of the canceller ``C1``.
-    form : str
-        Realisation of the approximant (``"balanced"`` default).
-    """
-    if not frac(C2).is_integer_order:
-        raise NotIntegerOrderError(
-            "C2: compare() needs an integer-order C2 (PD/PID); for a FOPID, realise the whole "
-            "controller with fracapprox.realize_controller(C2, approx) and close the loop "
-            "with python-control (control.feedback)"
-        )
-    c1 = approximant_ss(approx, form=form)
-    g = _plant_ss(G)
-    n2, inv_d2 = split_c2(C2)
-    L, rem = times_polynomial(control.series(c1, g, inv_d2), n2)
-    if np.any(rem):
-        raise ImproperSystemError(
-            "C2 * C1a * G is improper: the plant does not have enough relative degree for the "
-            "derivative action of C2; add a derivative filter to C2 (pid(..., tau=...))"
-        )
-    T = control.feedback(L, 1)
-    S = control.feedback(control.ss([], [], [], [[1.0]]), L)
-    U, urem = times_polynomial(control.series(S, c1, inv_d2), n2)
-    return ApproximatedLoop(L, T, U, urem)
-
-
-def _step(sys: control.StateSpace, t: np.ndarray) -> np.ndarray:
-    """Unit step response on a uniform grid (python-control ``forced_response``)."""
-    dt = t[1] - t[0]
-    if not np.allclose(np.diff(t), dt, rtol=1e-9, atol=0):
-        raise ValueError(
-            "t: the approximated loop is simulated by python-control, which needs equally "
-            "spaced times, e.g. numpy.linspace(0, 40, 4001)"
-        )
-    x0 = 0.0
-    # forced_response steps through t with small products: one BLAS thread (approx/_blas.py)
-    with single_thread_blas():
-        if t[0] > 0:
-            # state at t[0] after a unit step applied at 0 (exact: constant input, expm)
-            r0 = control.forced_response(sys, T=[0.0, t[0]], U=[1.0, 1.0], return_x=True)
-            x0 = r0.states[:, -1]
-        r = control.forced_response(sys, T=t, U=np.ones_like(t), X0=x0)
-    return np.asarray(r.outputs, dtype=float).ravel()
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,8 @@ parameters ``C A^j B`` and ``D``). If ``H`` is strictly proper enough, the
 remainder vanishes and the fold is exact (:func:`times_polynomial`). Also here:
 the plant's state-space realisation (:func:`plant_ss`, factored into real
 sections) and the approximant's (:func:`approximant_ss`). The controller built
-from them is in :mod:`fracapprox.realize.controller`.
+from them is in :mod:`fracapprox.realize.controller`; the approximated loop in
+:mod:`fracapprox.approx.loop_sim`.
 """
 
 from __future__ import annotations
@@ -18,11 +19,11 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from ..approx.statespace import ss_from_pole_residue
 from ..exact.fractf import frac
 from ..exceptions import ImproperSystemError, NotIntegerOrderError
+from .statespace import ss_from_pole_residue
 
-__all__ = ["times_polynomial", "plant_ss", "approximant_ss", "check_finite_ss"]
+__all__ = ["times_polynomial", "plant_ss", "approximant_ss", "check_finite_ss", "split_c2"]
 
 
 def _desc(p) -> np.ndarray:
@@ -209,3 +210,8 @@ def approximant_ss(approx, form: str = "balanced", *, name: str = "approx") -> c
     )
 
 
+def split_c2(C2) -> tuple[np.ndarray, control.StateSpace]:
+    """``C2 = N2 / D2`` (integer order) as (N2 coefficients, state space of ``1 / D2``)."""
+    num, den = _num_den(C2)
+    den = np.trim_zeros(den, "f")
+    return np.trim_zeros(num, "f"), control.tf2ss(control.tf([1.0], den))
