@@ -120,7 +120,7 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
                 hf_bound: float | None = None, vf_iterations: int = 10,
                 lawson_iterations: int = 40, loop=None, outputs=("y", "u"),
                 u_t_min: float | None = DEFAULT_U_T_MIN, loop_norm: str = "auto",
-                loop_target: float | None = None,
+                loop_target: float | None = None, loop_polish="auto",
                 horizon: float | None = None) -> Approximation:
     """Integer-order approximation of ``H`` over a frequency band, with its error.
 
@@ -190,8 +190,14 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
     loop_target : float, optional
         Loop fits: stop trying rounds (norms, y/u balances) once the certified bound is
         ``<= loop_target`` (:func:`fracapprox.choose_order` passes ``tol``).
+    loop_polish : {"auto", True, False}
+        Loop fits: polish the fit in time, a minimax of the simulated step errors of the
+        loop (:mod:`fracapprox.approx.time_polish`; 10-70 s on the paper's loops);
+        ``"auto"`` (default) whenever ``G`` and ``C2`` are integer-order, ``False`` for
+        the frequency-domain fit alone. ``.info["polish"]`` records it.
     horizon : float, optional
-        Loop fits: judge the errors over ``0 <= t <= horizon`` (s) only; default all t.
+        Loop fits: judge the errors over ``0 <= t <= horizon`` (s) only; default all t
+        (the polish then samples ``[0, 4 pi / wc]``, ``wc`` the loop's crossover).
 
     Returns
     -------
@@ -239,6 +245,7 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
         _check_size(order, False)
         return loop_weighted_fit(H, order, loop, outputs=outputs, u_t_min=u_t_min,
                                  norm=loop_norm, horizon=horizon, target=loop_target,
+                                 polish=loop_polish,
                                  band=None if band is None else
                                  check_band(band), widen=_real_option(widen, "widen", 1.0),
                                  vf_iterations=check_order(vf_iterations, "vf_iterations", 0),

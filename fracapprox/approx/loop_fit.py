@@ -40,9 +40,9 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..exact.fractf import FracTF, frac
 from .convex import PoleBasis
-from .grid import ERROR_POINTS, check_order, log_grid
+from .grid import ERROR_POINTS, log_grid
+from .loop_args import LOOP_NORMS, OUTPUTS, check_fit_args
 from .loop_convex import LEAD_FLOOR, fit_loop_residues, mp_margin_deg
 from .loop_weight import (
     DEFAULT_U_T_MIN,
@@ -53,12 +53,11 @@ from .loop_weight import (
 )
 from .relocate import initial_poles, relocate_poles
 from .result import Approximation, ApproximationError, approximation_error
+from .time_polish import POLISH_PERIODS, polish_in_time
 from .u_window import u_window_start
 
-__all__ = ["loop_weighted_fit", "LoopFitError", "OUTPUTS", "LOOP_NORMS"]
+__all__ = ["loop_weighted_fit", "LoopFitError", "OUTPUTS", "LOOP_NORMS", "POLISH_PERIODS"]
 
-OUTPUTS = ("y", "u")
-LOOP_NORMS = ("auto", "l1", "minimax")
 #: Grid: points per decade, decades around the crossover, decades above 1/t_u for u,
 #: constraint-only decades beyond each end (and their density).
 _PPD, _DECADES, _U_DECADES, _EXT_DECADES, _EXT_PPD = 40, 4.0, 1.0, 3.0, 8
@@ -90,33 +89,6 @@ class LoopFitError(ApproximationError):
     bound_y: float = float("nan")
     bound_u: float = float("nan")
     bound: LoopErrorBound | None = field(default=None, repr=False)
-
-
-def _check_outputs(outputs) -> tuple[str, ...]:
-    if isinstance(outputs, str):
-        outputs = (outputs,)
-    try:
-        out = tuple(outputs)
-    except TypeError:
-        raise TypeError(f"outputs must be a tuple drawn from {OUTPUTS}, got {outputs!r}") from None
-    if not out or any(o not in OUTPUTS for o in out) or len(set(out)) != len(out):
-        raise ValueError(f"outputs must be a non-empty tuple drawn from {OUTPUTS} "
-                         f"(e.g. ('y',) for the output alone), got {outputs!r}")
-    return out
-
-
-def check_loop(loop) -> tuple[FracTF, FracTF]:
-    """``loop=(G, C2)``: plant and controller as FracTF, or a clear error."""
-    try:
-        G, C2 = loop
-    except (TypeError, ValueError):
-        raise TypeError(f"loop must be a pair (G, C2) of plant and controller, got "
-                        f"{loop!r}") from None
-    try:
-        return frac(G), frac(C2)
-    except TypeError as exc:
-        raise TypeError(f"loop: G and C2 must be FracTF or control.TransferFunction "
-                        f"({exc})") from None
 
 
 def _grid(wc: float, u_t_min: float, with_u: bool):
@@ -227,12 +199,29 @@ def _pipeline(poles, u_scale, norm, iterations, degrees, history, consts, rnd, v
     return best
 
 
+def _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min, iterations, target):
+    """Step 6: the polished model and its certified bound, or ``a`` if it did not help."""
+    span = horizon if horizon is not None else POLISH_PERIODS * 2 * np.pi / ld.wc
+    b, rec = polish_in_time(a, C1, G, C2, outputs=outputs, horizon=span, u_t_min=u_t_min,
+                            wc=ld.wc, iterations=iterations, target=target)
+    rec["bound_y_unpolished"], rec["bound_u_unpolished"] = bound.y, bound.u
+    if b is a or not rec["error"] < rec["start"]:
+        rec["kept"] = False
+        a.info["polish"] = rec
+        return a, bound
+    nb = loop_error_bound(ld, b, u_t_min=u_t_min, horizon=horizon, with_u="u" in outputs)
+    rec["kept"] = True
+    b.info.update(a.info)
+    b.info["polish"] = rec
+    return b, nb
+
+
 def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
                       u_t_min: float | None = DEFAULT_U_T_MIN,
                       norm: str = "auto", band=None, iterations: int = 2, widen: float = 3.0,
                       vf_iterations: int = 10, lawson_iterations: int = 20,
-                      horizon: float | None = None, target: float | None = None
-                      ) -> Approximation:
+                      horizon: float | None = None, target: float | None = None,
+                      polish="auto", polish_iterations: int = 100) -> Approximation:
     """Loop-weighted, stable, minimum-phase approximation of the canceller ``C1`` (module doc).
 
     Parameters
@@ -265,12 +254,22 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
     target : float, optional
         Stop the rounds of step 5 as soon as one's certified bound is ``<= target``
         (:func:`fracapprox.choose_order` passes its ``tol``); default: all rounds.
+    polish : {"auto", True, False}
+        Step 6: polish the chosen fit in time (:mod:`.time_polish`, a minimax of the
+        simulated step errors over ``[0, horizon]``, or ``[0, POLISH_PERIODS 2 pi / wc]``
+        without a horizon); ``"auto"`` (default) when ``G`` and ``C2`` are integer-order
+        (the loop can be simulated). The polished model is kept if its simulated error is
+        smaller; its certified bound is recomputed.
+    polish_iterations : int
+        Most LP steps of the polish.
 
     Returns
     -------
     Approximation
         ``method="loop"``; ``.error`` is a :class:`LoopFitError`; ``.info`` records the
-        grid, the norm, the outputs, the objective of every iterate and the fit time.
+        grid, the norm, the outputs, the objective of every iterate, the polish
+        (``info["polish"]``: sampled errors before and after, iterations, simulations, the
+        bounds of the unpolished fit) and the fit time.
 
     Raises
     ------
@@ -279,26 +278,8 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
         minimum-phase iterate (the SOCP infeasible for every iterate).
     """
     t_start = time.perf_counter()
-    outputs = _check_outputs(outputs)
-    if norm not in LOOP_NORMS:
-        raise ValueError(f"norm must be one of {LOOP_NORMS}, got {norm!r}")
-    n = check_order(order)
-    iterations = check_order(iterations, "iterations")
-    if not isinstance(C1, FracTF):
-        raise TypeError("loop-weighted fits need the exact canceller C1 as a FracTF "
-                        f"(its asymptote fixes the relative degree), got {type(C1).__name__}")
-    G, C2 = check_loop(loop)
-    u_t_min = None if u_t_min is None else float(u_t_min)
-    if horizon is not None:
-        horizon = float(horizon)
-        if not (np.isfinite(horizon) and horizon > 0):
-            raise ValueError(f"horizon must be a positive time in seconds, got {horizon!r}")
-    if u_t_min is not None and not (np.isfinite(u_t_min) and u_t_min > 0):
-        raise ValueError(f"u_t_min must be a positive time in seconds, got {u_t_min!r}")
-    if target is not None and not (isinstance(target, (int, float)) and np.isfinite(target)
-                                   and target > 0):
-        raise ValueError(f"target (loop_target) must be a positive error bound, got "
-                         f"{target!r}")
+    outputs, n, iterations, G, C2, u_t_min, horizon, target, polish = check_fit_args(
+        C1, order, loop, outputs, norm, iterations, u_t_min, horizon, target, polish)
     rho = Fraction(C1.relative_degree)
     if rho < 0:
         raise ValueError(f"C1 is improper (relative degree {rho}); loop-weighted fits "
@@ -368,22 +349,27 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
         raise ValueError(f"loop-weighted fit of order {n}: no stable minimum-phase iterate "
                          f"({history[-1] if history else 'no iterations'}); try another order")
     _, best, bound, best_round, _ = chosen
+    a = best[1]
+    a.info["relative_degree"] = best[3]
+    if polish is True or (polish == "auto" and G.is_integer_order and C2.is_integer_order):
+        a, bound = _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min,
+                           polish_iterations, target)
     if "u" not in outputs:  # the u bound of the chosen fit only, without the split (0.6 s):
         # y-only fits report the integration-by-parts bound; fa.step_error_bound splits
-        u, c, u_parts = u_error_bound(ld, best[1], u_t_min, float(bound.integral.omega[0]),
+        u, c, u_parts = u_error_bound(ld, a, u_t_min, float(bound.integral.omega[0]),
                                       float(bound.integral.omega[-1]), horizon=horizon,
                                       split=False)
         bound = replace(bound, u=u, u_impulse=c,
                         y_parts={**bound.y_parts, **{f"u_{k}": v for k, v in u_parts.items()}})
-    a = best[1]
     w_err = log_grid(band, ERROR_POINTS)
     base = approximation_error(a(1j * w_err), np.asarray(C1(1j * w_err)), w_err)
     a.error = LoopFitError(*(getattr(base, f) for f in ("max_db", "w_db", "max_deg", "w_deg",
                                                        "max_rel", "w_rel", "omega")),
                            bound_y=bound.y, bound_u=bound.u, bound=bound)
     a.info.update({"outputs": outputs, "norm": norm, "horizon": horizon, "u_t_min": u_t_min,
+                   "polish": a.info.get("polish"),
                    "loop_wc": ld.wc,
-                   "relative_degree": best[3], "grid_points": int(w_all.size),
+                   "grid_points": int(w_all.size),
                    "fit_range": (float(w_fit[0]), float(w_fit[-1])), "history": history,
                    "best_iteration": best[2], "best_round": best_round,
                    "fit_time_s": time.perf_counter() - t_start})

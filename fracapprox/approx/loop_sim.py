@@ -129,3 +129,33 @@ def step_on_grid(sys: control.StateSpace, t: np.ndarray) -> np.ndarray:
             x0 = r0.states[:, -1]
         r = control.forced_response(sys, T=t, U=np.ones_like(t), X0=x0)
     return np.asarray(r.outputs, dtype=float).ravel()
+
+
+#: Largest condition number of the eigenvector matrix for :func:`modal_step`.
+MODAL_COND = 1e8
+
+
+def modal_step(sys: control.StateSpace, t: np.ndarray) -> np.ndarray | None:
+    """Unit step response from the eigen-decomposition, or None if it is ill-conditioned.
+
+    ``y(t) = D + sum_i c_i b_i (exp(l_i t) - 1) / l_i`` with ``A = V diag(l) V^-1``,
+    ``c = C V``, ``b = V^-1 B`` (exact for distinct eigenvalues; ``t`` for ``l_i = 0``),
+    vectorised over ``t``: the loop fit's time-domain polish simulates the loop hundreds
+    of times. Returns None when ``cond(V) > MODAL_COND`` (near-defective ``A``); then use
+    :func:`step_on_grid`.
+    """
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    t = np.asarray(t, dtype=float)
+    if A.size == 0:
+        return np.full(t.shape, float(D[0, 0]))
+    lam, V = np.linalg.eig(A)
+    if not np.all(np.isfinite(lam)) or np.linalg.cond(V) > MODAL_COND:
+        return None
+    b = np.linalg.solve(V, B[:, 0].astype(complex))
+    c = C[0] @ V
+    g = c * b
+    zero = np.abs(lam) <= 1e-300
+    lam_safe = np.where(zero, 1.0, lam)
+    E = np.expm1(np.outer(t, lam_safe)) / lam_safe
+    E[:, zero] = t[:, None]
+    return float(D[0, 0]) + np.real(E @ g)

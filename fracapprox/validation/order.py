@@ -252,7 +252,7 @@ def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, o
                 warnings.simplefilter("ignore", UserWarning)
                 a = approximate(C1, order=n, band=band, loop=(G, C2), outputs=outputs,
                                 u_t_min=u_t_min, horizon=float(t[-1]),
-                                **{"loop_target": tol, **fit_options})
+                                **{"loop_target": tol, "loop_polish": False, **fit_options})
         except ValueError as exc:  # no stable minimum-phase fit at this order
             row = {"order": n, "bound_y": float("inf"), "bound_u": float("inf"),
                    "err_y": float("nan"), "err_u": float("nan"), "max_db": float("nan"),
