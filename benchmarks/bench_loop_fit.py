@@ -1,14 +1,18 @@
-"""Benchmark: states needed for a closed-loop step accuracy, band vs loop-weighted fit (issue 13).
+"""Benchmark: states needed for a closed-loop step accuracy, band vs loop-weighted fits.
 
 For each loop, the smallest order whose approximated loop (python-control simulation of
 ``.ss()``, :func:`fracapprox.compare`) is within 1e-3 and 1e-4 of the exact fractional
 step response over the window, for
 
 * ``band``: 0.1's ``approximate(C1, order=n, band=loop_band(...))`` (method "optimal");
-* ``loop-y``: ``approximate(C1, order=n, loop=(G, C2), outputs=("y",), horizon=t_end)``;
-* ``loop-yu``: the same with ``outputs=("y", "u")``, judged on y and on u after the
-  default window of :func:`fracapprox.compare` (passed to the fit as ``u_t_min``) (paper
-  loops at the nominal v only, Example 1 v = 20, Example 2 v = 5, and G3);
+* ``freq-y``: the frequency-domain loop fit alone, ``approximate(C1, order=n,
+  loop=(G, C2), outputs=("y",), horizon=t_end, loop_polish=False)``;
+* ``loop-y``: the default loop fit, ``approximate(C1, order=n, loop=(G, C2),
+  outputs=("y",), horizon=t_end)``: the frequency-domain fit polished in time;
+* ``freq-yu`` / ``loop-yu``: the same with ``outputs=("y", "u")``, judged on y and on u
+  after the default window of :func:`fracapprox.compare` (passed to the fit as
+  ``u_t_min``) (paper loops at the nominal v only, Example 1 v = 20, Example 2 v = 5,
+  and G3);
 * ``oustaloup``: term-wise Oustaloup (``method="oustaloup"``, N = 1, 2, ... on the loop
   band; states = (2N + 1) x fractional terms).
 
@@ -24,8 +28,9 @@ measured in this one run.
 Writes ``benchmarks/results/bench_loop_fit.csv`` and ``bench_loop_fit.md`` (the tables
 of ``docs/loop-weighted-fits.md``). ``--quick``: the nominal v of each paper example.
 
-Run: ``python benchmarks/bench_loop_fit.py`` (15 minutes on the 2 shared cores under a load of
-4; ``--table-only`` rebuilds the tables from the csv and reruns ``choose_order``).
+Run: ``python benchmarks/bench_loop_fit.py`` (about an hour on 2 cores: the polished
+fits take 10-120 s each; ``--table-only`` rebuilds the tables from the csv and reruns
+``choose_order``).
 """
 
 from __future__ import annotations
@@ -47,12 +52,13 @@ from fracapprox.validation.comparison import default_u_t_min  # noqa: E402
 from fracapprox.validation.order import loop_band  # noqa: E402
 
 RESULTS = pathlib.Path(__file__).resolve().parent / "results"
-#: run_all.py hang guard (s): about 15 min on a quiet 2-core machine, twice that when loaded.
-HANG_GUARD_S = 3600
+#: run_all.py hang guard (s): about an hour on a quiet 2-core machine.
+HANG_GUARD_S = 7200
 TOLS = (1e-3, 1e-4)
-MAX_ORDER = {"band": 15, "loop-y": 12, "loop-yu": 13, "oustaloup": 3}
-#: First order tried by the loop sweeps (below it the loops need more; saves fits).
-START = {}
+MAX_ORDER = {"band": 15, "freq-y": 12, "freq-yu": 13, "loop-y": 12, "loop-yu": 13,
+             "oustaloup": 3}
+#: First order tried by each sweep (y and u together need more states than y alone).
+START = {"oustaloup": 1, "freq-yu": 4, "loop-yu": 4}
 
 
 def loops(quick: bool):
@@ -74,9 +80,9 @@ def fit(kind, C1, G, C2, n, band, t_end, u_t_min):
             return fa.approximate(C1, order=n, band=band)
         if kind == "oustaloup":
             return fa.approximate(C1, method="oustaloup", order=n, band=band)
-        outputs = ("y",) if kind == "loop-y" else ("y", "u")
+        outputs = ("y",) if kind.endswith("-y") else ("y", "u")
         return fa.approximate(C1, order=n, loop=(G, C2), outputs=outputs, horizon=t_end,
-                              u_t_min=u_t_min)
+                              u_t_min=u_t_min, loop_polish=kind.startswith("loop"))
 
 
 def sweep(kind, name, G, C2, C1, t, exact, band, u_t_min, rows):
@@ -87,7 +93,7 @@ def sweep(kind, name, G, C2, C1, t, exact, band, u_t_min, rows):
     is reported.
     """
     errs = {}
-    n = 1 if kind == "oustaloup" else START.get(name, 3)
+    n = START.get(kind, 3)
     while n <= MAX_ORDER[kind]:
         t0 = time.perf_counter()
         try:
@@ -101,10 +107,10 @@ def sweep(kind, name, G, C2, C1, t, exact, band, u_t_min, rows):
             warnings.simplefilter("ignore", fa.UnstableFitWarning)
             c = fa.compare(G, C2, C1, a, t, exact=exact, u_t_min=u_t_min)
         ey, eu = c.max_abs_error["y"], c.max_abs_error["u"]
-        err = max(ey, eu) if kind == "loop-yu" else ey
+        err = max(ey, eu) if kind.endswith("-yu") else ey
         row = {"loop": name, "kind": kind, "order": n, "states": a.order, "err_y": ey,
                "err_u": eu, "minimum_phase": a.is_minimum_phase, "fit_s": round(fit_s, 2)}
-        if kind.startswith("loop"):
+        if kind.startswith(("loop", "freq")):
             by, bu = a.error.bound_y, a.error.bound_u
             row.update(bound_y=by, ratio=by / ey if ey > 0 else float("nan"), bound_u=bu,
                        ratio_u=bu / eu if eu > 0 else float("nan"))
@@ -146,7 +152,8 @@ def choose_ratio():
 
 KEYS = ["loop", "kind", "order", "states", "err_y", "err_u", "bound_y", "ratio", "bound_u",
         "ratio_u", "minimum_phase", "fit_s", "note"]
-KINDS = ("band", "loop-y", "loop-yu", "oustaloup")
+KINDS = ("band", "oustaloup", "freq-y", "freq-yu", "loop-y", "loop-yu")
+LOOP_KINDS = ("freq-y", "freq-yu", "loop-y", "loop-yu")
 
 
 def _num(x):
@@ -160,10 +167,11 @@ def table_lines(rows) -> list[str]:
     """The states-needed table from the sweep rows (first order whose simulated error,
     max of y and u for y+u fits, is within each tolerance; ``-`` with the best reached)."""
     names = list(dict.fromkeys(r["loop"] for r in rows))
-    lines = ["| loop | band 1e-3 | band 1e-4 | loop y 1e-3 | loop y 1e-4 | loop y+u 1e-3 | "
-             "loop y+u 1e-4 | Oustaloup 1e-3 | Oustaloup 1e-4 | bound / simulated y (loop "
-             "fits) | bound / simulated u (y+u fits) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| loop | band 1e-3 | band 1e-4 | Oustaloup 1e-3 | Oustaloup 1e-4 | freq y 1e-3 | "
+             "freq y 1e-4 | freq y+u 1e-3 | freq y+u 1e-4 | loop y 1e-3 | loop y 1e-4 | "
+             "loop y+u 1e-3 | loop y+u 1e-4 | bound / simulated y (loop fits) | "
+             "bound / simulated u (y+u fits) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name in names:
         cells = []
         for kind in KINDS:
@@ -173,7 +181,7 @@ def table_lines(rows) -> list[str]:
                 if not rs:
                     cells.append("")
                     continue
-                errs = [(max(_num(r["err_y"]), _num(r["err_u"])) if kind == "loop-yu"
+                errs = [(max(_num(r["err_y"]), _num(r["err_u"])) if kind.endswith("-yu")
                          else _num(r["err_y"]), int(_num(r["states"]))) for r in rs]
                 hits = [n for e, n in errs if e <= tol]
                 if hits:
@@ -181,16 +189,15 @@ def table_lines(rows) -> list[str]:
                 else:
                     e, n = min(errs)
                     cells.append(f"- ({n}: {e:.1e})")
-        band, ly, lyu, ous = cells[0:2], cells[2:4], cells[4:6], cells[6:8]
 
         def rng(key, kinds, name=name):
             v = [_num(r.get(key)) for r in rows if r["loop"] == name and r["kind"] in kinds]
             v = [x for x in v if np.isfinite(x)]
             return f"{min(v):.2f}-{max(v):.2f}" if v else "-"
 
-        lines.append(f"| {name} | " + " | ".join(band + ly + lyu + ous) + " | "
-                     + rng("ratio", ("loop-y", "loop-yu")) + " | "
-                     + rng("ratio_u", ("loop-yu",)) + " |")
+        lines.append(f"| {name} | " + " | ".join(cells) + " | "
+                     + rng("ratio", LOOP_KINDS) + " | "
+                     + rng("ratio_u", ("freq-yu", "loop-yu")) + " |")
     return lines
 
 
@@ -210,7 +217,8 @@ def main(argv=None) -> int:
             band = loop_band(G, C2, C1, t)
             exact = fa.closed_loop(G, fa.frac(C2) * C1).step(t)
             u_t_min = default_u_t_min(G, C2, C1, t)  # the window of fa.compare's default
-            kinds = ["band", "loop-y", "oustaloup"] + (["loop-yu"] if with_u else [])
+            kinds = ["band", "oustaloup", "freq-y", "loop-y"] + (
+                ["freq-yu", "loop-yu"] if with_u else [])
             for k in kinds:
                 sweep(k, name, G, C2, C1, t, exact, band, u_t_min, rows)
         with open(RESULTS / "bench_loop_fit.csv", "w", newline="") as f:

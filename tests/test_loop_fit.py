@@ -40,12 +40,13 @@ def ex2():
     return _paper_loop(fa.plants.example2(), fa.pid(5, kd=2), 5, T2)
 
 
-def _fit(loop, n, t, outputs=("y",)):
-    # u judged after fa.compare's default window (derived from the loop's crossover)
+def _fit(loop, n, t, outputs=("y",), polish="auto", target=None):
+    # u judged after fa.compare's default window (derived from the loop's crossover);
+    # with a target the fit stops once it meets it (as choose_order's fits do)
     G, C2, C1, exact = loop
     u_t_min = default_u_t_min(G, C2, C1, t)
     a = fa.approximate(C1, order=n, loop=(G, C2), outputs=outputs, horizon=float(t[-1]),
-                       u_t_min=u_t_min)
+                       u_t_min=u_t_min, loop_polish=polish, loop_target=target)
     c = fa.compare(G, C2, C1, a, t, exact=exact, u_t_min=u_t_min)
     return a, c
 
@@ -55,16 +56,6 @@ def _u_certified(a, c):
     above the simulated u error, up to the exact response's own error."""
     assert c.u_t_min == a.error.bound.u_t_min
     assert c.max_abs_error["u"] <= a.error.bound_u + 2 * c.exact_error["u"] + 1e-12
-
-
-@pytest.fixture(scope="module")
-def ex1_fits(ex1):
-    return {n: _fit(ex1, n, T1) for n in (4, 7)}
-
-
-@pytest.fixture(scope="module")
-def ex2_fits(ex2):
-    return {n: _fit(ex2, n, T2) for n in (6, 8)}
 
 
 # ------------------------------------------------------------------ quadrature
@@ -101,47 +92,43 @@ def test_step_sup_against_python_control():
 
 
 # ------------------------------------------------------------- must-show targets
-def test_default_u_window_matches_compare(ex1_fits, ex1):
+def test_default_u_window_matches_compare(ex1):
     # a fit and its comparison judge u over the same window by default: the loop's own
     # 2.17e-3 / wc, wc = 0.217347 rad/s the gain crossover of Example 1's loop (mpmath
     # findroot of |L(jw)| = 1 gives 0.21734737...), i.e. 0.0099840 s
     G, C2, C1, _ = ex1
-    a = ex1_fits[4][0]
+    a = fa.approximate(C1, order=4, loop=(G, C2), outputs=("y",), loop_polish=False)
     assert a.info["u_t_min"] == pytest.approx(2.17e-3 / 0.21734737, rel=1e-6)
     assert a.info["u_t_min"] == default_u_t_min(G, C2, C1, T1)
 
 
-@pytest.mark.parametrize("n, tol", [(4, 1e-3), (7, 1e-4)])
-def test_example1_output_alone(ex1_fits, n, tol):
-    a, c = ex1_fits[n]
+#: (example, states, outputs, tol): the targets, each met by the default (polished) fit
+TARGETS = [(1, 4, ("y",), 1e-3), (1, 7, ("y",), 1e-4), (1, 7, ("y", "u"), 1e-3),
+           (1, 10, ("y", "u"), 1e-4), (2, 5, ("y",), 1e-3), (2, 8, ("y",), 1e-4),
+           (2, 7, ("y", "u"), 1e-3), (2, 10, ("y", "u"), 1e-4)]
+
+
+@pytest.mark.parametrize("example, n, outputs, tol", TARGETS)
+def test_paper_targets(ex1, ex2, example, n, outputs, tol):
+    loop, t = (ex1, T1) if example == 1 else (ex2, T2)
+    a, c = _fit(loop, n, t, outputs, target=tol)
     assert a.order == n and a.is_stable and a.is_minimum_phase
-    assert c.max_abs_error["y"] <= tol
-    # the certified bound (for t in [0, 40] s) is above the simulated error, within 4x
-    assert c.max_abs_error["y"] <= a.error.bound_y <= 4 * c.max_abs_error["y"]
-    _u_certified(a, c)
-
-
-@pytest.mark.parametrize("n, tol", [(6, 1e-3), (8, 1e-4)])
-def test_example2_output_alone(ex2_fits, n, tol):
-    # the issue asks 5 states for 1e-3; 6 are measured (5 give 2.5e-3), see the docs page
-    a, c = ex2_fits[n]
-    assert a.is_stable and a.is_minimum_phase
-    zeros = a.zeros
-    assert np.all(zeros.real < 0) and zeros.size >= n - 3
-    assert c.max_abs_error["y"] <= tol
-    assert c.max_abs_error["y"] <= a.error.bound_y <= 4 * c.max_abs_error["y"]
-    _u_certified(a, c)
-
-
-def test_example2_y_and_u(ex2):
-    # y and u (after fa.compare's default window, 1.13 ms) within 1e-3 with 7 states
-    a, c = _fit(ex2, 7, T2, outputs=("y", "u"))
-    assert a.order == 7 and a.is_stable and a.is_minimum_phase
     assert np.all(a.zeros.real < 0)
-    assert max(c.max_abs_error["y"], c.max_abs_error["u"]) <= 1e-3
+    for o in outputs:  # y, and u after fa.compare's window, within tol
+        assert c.max_abs_error[o] <= tol, (o, c.max_abs_error, a.info["polish"])
+    # the certified bound is above the simulated error and within 4x of it
     assert c.max_abs_error["y"] <= a.error.bound_y <= 4 * c.max_abs_error["y"]
     _u_certified(a, c)
-    assert a.error.bound_u <= 4 * c.max_abs_error["u"]  # the split u bound is tight here
+    if "u" in outputs:
+        assert a.error.bound_u <= 4 * c.max_abs_error["u"]
+
+
+def test_frequency_fit_alone_example1(ex1):
+    # without the time-domain polish the loop-weighted fit meets 1e-3 with 4 states too
+    a, c = _fit(ex1, 4, T1, polish=False)
+    assert a.info["polish"] is None and a.is_minimum_phase
+    assert c.max_abs_error["y"] <= 1e-3
+    assert c.max_abs_error["y"] <= a.error.bound_y <= 4 * c.max_abs_error["y"]
 
 
 def test_band_fit_bound_on_paper_loop(ex1):

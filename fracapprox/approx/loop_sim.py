@@ -141,8 +141,8 @@ def modal_step(sys: control.StateSpace, t: np.ndarray) -> np.ndarray | None:
     ``y(t) = D + sum_i c_i b_i (exp(l_i t) - 1) / l_i`` with ``A = V diag(l) V^-1``,
     ``c = C V``, ``b = V^-1 B`` (exact for distinct eigenvalues; ``t`` for ``l_i = 0``),
     vectorised over ``t``: the loop fit's time-domain polish simulates the loop hundreds
-    of times. Returns None when ``cond(V) > MODAL_COND`` (near-defective ``A``); then use
-    :func:`step_on_grid`.
+    of times. Returns None when ``cond(V) > MODAL_COND`` (near-defective ``A``) or the
+    response overflows; then use :func:`step_on_grid`.
     """
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     t = np.asarray(t, dtype=float)
@@ -156,6 +156,8 @@ def modal_step(sys: control.StateSpace, t: np.ndarray) -> np.ndarray | None:
     g = c * b
     zero = np.abs(lam) <= 1e-300
     lam_safe = np.where(zero, 1.0, lam)
-    E = np.expm1(np.outer(t, lam_safe)) / lam_safe
-    E[:, zero] = t[:, None]
-    return float(D[0, 0]) + np.real(E @ g)
+    with np.errstate(over="ignore", invalid="ignore"):
+        E = np.expm1(np.outer(t, lam_safe)) / lam_safe
+        E[:, zero] = t[:, None]
+        y = float(D[0, 0]) + np.real(E @ g)
+    return y if np.all(np.isfinite(y)) else None

@@ -19,14 +19,16 @@ non-linear equations", IMA J. Appl. Math. 16, 1975), each LP solved by HiGHS
 
 1. Jacobian of the sampled errors by forward differences (one loop simulation per
    parameter, step ``1e-6 max(1, |x_k|)``), columns scaled to unit max norm;
-2. LP: minimise ``z`` subject to ``|e + J dx| <= z`` at the samples with
-   ``|e| >= ACTIVE_FRACTION max |e|`` and about ``SPREAD_ROWS`` others, the linearised
+2. LP: minimise ``z`` subject to ``|e + J dx| <= z`` at the local maxima of ``|e|`` above
+   ``ACTIVE_FRACTION max |e|`` (with ``PEAK_NEIGHBOURS`` samples either side) and about
+   ``SPREAD_ROWS`` others, the linearised
    phase constraint ``Re(C1a(jw)/C1(jw)) >= m`` on ``PHASE_POINTS`` frequencies over
    ``wc 1e-8 .. wc 1e8`` (``m = min(PHASE_MARGIN, q_min / 2)`` of the start), the
    relative degree kept (``d`` of a biproper fit keeps its sign or becomes 0, the leading
    numerator coefficient of a strictly proper fit keeps its sign or becomes 0; a relative
    degree 2 fit may become relative degree 1 if 1 is within 1 of C1's, as in the loop
-   fit's candidates; fits of relative degree > 2 are not polished), ``|dx| <= Delta e_max``;
+   fit's candidates; fits of relative degree > 2 are not polished), ``|dx| <= Delta e_max``
+   and the poles' moduli (and imaginary parts) within the phase grid;
 3. the step is taken only if the simulated objective decreases and the new model is
    stable and minimum phase (computed zeros) with a stable loop; ``Delta`` grows (x2)
    when the gain is at least 3/4 of the LP's prediction, shrinks (x1/2 below 1/4, x0.3
@@ -43,14 +45,18 @@ recomputes the certified bound of the polished model.
 from __future__ import annotations
 
 import time
+from types import SimpleNamespace
 
+import control
 import numpy as np
 from scipy.optimize import linprog
 
 from ..exact.fractf import FracTF, frac
 from ..responses.loop import closed_loop
+from .improper_factors import plant_ss, split_c2, times_polynomial
 from .loop_sim import approximated_loop, modal_step, step_on_grid
 from .result import Approximation
+from .statespace import _modal
 
 __all__ = ["polish_in_time", "polish_grid", "COARSE_POINTS", "FINE_DIVISIONS", "POLISH_PERIODS"]
 
@@ -60,12 +66,16 @@ POLISH_PERIODS = 2.0
 COARSE_POINTS, FINE_DIVISIONS = 4001, 40000
 #: Phase-constraint frequencies (over wc 1e-8 .. wc 1e8) and margin on Re(C1a / C1).
 PHASE_POINTS, PHASE_DECADES, PHASE_MARGIN = 800, 8.0, 0.02
-#: LP rows: samples with |e| >= ACTIVE_FRACTION max|e|, plus about SPREAD_ROWS spread evenly.
-ACTIVE_FRACTION, SPREAD_ROWS = 0.25, 1000
+#: LP rows: the local maxima of |e| above ACTIVE_FRACTION max|e| with PEAK_NEIGHBOURS
+#: samples either side, plus about SPREAD_ROWS samples spread evenly.
+ACTIVE_FRACTION, PEAK_NEIGHBOURS, SPREAD_ROWS = 0.25, 3, 400
 #: Stop when STALL_ITERATIONS steps gained less than STALL_GAIN (relative) together.
-STALL_ITERATIONS, STALL_GAIN = 10, 1e-3
+STALL_ITERATIONS, STALL_GAIN = 10, 1e-2
+#: With a target, stop once the sampled error is <= TARGET_MARGIN target (room for the
+#: error between samples).
+TARGET_MARGIN = 0.8
 #: Trust-region resets (Delta back to 1) after a stall or a rejected step, before stopping.
-RESTARTS = 3
+RESTARTS = 4
 #: Forward-difference step (relative, floor 1) and the trust region's floor.
 FD_STEP, DELTA_MIN = 1e-6, 1e-6
 
@@ -134,11 +144,54 @@ class _Params:
                                                warn=False)
 
 
+def _series(first, second):
+    """``second * first`` (input into ``first``) of ``(A, B, C, D)`` tuples, in numpy."""
+    A1, B1, C1, D1 = first
+    A2, B2, C2, D2 = second
+    n1, n2 = A1.shape[0], A2.shape[0]
+    A = np.block([[A1, np.zeros((n1, n2))], [B2 @ C1, A2]])
+    return A, np.vstack([B1, B2 @ D1]), np.hstack([D2 @ C1, C2]), D2 @ D1
+
+
+class _FastLoop:
+    """T and the proper part of U of the approximated loop, built in numpy.
+
+    The same transfer functions as :func:`.loop_sim.approximated_loop` (another
+    realisation: ``L = P C1a`` with ``P = N2 (1/D2) G`` folded once), about 10x cheaper to
+    build; None from :meth:`systems` when ``P`` is improper (then the python-control loop
+    is used).
+    """
+
+    def __init__(self, G, C2):
+        g = plant_ss(G)
+        self.n2, inv_d2 = split_c2(C2)
+        P, rem = times_polynomial(control.series(g, inv_d2), self.n2)
+        self.proper = not np.any(rem)
+        self.P = tuple(np.asarray(m, dtype=float) for m in (P.A, P.B, P.C, P.D))
+        self.d2 = tuple(np.asarray(m, dtype=float) for m in (inv_d2.A, inv_d2.B, inv_d2.C,
+                                                             inv_d2.D))
+
+    def systems(self, a: Approximation):
+        if not self.proper:
+            return None
+        c1 = tuple(np.asarray(m, dtype=float) for m in _modal(a.poles, a.residues, a.direct))
+        A, B, C, D = _series(c1, self.P)
+        k = 1.0 / (1.0 + D[0, 0])
+        At = A - k * B @ C
+        T = SimpleNamespace(A=At, B=k * B, C=k * C, D=k * D)
+        S = (At, k * B, -k * C, np.array([[k]]))
+        chain = _series(_series(S, c1), self.d2)
+        U, _ = times_polynomial(SimpleNamespace(A=chain[0], B=chain[1], C=chain[2],
+                                                D=chain[3]), self.n2)
+        return T, U
+
+
 class _Problem:
     """Sampled errors of the approximated loop against the exact one."""
 
     def __init__(self, G, C2, C1: FracTF, outputs, horizon: float, u_t_min: float):
         self.G, self.C2, self.outputs = G, C2, outputs
+        self.fast = _FastLoop(G, C2)
         self.grids = polish_grid(horizon, u_t_min)
         exact = closed_loop(G, frac(C2) * C1)
         self.ref, self.sel = [], []
@@ -151,9 +204,15 @@ class _Problem:
         """Stacked sampled errors (y, then u after the window), or None if unusable."""
         if not a.is_stable:
             return None
-        loop = approximated_loop(self.G, self.C2, a)
-        if not loop.is_stable:
+        pair = self.fast.systems(a)
+        if pair is None:
+            loop = approximated_loop(self.G, self.C2, a)
+            if not loop.is_stable:
+                return None
+            pair = (loop.T, loop.U)
+        elif not (np.all(np.linalg.eigvals(pair[0].A).real < 0) and _no_growth(pair[1].A)):
             return None
+        loop = SimpleNamespace(T=pair[0], U=pair[1])
         parts = []
         for t, (y, u), sel in zip(self.grids, self.ref, self.sel):
             if "y" in self.outputs:
@@ -162,6 +221,13 @@ class _Problem:
                 parts.append((_step(loop.U, t) - u)[sel])
         e = np.concatenate(parts)
         return e if np.all(np.isfinite(e)) else None
+
+
+def _no_growth(A: np.ndarray) -> bool:
+    """No growing mode in U's realisation (the integrator of a PID, cancelled by S, sits
+    at 0 up to rounding and is allowed)."""
+    lam = np.linalg.eigvals(A)
+    return bool(np.all(lam.real <= 1e-9 * max(1.0, float(np.max(np.abs(lam))))))
 
 
 def _step(sys, t: np.ndarray) -> np.ndarray:
@@ -173,11 +239,20 @@ def _phase(a: Approximation, jw: np.ndarray, c1: np.ndarray) -> np.ndarray:
     return np.real(a(jw) / c1)
 
 
-def _lp_step(e, J, Q, q, marg, delta, f, params: _Params, x, lead_sign, fixed_lead):
+def _lp_step(e, J, Q, q, marg, delta, f, params: _Params, x, lead_sign, fixed_lead,
+             log_range):
     """One trust-region LP (module docstring, step 2): the scaled step or None."""
     m = x.size
     # rows: the samples near the peak plus an even spread (the full objective judges the step)
-    keep = np.abs(e) >= ACTIVE_FRACTION * f
+    ae = np.abs(e)
+    peak = np.zeros(e.size, dtype=bool)
+    peak[1:-1] = (ae[1:-1] >= ae[:-2]) & (ae[1:-1] >= ae[2:])
+    peak[[0, -1]] = True
+    peak &= ae >= ACTIVE_FRACTION * f
+    keep = peak.copy()
+    for k in range(1, PEAK_NEIGHBOURS + 1):  # a peak moves by a sample or two per step
+        keep[:-k] |= peak[k:]
+        keep[k:] |= peak[:-k]
     keep[::max(1, e.size // SPREAD_ROWS)] = True
     e, J = e[keep], J[keep]
     scale = 1.0 / np.maximum(np.max(np.abs(J), axis=0), 1e-300)
@@ -195,6 +270,9 @@ def _lp_step(e, J, Q, q, marg, delta, f, params: _Params, x, lead_sign, fixed_le
             A.append(np.r_[-lead_sign * g, 0.0][None, :])
             b.append([lead_sign * (params.lead_row() @ x)])
     bounds = [(-delta * f, delta * f)] * m + [(0.0, None)]
+    for k in range(params.nr + 2 * params.nc):  # log |pole| parts stay in the phase grid
+        lo, hi = ((v - x[k]) / scale[k] for v in log_range)
+        bounds[k] = (max(-delta * f, lo), min(delta * f, hi))
     if params.biproper:  # d keeps the sign of C1's leading coefficient (d = 0 allowed)
         lo, hi = -delta * f, delta * f
         lim = -x[-1] / scale[-1]
@@ -207,7 +285,7 @@ def _lp_step(e, J, Q, q, marg, delta, f, params: _Params, x, lead_sign, fixed_le
 
 
 def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
-                   horizon: float, u_t_min: float, wc: float, iterations: int = 100,
+                   horizon: float, u_t_min: float, wc: float, iterations: int = 150,
                    target: float | None = None) -> tuple[Approximation, dict]:
     """Minimax of the sampled closed-loop step errors from the loop fit ``a`` (module doc).
 
@@ -230,15 +308,15 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
         ``STALL_GAIN`` (relative), or no step is accepted, the trust region is reset
         (``Delta = 1``), at most ``RESTARTS`` times; then the polish stops.
     target : float, optional
-        Stop once the sampled error is ``<= target / 2``.
+        Stop once the sampled error is ``<= TARGET_MARGIN target``.
 
     Returns
     -------
     (Approximation, dict)
         The polished model (``a`` itself if no step was accepted) and a record:
         ``start`` and ``error`` (largest sampled error before and after), ``errors``
-        (per output), ``iterations``, ``restarts``, ``simulations``, ``samples``,
-        ``time_s``.
+        (per output), ``iterations``, ``restarts``, ``history`` (sampled error and trust
+        radius after each step), ``simulations``, ``samples``, ``time_s``.
     """
     t0 = time.perf_counter()
     prob = _Problem(G, C2, C1, outputs, horizon, u_t_min)
@@ -263,6 +341,7 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
     jw = 1j * w
     c1 = np.asarray(C1(jw), dtype=complex)
     x = params.pack(a)
+    log_range = (float(np.log(w[0])), float(np.log(w[-1])))
     e = prob.errors(params.model(x))
     record = {"outputs": tuple(outputs), "horizon": horizon, "samples": int(
         sum(t.size for t in prob.grids)), "iterations": 0, "simulations": 1}
@@ -273,9 +352,9 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
     q = _phase(params.model(x), jw, c1)
     marg = min(PHASE_MARGIN, 0.5 * float(np.min(q)))
     delta, best, restarts = 1.0, a, 0
-    trace = [f]
+    trace, history = [f], [(f, delta)]
     for it in range(iterations):
-        if target is not None and f <= 0.5 * target:
+        if target is not None and f <= TARGET_MARGIN * target:
             break
         if len(trace) > STALL_ITERATIONS and f > (1 - STALL_GAIN) * trace[-1 - STALL_ITERATIONS]:
             if restarts >= RESTARTS:
@@ -301,7 +380,8 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
             break
         accepted = False
         while delta >= DELTA_MIN:
-            dx, pred = _lp_step(e, J, Q, q, marg, delta, f, params, x, lead_sign, fixed_lead)
+            dx, pred = _lp_step(e, J, Q, q, marg, delta, f, params, x, lead_sign, fixed_lead,
+                                log_range)
             if dx is None:
                 delta *= 0.3
                 continue
@@ -320,6 +400,7 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
             delta *= 0.3
         record["iterations"] = it + 1
         trace.append(f)
+        history.append((f, delta))
         if not accepted:
             if restarts >= RESTARTS:
                 break
@@ -331,6 +412,6 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
             n = t.size if o == "y" else int(np.count_nonzero(sel))
             per[o] = max(per.get(o, 0.0), float(np.max(np.abs(e[k0:k0 + n]))) if n else 0.0)
             k0 += n
-    record.update(start=f0, error=f, errors=per, restarts=restarts,
+    record.update(start=f0, error=f, errors=per, restarts=restarts, history=history,
                   time_s=time.perf_counter() - t0)
     return best, record

@@ -1,0 +1,129 @@
+"""Time-domain polish of loop-weighted fits (fracapprox.approx.time_polish).
+
+References are independent of the code under test: python-control's own step
+responses (``forced_response`` of the python-control loop built by ``fa.compare``)
+for the approximated loop, and the exact fractional loop (numerical inverse Laplace
+transform with its own error estimate) on grids finer than the polish's samples.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import control
+import numpy as np
+import pytest
+
+import fracapprox as fa
+from fracapprox.approx.loop_fit import loop_weighted_fit
+from fracapprox.approx.loop_sim import approximated_loop, modal_step, step_on_grid
+from fracapprox.approx.time_polish import _FastLoop
+from fracapprox.validation.comparison import default_u_t_min
+
+s = fa.s
+
+
+@pytest.fixture(scope="module")
+def g3_loop():
+    """A loop not in the paper: one RHP zero, a double pole, a PID."""
+    G = (1 - s / 2) / (s + 1) ** 2
+    C1 = fa.partial_cancel(G, 4)[0]
+    C2 = fa.pid(0.5, ki=0.3, kd=0.1)
+    return G, C2, C1
+
+
+def test_modal_step_against_python_control():
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        n = int(rng.integers(1, 9))
+        sys = control.rss(n, 1, 1, strictly_proper=bool(rng.random() < 0.5))
+        t = np.linspace(0, 30 / max(np.min(np.abs(sys.poles())), 1e-2), 2001)
+        ref = control.forced_response(sys, T=t, U=np.ones_like(t)).outputs
+        got = modal_step(sys, t)
+        if got is None:  # near-defective A: the caller falls back to forced_response
+            continue
+        assert np.max(np.abs(got - ref)) <= 1e-9 * max(1.0, np.max(np.abs(ref)))
+
+
+def test_modal_step_refuses_a_defective_matrix():
+    jordan = control.ss([[-1.0, 1.0], [0.0, -1.0]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])
+    assert modal_step(jordan, np.linspace(0, 5, 11)) is None
+
+
+def test_fast_loop_matches_python_control_loop(g3_loop):
+    G, C2, C1 = g3_loop
+    fast = _FastLoop(G, C2)
+    t = np.linspace(0, 20, 2001)
+    for n in (4, 7):
+        a = fa.approximate(C1, order=n, band=(1e-2, 1e3))
+        ref = approximated_loop(G, C2, a)
+        T, U = fast.systems(a)
+        for mine, theirs in ((T, ref.T), (U, ref.U)):
+            y_ref = step_on_grid(theirs, t)
+            y = modal_step(mine, t)
+            assert np.max(np.abs(y - y_ref)) <= 1e-10 * np.max(np.abs(y_ref))
+
+
+def _errors(G, C2, C1, a, t, u_t_min):
+    c = fa.compare(G, C2, C1, a, t, u_t_min=u_t_min)
+    return c, c.max_abs_error["y"], c.max_abs_error["u"]
+
+
+def test_polish_lowers_the_simulated_error(g3_loop):
+    G, C2, C1 = g3_loop
+    t_fine = np.linspace(0, 20, 40001)  # 0.5 ms: 10x finer than the polish's own samples
+    u_t_min = default_u_t_min(G, C2, C1, t_fine)
+    kw = dict(outputs=("y", "u"), horizon=20.0, u_t_min=u_t_min)
+    a0 = loop_weighted_fit(C1, 4, (G, C2), polish=False, **kw)
+    a1 = loop_weighted_fit(C1, 4, (G, C2), polish_iterations=20, **kw)
+    assert a0.info["polish"] is None
+    rec = a1.info["polish"]
+    assert rec["kept"] and rec["error"] < rec["start"]
+    assert a1.order == a0.order == 4 and a1.is_stable and a1.is_minimum_phase
+    _, y0, u0 = _errors(G, C2, C1, a0, t_fine, u_t_min)
+    c1, y1, u1 = _errors(G, C2, C1, a1, t_fine, u_t_min)
+    assert max(y1, u1) < 0.9 * max(y0, u0)
+    # the polished model keeps a certified bound: never below the simulated error
+    slack = 2 * float(np.max(c1.exact_error["y"])) + 1e-12
+    assert y1 <= a1.error.bound_y + slack
+    assert u1 <= a1.error.bound_u + 2 * float(c1.exact_error["u"]) + 1e-12
+    # the recorded unpolished bounds are those of the frequency-domain fit
+    assert rec["bound_y_unpolished"] == pytest.approx(a0.error.bound_y, rel=1e-9)
+
+
+def _random_loop(rng):
+    z = 10 ** rng.uniform(-0.5, 1.0)
+    p1, p2 = 10 ** rng.uniform(-1, 1, 2)
+    G = fa.FracTF(np.array([-1 / z, 1.0]) * p1 * p2, np.polymul([1, p1], [1, p2]))
+    C1 = fa.partial_cancel(G, int(rng.integers(2, 6)))[0]
+    k = 10 ** rng.uniform(-1.5, 0)
+    return G, fa.pid(k, ki=k * rng.uniform(0.05, 1)), C1
+
+
+def test_polished_bound_not_below_simulation_random_loops():
+    rng = np.random.default_rng(2026)
+    checked = 0
+    while checked < 3:
+        G, C2, C1 = _random_loop(rng)
+        if not fa.closed_loop(G, fa.frac(C2) * C1).stability.stable:
+            continue
+        wc = fa.approx.loop_weight.LoopData(G, C2, C1).wc
+        t = np.linspace(0, 40 / wc, 8001)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            a = loop_weighted_fit(C1, 3, (G, C2), outputs=("y",), horizon=float(t[-1]),
+                                  polish_iterations=10)
+        c = fa.compare(G, C2, C1, a, t)
+        assert a.is_stable and a.is_minimum_phase
+        slack = 2 * float(np.max(c.exact_error["y"])) + 1e-12
+        assert c.max_abs_error["y"] <= a.error.bound_y + slack, (G, C2, a.info["polish"])
+        checked += 1
+
+
+def test_polish_bad_input(g3_loop):
+    G, C2, C1 = g3_loop
+    with pytest.raises(ValueError, match="polish"):
+        fa.approximate(C1, order=4, loop=(G, C2), loop_polish="yes")
+    with pytest.raises(ValueError, match="integer-order"):
+        fa.approximate(C1, order=4, loop=(G, fa.fopid(0.5, 0.3, 0.1, 0.5, 0.5)),
+                       loop_polish=True)
