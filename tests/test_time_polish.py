@@ -17,7 +17,7 @@ import pytest
 import fracapprox as fa
 from fracapprox.approx.loop_fit import loop_weighted_fit
 from fracapprox.approx.loop_sim import approximated_loop, modal_step, step_on_grid
-from fracapprox.approx.time_polish import _FastLoop
+from fracapprox.approx.polish_problem import FastLoop
 from fracapprox.validation.comparison import default_u_t_min
 
 s = fa.s
@@ -52,7 +52,7 @@ def test_modal_step_refuses_a_defective_matrix():
 
 def test_fast_loop_matches_python_control_loop(g3_loop):
     G, C2, C1 = g3_loop
-    fast = _FastLoop(G, C2)
+    fast = FastLoop(G, C2)
     t = np.linspace(0, 20, 2001)
     for n in (4, 7):
         a = fa.approximate(C1, order=n, band=(1e-2, 1e3))
@@ -127,3 +127,17 @@ def test_polish_bad_input(g3_loop):
     with pytest.raises(ValueError, match="integer-order"):
         fa.approximate(C1, order=4, loop=(G, fa.fopid(0.5, 0.3, 0.1, 0.5, 0.5)),
                        loop_polish=True)
+
+
+def test_choose_order_with_polished_fits(g3_loop):
+    # the polished fits are judged by their own certified bounds: never more states than
+    # the frequency-domain fits, and the chosen loop meets tol in python-control
+    G, C2, C1 = g3_loop
+    t = np.linspace(0, 20, 2001)
+    kw = dict(orders=(2, 3, 4, 5, 6), outputs=("y",))
+    plain = fa.choose_order(G, C2, C1, t, 2e-3, **kw)
+    polished = fa.choose_order(G, C2, C1, t, 2e-3, loop_polish=True, **kw)
+    assert plain.met and polished.met
+    assert polished.order <= plain.order
+    assert polished.approximation.info["polish"] is not None
+    assert polished.comparison.max_abs_error["y"] <= polished.table[-1]["bound_y"] <= 2e-3

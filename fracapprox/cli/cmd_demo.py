@@ -1,7 +1,8 @@
 """``fracapprox demo``: the main job on the paper's Example 1, end to end.
 
-Fit the canceller C1 (v = 20) at several orders -- loop-weighted fits of y and u by
-default (``approximate(C1, loop=(G, C2))``), the 0.1 band fits over the automatic band
+Fit the canceller C1 (v = 20) at several orders -- loop-weighted fits of y and u, polished
+in time, by default (``approximate(C1, loop=(G, C2))``), the 0.1 band fits over the
+automatic band
 with ``--band-fit`` -- compare the approximated loop with the exact one
 (C2 = 0.1 + 0.5 s), export
 the smallest order within ``DEMO_TOL`` as ``canceller.json`` / ``canceller.mat``
@@ -30,8 +31,9 @@ from .common import paper_loop, progress, pyplot, time_grid
 __all__ = ["add_parser", "run", "DEMO_ORDERS", "DEMO_TOL", "DEMO_DT"]
 
 DEMO_ORDERS = (6, 8, 10, 12, 14)
-#: Orders of the loop-weighted fits (they reach the tolerance with fewer states).
-DEMO_LOOP_ORDERS = (7, 9, 11, 13)
+#: Orders of the loop-weighted fits, polished in time (they reach the tolerance with fewer
+#: states: 7 meet 1e-3 in y and u, 10 meet 1e-4).
+DEMO_LOOP_ORDERS = (4, 7, 10)
 DEMO_TOL = 1e-4
 DEMO_DT = 1e-3
 
@@ -115,14 +117,15 @@ def run(args) -> int:
     fig = cmp_.plot()
     fig.savefig(out / "step.png", dpi=110)
     plt.close(fig)
-    _bode(C1, [approxs[0], approxs[2], approxs[-1]], band, out / "bode.png")
+    _bode(C1, [approxs[0], approxs[len(approxs) // 2], approxs[-1]], band, out / "bode.png")
     bar.update(1, stage="export and plots")
     bar.close()
     exact_info = _info(t, exact.y, exact.u, cmp_.u_t_min)
     report = "\n".join([
         "Example 1 (paper eq. 7), v = 20, C2 = 0.1 + 0.5 s; t in [0, 40] s, dt = 0.01 s",
         (f"automatic fit band: [{band[0]:.3g}, {band[1]:.3g}] rad/s; method 'optimal'; "
-         if band_fit else "loop-weighted fits of y and u (approximate(C1, loop=(G, C2))); ")
+         if band_fit else "loop-weighted fits of y and u, polished in time "
+         "(approximate(C1, loop=(G, C2))); ")
         + f"du over t >= {cmp_.u_t_min:g} s",
         _table(rows, exact_info),
         f"exported order {chosen.order} (smallest with max|dy| <= {DEMO_TOL:g}): "

@@ -106,7 +106,10 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     over ``0 <= t <= t[-1]`` (:func:`fracapprox.step_error_bound` with ``horizon=t[-1]``)
     per order (each fit stops its rounds once its bound meets ``tol``: ``loop_target``);
     the first order whose bound meets ``tol`` is confirmed by one simulation
-    (:func:`fracapprox.compare`).
+    (:func:`fracapprox.compare`). These fits are not polished in time by default
+    (``loop_polish=False``: the search stays 2-4x faster than ``"simulation"``); pass
+    ``loop_polish=True`` for the polished fits of :func:`fracapprox.approximate`, each
+    judged by its own recomputed certified bound (fewer states, 5-60 s more per order).
     ``objective="simulation"``: the 0.1 behaviour -- band fits of ``method`` over
     ``band`` and one simulation per order.
 
@@ -242,6 +245,9 @@ def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, o
 
     rep = Reporter(progress, len(orders) + 1, "choose_order")
     loop = LoopData(G, C2, C1)
+    # a polished fit is judged by its certified bound, which sits above the simulated error
+    # the polish minimises: no early stop at tol (it would stop before the bound meets it)
+    target = None if fit_options.get("loop_polish") is True else tol
     rep.update(1, stage="exact loop")
     table: list = []
     best = None
@@ -252,7 +258,8 @@ def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, o
                 warnings.simplefilter("ignore", UserWarning)
                 a = approximate(C1, order=n, band=band, loop=(G, C2), outputs=outputs,
                                 u_t_min=u_t_min, horizon=float(t[-1]),
-                                **{"loop_target": tol, "loop_polish": False, **fit_options})
+                                **{"loop_target": target, "loop_polish": False,
+                                   **fit_options})
         except ValueError as exc:  # no stable minimum-phase fit at this order
             row = {"order": n, "bound_y": float("inf"), "bound_u": float("inf"),
                    "err_y": float("nan"), "err_u": float("nan"), "max_db": float("nan"),

@@ -1,0 +1,185 @@
+"""The time-domain polish's problem: parameters of the approximant and sampled loop errors.
+
+:class:`Params` packs an approximant into the polish's variables (log pole positions,
+residues, direct term) and back; :class:`Problem` holds the exact loop's step responses
+on the polish's samples (:func:`polish_grid`) and returns the approximated loop's errors
+on them, with the loop built in numpy (:class:`FastLoop`, the same transfer functions as
+:func:`.loop_sim.approximated_loop`) and stepped by its eigen-decomposition
+(:func:`.loop_sim.modal_step`). The solver is :mod:`.time_polish`.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import control
+import numpy as np
+
+from ..exact.fractf import FracTF, frac
+from ..responses.loop import closed_loop
+from .improper_factors import plant_ss, split_c2, times_polynomial
+from .loop_sim import approximated_loop, modal_step, step_on_grid
+from .result import Approximation
+from .statespace import _modal
+
+__all__ = ["Params", "Problem", "FastLoop", "polish_grid", "COARSE_POINTS", "FINE_DIVISIONS"]
+
+#: Uniform samples on [0, horizon]; step of the fine segment as a fraction of the horizon.
+COARSE_POINTS, FINE_DIVISIONS = 4001, 40000
+
+
+def polish_grid(horizon: float, u_t_min: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sample times of the polish: ``COARSE_POINTS`` uniform times on ``[0, horizon]`` and a
+    fine segment, step ``min(horizon / FINE_DIVISIONS, u_t_min / 10)``, on
+    ``[0, max(horizon / 80, 50 u_t_min)]``."""
+    coarse = np.linspace(0.0, horizon, COARSE_POINTS)
+    dt = min(horizon / FINE_DIVISIONS, u_t_min / 10.0)
+    end = min(max(horizon / 80.0, 50.0 * u_t_min), horizon)
+    fine = np.linspace(0.0, end, int(np.ceil(end / dt)) + 1)
+    return coarse, fine
+
+
+class Params:
+    """Pack/unpack of the approximant's parameters (module docstring)."""
+
+    def __init__(self, a: Approximation, biproper: bool):
+        p, r = a.poles, a.residues
+        self.real = np.abs(p.imag) == 0
+        self.upper = p.imag > 0
+        self.pr, self.rr = p[self.real].real, r[self.real].real
+        self.pc, self.rc = p[self.upper], r[self.upper]
+        self.biproper = biproper
+        self.band = a.band
+        self.nr, self.nc = self.pr.size, self.pc.size
+
+    def pack(self, a: Approximation) -> np.ndarray:
+        p, r = a.poles, a.residues
+        pr, rr = p[self.real].real, r[self.real].real
+        pc, rc = p[self.upper], r[self.upper]
+        x = [np.log(-pr), np.log(-pc.real), np.log(pc.imag), rr, rc.real, rc.imag]
+        if self.biproper:
+            x.append([a.direct])
+        return np.concatenate(x)
+
+    def split(self, x: np.ndarray):
+        nr, nc = self.nr, self.nc
+        k = np.cumsum([0, nr, nc, nc, nr, nc, nc])
+        pr = -np.exp(x[k[0]:k[1]])
+        pc = -np.exp(x[k[1]:k[2]]) + 1j * np.exp(x[k[2]:k[3]])
+        rr = x[k[3]:k[4]]
+        rc = x[k[4]:k[5]] + 1j * x[k[5]:k[6]]
+        d = float(x[k[6]]) if self.biproper else 0.0
+        return pr, pc, rr, rc, d
+
+    def residue_slice(self) -> slice:
+        return slice(self.nr + 2 * self.nc, 2 * self.nr + 4 * self.nc)
+
+    def lead_row(self) -> np.ndarray:
+        """Row ``g`` with ``g @ x`` = the s^(n-1) numerator coefficient (sum of residues)."""
+        g = np.zeros(self.size)
+        k = self.nr + 2 * self.nc
+        g[k:k + self.nr] = 1.0
+        g[k + self.nr:k + self.nr + self.nc] = 2.0  # r + conj(r) = 2 Re r
+        return g
+
+    @property
+    def size(self) -> int:
+        return 2 * self.nr + 4 * self.nc + (1 if self.biproper else 0)
+
+    def model(self, x: np.ndarray) -> Approximation:
+        pr, pc, rr, rc, d = self.split(x)
+        p = np.concatenate([pr, pc, np.conj(pc)])
+        r = np.concatenate([rr, rc, np.conj(rc)])
+        return Approximation.from_pole_residue(p, r, d, band=self.band, method="loop",
+                                               warn=False)
+
+
+def _series(first, second):
+    """``second * first`` (input into ``first``) of ``(A, B, C, D)`` tuples, in numpy."""
+    A1, B1, C1, D1 = first
+    A2, B2, C2, D2 = second
+    n1, n2 = A1.shape[0], A2.shape[0]
+    A = np.block([[A1, np.zeros((n1, n2))], [B2 @ C1, A2]])
+    return A, np.vstack([B1, B2 @ D1]), np.hstack([D2 @ C1, C2]), D2 @ D1
+
+
+class FastLoop:
+    """T and the proper part of U of the approximated loop, built in numpy.
+
+    The same transfer functions as :func:`.loop_sim.approximated_loop` (another
+    realisation: ``L = P C1a`` with ``P = N2 (1/D2) G`` folded once), about 10x cheaper to
+    build; None from :meth:`systems` when ``P`` is improper (then the python-control loop
+    is used).
+    """
+
+    def __init__(self, G, C2):
+        g = plant_ss(G)
+        self.n2, inv_d2 = split_c2(C2)
+        P, rem = times_polynomial(control.series(g, inv_d2), self.n2)
+        self.proper = not np.any(rem)
+        self.P = tuple(np.asarray(m, dtype=float) for m in (P.A, P.B, P.C, P.D))
+        self.d2 = tuple(np.asarray(m, dtype=float) for m in (inv_d2.A, inv_d2.B, inv_d2.C,
+                                                             inv_d2.D))
+
+    def systems(self, a: Approximation):
+        if not self.proper:
+            return None
+        c1 = tuple(np.asarray(m, dtype=float) for m in _modal(a.poles, a.residues, a.direct))
+        A, B, C, D = _series(c1, self.P)
+        k = 1.0 / (1.0 + D[0, 0])
+        At = A - k * B @ C
+        T = SimpleNamespace(A=At, B=k * B, C=k * C, D=k * D)
+        S = (At, k * B, -k * C, np.array([[k]]))
+        chain = _series(_series(S, c1), self.d2)
+        U, _ = times_polynomial(SimpleNamespace(A=chain[0], B=chain[1], C=chain[2],
+                                                D=chain[3]), self.n2)
+        return T, U
+
+
+class Problem:
+    """Sampled errors of the approximated loop against the exact one."""
+
+    def __init__(self, G, C2, C1: FracTF, outputs, horizon: float, u_t_min: float):
+        self.G, self.C2, self.outputs = G, C2, outputs
+        self.fast = FastLoop(G, C2)
+        self.grids = polish_grid(horizon, u_t_min)
+        exact = closed_loop(G, frac(C2) * C1)
+        self.ref, self.sel = [], []
+        for t in self.grids:
+            ex = exact.step(t)
+            self.ref.append((np.asarray(ex.y, dtype=float), np.asarray(ex.u, dtype=float)))
+            self.sel.append(t >= u_t_min)
+
+    def errors(self, a: Approximation) -> np.ndarray | None:
+        """Stacked sampled errors (y, then u after the window), or None if unusable."""
+        if not a.is_stable:
+            return None
+        pair = self.fast.systems(a)
+        if pair is None:
+            loop = approximated_loop(self.G, self.C2, a)
+            if not loop.is_stable:
+                return None
+            pair = (loop.T, loop.U)
+        elif not (np.all(np.linalg.eigvals(pair[0].A).real < 0) and _no_growth(pair[1].A)):
+            return None
+        loop = SimpleNamespace(T=pair[0], U=pair[1])
+        parts = []
+        for t, (y, u), sel in zip(self.grids, self.ref, self.sel):
+            if "y" in self.outputs:
+                parts.append(_step(loop.T, t) - y)
+            if "u" in self.outputs:
+                parts.append((_step(loop.U, t) - u)[sel])
+        e = np.concatenate(parts)
+        return e if np.all(np.isfinite(e)) else None
+
+
+def _no_growth(A: np.ndarray) -> bool:
+    """No growing mode in U's realisation (the integrator of a PID, cancelled by S, sits
+    at 0 up to rounding and is allowed)."""
+    lam = np.linalg.eigvals(A)
+    return bool(np.all(lam.real <= 1e-9 * max(1.0, float(np.max(np.abs(lam))))))
+
+
+def _step(sys, t: np.ndarray) -> np.ndarray:
+    y = modal_step(sys, t)
+    return step_on_grid(sys, t) if y is None else y
