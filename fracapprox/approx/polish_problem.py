@@ -150,8 +150,10 @@ class Problem:
             self.ref.append((np.asarray(ex.y, dtype=float), np.asarray(ex.u, dtype=float)))
             self.sel.append(t >= u_t_min)
 
-    def errors(self, a: Approximation) -> np.ndarray | None:
-        """Stacked sampled errors (y, then u after the window), or None if unusable."""
+    def errors(self, a: Approximation, rows: np.ndarray | None = None) -> np.ndarray | None:
+        """Stacked sampled errors (y, then u after the window, per grid), or None if the
+        model or its loop is unstable; ``rows`` (a boolean mask of the stacked samples):
+        only those (the Jacobian's rows), simulated at those times only."""
         if not a.is_stable:
             return None
         pair = self.fast.systems(a)
@@ -162,13 +164,23 @@ class Problem:
             pair = (loop.T, loop.U)
         elif not (np.all(np.linalg.eigvals(pair[0].A).real < 0) and _no_growth(pair[1].A)):
             return None
-        loop = SimpleNamespace(T=pair[0], U=pair[1])
-        parts = []
-        for t, (y, u), sel in zip(self.grids, self.ref, self.sel):
-            if "y" in self.outputs:
-                parts.append(_step(loop.T, t) - y)
-            if "u" in self.outputs:
-                parts.append((_step(loop.U, t) - u)[sel])
+        systems = {"y": pair[0], "u": pair[1]}
+        parts, k0 = [], 0
+        for t, ref, sel in zip(self.grids, self.ref, self.sel):
+            for o, r in zip(("y", "u"), ref):
+                if o not in self.outputs:
+                    continue
+                keep = np.ones(t.size, dtype=bool) if o == "y" else sel.copy()
+                if rows is not None:
+                    n = int(np.count_nonzero(keep))
+                    keep[keep] = rows[k0:k0 + n]
+                    k0 += n
+                    if not np.any(keep):
+                        continue
+                y = modal_step(systems[o], t[keep])
+                if y is None:  # ill-conditioned eigenvectors: python-control on the grid
+                    y = step_on_grid(systems[o], t)[keep]
+                parts.append(y - r[keep])
         e = np.concatenate(parts)
         return e if np.all(np.isfinite(e)) else None
 
@@ -178,8 +190,3 @@ def _no_growth(A: np.ndarray) -> bool:
     at 0 up to rounding and is allowed)."""
     lam = np.linalg.eigvals(A)
     return bool(np.all(lam.real <= 1e-9 * max(1.0, float(np.max(np.abs(lam))))))
-
-
-def _step(sys, t: np.ndarray) -> np.ndarray:
-    y = modal_step(sys, t)
-    return step_on_grid(sys, t) if y is None else y

@@ -17,8 +17,9 @@ method; Madsen, "An algorithm for minimax solution of overdetermined systems of
 non-linear equations", IMA J. Appl. Math. 16, 1975), each LP solved by HiGHS
 (``scipy.optimize.linprog``):
 
-1. Jacobian of the sampled errors by forward differences (one loop simulation per
-   parameter, step ``1e-6 max(1, |x_k|)``), columns scaled to unit max norm;
+1. Jacobian of the sampled errors on the LP's rows (step 2) by forward differences (one
+   loop simulation per parameter at those times only, step ``1e-6 max(1, |x_k|)``),
+   columns scaled to unit max norm;
 2. LP: minimise ``z`` subject to ``|e + J dx| <= z`` at the local maxima of ``|e|`` above
    ``ACTIVE_FRACTION max |e|`` (with ``PEAK_NEIGHBOURS`` samples either side) and about
    ``SPREAD_ROWS`` others, the linearised
@@ -77,11 +78,8 @@ def _phase(a: Approximation, jw: np.ndarray, c1: np.ndarray) -> np.ndarray:
     return np.real(a(jw) / c1)
 
 
-def _lp_step(e, J, Q, q, marg, delta, f, params: Params, x, lead_sign, fixed_lead,
-             log_range):
-    """One trust-region LP (module docstring, step 2): the scaled step or None."""
-    m = x.size
-    # rows: the samples near the peak plus an even spread (the full objective judges the step)
+def _rows(e: np.ndarray, f: float) -> np.ndarray:
+    """LP rows: the samples near the error peaks plus an even spread (module docstring)."""
     ae = np.abs(e)
     peak = np.zeros(e.size, dtype=bool)
     peak[1:-1] = (ae[1:-1] >= ae[:-2]) & (ae[1:-1] >= ae[2:])
@@ -92,7 +90,13 @@ def _lp_step(e, J, Q, q, marg, delta, f, params: Params, x, lead_sign, fixed_lea
         keep[:-k] |= peak[k:]
         keep[k:] |= peak[:-k]
     keep[::max(1, e.size // SPREAD_ROWS)] = True
-    e, J = e[keep], J[keep]
+    return keep
+
+
+def _lp_step(e, J, Q, q, marg, delta, f, params: Params, x, lead_sign, fixed_lead,
+             log_range):
+    """One trust-region LP (module docstring, step 2): the scaled step or None."""
+    m = x.size
     scale = 1.0 / np.maximum(np.max(np.abs(J), axis=0), 1e-300)
     Js, Qs = J * scale, Q * scale
     ones = np.ones((e.size, 1))
@@ -199,7 +203,9 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
                 break
             restarts, delta, trace = restarts + 1, 1.0, [f]  # stalled: trust region reset
         m = x.size
-        J = np.empty((e.size, m))
+        rows = _rows(e, f)  # the Jacobian is simulated on the LP's rows only
+        er = e[rows]
+        J = np.empty((er.size, m))
         Q = np.empty((w.size, m))
         ok = True
         for k in range(m):
@@ -207,18 +213,18 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
             xk = x.copy()
             xk[k] += h
             mk = params.model(xk)
-            ek = prob.errors(mk)
+            ek = prob.errors(mk, rows)
             record["simulations"] += 1
             if ek is None:
                 ok = False
                 break
-            J[:, k] = (ek - e) / h
+            J[:, k] = (ek - er) / h
             Q[:, k] = (_phase(mk, jw, c1) - q) / h
         if not ok:
             break
         accepted = False
         while delta >= DELTA_MIN:
-            dx, pred = _lp_step(e, J, Q, q, marg, delta, f, params, x, lead_sign, fixed_lead,
+            dx, pred = _lp_step(er, J, Q, q, marg, delta, f, params, x, lead_sign, fixed_lead,
                                 log_range)
             if dx is None:
                 delta *= 0.3
