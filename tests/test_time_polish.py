@@ -13,6 +13,8 @@ import warnings
 import control
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import fracapprox as fa
 from fracapprox.approx.loop_fit import loop_weighted_fit
@@ -141,3 +143,33 @@ def test_choose_order_with_polished_fits(g3_loop):
     assert polished.order <= plain.order  # measured: 4 against 5
     assert polished.approximation.info["polish"] is not None
     assert polished.comparison.max_abs_error["y"] <= polished.table[-1]["bound_y"] <= 2.4e-3
+
+
+def _scaled(T, k: float) -> fa.FracTF:
+    """``T(s / k)``."""
+    T = fa.frac(T)
+    return fa.FracTF(T.num.scale_variable(1.0 / k), T.den.scale_variable(1.0 / k))
+
+
+@pytest.fixture(scope="module")
+def g3_polished(g3_loop):
+    G, C2, C1 = g3_loop
+    a = loop_weighted_fit(C1, 4, (G, C2), outputs=("y",), horizon=20.0, polish_iterations=8)
+    return a, a.info["polish"]
+
+
+@settings(max_examples=4, deadline=None)
+@given(lk=st.floats(min_value=-4.0, max_value=4.0, allow_nan=False))
+def test_polish_is_scale_invariant(g3_loop, g3_polished, lk):
+    # s -> s/k with times t/k: y_k(t/k) = y(t), so the polish (samples, phase grid,
+    # forward-difference steps, trust region) must take the same steps and reach the same
+    # sampled error; the poles move to k p
+    k = 10.0**lk
+    G, C2, C1 = g3_loop
+    ref, rec = g3_polished
+    a = loop_weighted_fit(_scaled(C1, k), 4, (_scaled(G, k), _scaled(C2, k)), outputs=("y",),
+                          horizon=20.0 / k, polish_iterations=8)
+    got = a.info["polish"]
+    assert got["start"] == pytest.approx(rec["start"], rel=1e-6)
+    assert got["error"] == pytest.approx(rec["error"], rel=1e-5)
+    np.testing.assert_allclose(np.sort(a.poles.real), k * np.sort(ref.poles.real), rtol=1e-4)

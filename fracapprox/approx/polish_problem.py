@@ -74,6 +74,20 @@ class Params:
     def residue_slice(self) -> slice:
         return slice(self.nr + 2 * self.nc, 2 * self.nr + 4 * self.nc)
 
+    def typical(self, x: np.ndarray) -> np.ndarray:
+        """Natural size of each variable (the forward-difference step's unit): 1 for a log
+        pole position, the largest residue for a residue, ``|d|`` (else the largest residue
+        over the largest pole) for the direct term -- so that the steps scale with the loop
+        (``s -> s/k`` multiplies residues and poles by ``k``)."""
+        out = np.ones(x.size)
+        res = x[self.residue_slice()]
+        rmax = float(np.max(np.abs(res))) if res.size else 1.0
+        out[self.residue_slice()] = rmax if rmax > 0 else 1.0
+        if self.biproper:
+            pmax = float(np.max(np.exp(x[:self.nr + self.nc]))) if self.nr + self.nc else 1.0
+            out[-1] = abs(x[-1]) if x[-1] != 0 else (rmax / pmax if rmax > 0 else 1.0)
+        return out
+
     def lead_row(self) -> np.ndarray:
         """Row ``g`` with ``g @ x`` = the s^(n-1) numerator coefficient (sum of residues)."""
         g = np.zeros(self.size)

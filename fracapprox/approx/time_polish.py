@@ -18,7 +18,10 @@ non-linear equations", IMA J. Appl. Math. 16, 1975), each LP solved by HiGHS
 (``scipy.optimize.linprog``):
 
 1. Jacobian of the sampled errors on the LP's rows (step 2) by forward differences (one
-   loop simulation per parameter at those times only, step ``1e-6 max(1, |x_k|)``),
+   loop simulation per parameter at those times only, step ``1e-6`` for a log pole
+   position and ``1e-6 max(u_k, |x_k|)`` for a residue or direct term, ``u_k`` the
+   variable's natural size, :meth:`.polish_problem.Params.typical`: the steps follow the
+   loop's scale),
    columns scaled to unit max norm;
 2. LP: minimise ``z`` subject to ``|e + J dx| <= z`` at the local maxima of ``|e|`` above
    ``ACTIVE_FRACTION max |e|`` (with ``PEAK_NEIGHBOURS`` samples either side) and about
@@ -70,7 +73,8 @@ STALL_ITERATIONS, STALL_GAIN = 10, 1e-2
 TARGET_MARGIN = 0.8
 #: Trust-region resets (Delta back to 1) after a stall or a rejected step, before stopping.
 RESTARTS = 4
-#: Forward-difference step (relative, floor 1) and the trust region's floor.
+#: Forward-difference step (relative to the variable's natural size) and the trust
+#: region's floor.
 FD_STEP, DELTA_MIN = 1e-6, 1e-6
 
 
@@ -204,12 +208,14 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
             restarts, delta, trace = restarts + 1, 1.0, [f]  # stalled: trust region reset
         m = x.size
         rows = _rows(e, f)  # the Jacobian is simulated on the LP's rows only
+        unit, n_log = params.typical(x), params.nr + 2 * params.nc
         er = e[rows]
         J = np.empty((er.size, m))
         Q = np.empty((w.size, m))
         ok = True
         for k in range(m):
-            h = FD_STEP * max(1.0, abs(x[k]))
+            # log pole positions: an absolute step (they are relative already)
+            h = FD_STEP * (1.0 if k < n_log else max(unit[k], abs(x[k])))
             xk = x.copy()
             xk[k] += h
             mk = params.model(xk)
