@@ -173,3 +173,12 @@ def test_polish_is_scale_invariant(g3_loop, g3_polished, lk):
     assert got["start"] == pytest.approx(rec["start"], rel=1e-6)
     assert got["error"] == pytest.approx(rec["error"], rel=1e-5)
     np.testing.assert_allclose(np.sort(a.poles.real), k * np.sort(ref.poles.real), rtol=1e-4)
+
+
+def test_fractional_controller_skips_the_polish_and_says_so(g3_loop):
+    G, _, C1 = g3_loop
+    C2 = fa.fopid(0.5, 0.3, 0.1, 0.5, 0.5)
+    a = fa.approximate(C1, order=4, loop=(G, C2), outputs=("y",), horizon=20.0)
+    assert a.info["polish"]["kept"] is False
+    assert "fractional" in a.info["polish"]["skipped"]
+    assert a.is_stable and a.is_minimum_phase

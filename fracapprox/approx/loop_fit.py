@@ -40,6 +40,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from ..exceptions import ImproperSystemError
 from .convex import PoleBasis
 from .grid import ERROR_POINTS, log_grid
 from .loop_args import LOOP_NORMS, OUTPUTS, check_fit_args
@@ -202,8 +203,13 @@ def _pipeline(poles, u_scale, norm, iterations, degrees, history, consts, rnd, v
 def _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min, iterations, target):
     """Step 6: the polished model and its certified bound, or ``a`` if it did not help."""
     span = horizon if horizon is not None else POLISH_PERIODS * 2 * np.pi / ld.wc
-    b, rec = polish_in_time(a, C1, G, C2, outputs=outputs, horizon=span, u_t_min=u_t_min,
-                            wc=ld.wc, iterations=iterations, target=target)
+    try:
+        b, rec = polish_in_time(a, C1, G, C2, outputs=outputs, horizon=span,
+                                u_t_min=u_t_min, wc=ld.wc, iterations=iterations,
+                                target=target)
+    except ImproperSystemError as exc:  # the loop cannot be realised: frequency fit only
+        a.info["polish"] = {"kept": False, "skipped": f"the loop cannot be simulated: {exc}"}
+        return a, bound
     rec["bound_y_unpolished"], rec["bound_u_unpolished"] = bound.y, bound.u
     if b is a or not rec["error"] < rec["start"]:
         rec["kept"] = False
@@ -354,6 +360,9 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
     if polish is True or (polish == "auto" and G.is_integer_order and C2.is_integer_order):
         a, bound = _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min,
                            polish_iterations, target)
+    elif polish == "auto":
+        a.info["polish"] = {"kept": False, "skipped": "fractional G or C2: python-control "
+                            "cannot simulate the loop (frequency-domain fit only)"}
     if "u" not in outputs:  # the u bound of the chosen fit only, without the split (0.6 s):
         # y-only fits report the integration-by-parts bound; fa.step_error_bound splits
         u, c, u_parts = u_error_bound(ld, a, u_t_min, float(bound.integral.omega[0]),
