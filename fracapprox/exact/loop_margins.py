@@ -198,7 +198,9 @@ def _default_range(L: FracTF) -> tuple[float, float]:
     asymptotic = low + high
     if not scales:
         scales = asymptotic or [1.0]
-    w0 = math.exp(float(np.mean(np.log(scales))))
+    # the median corner: one far corner (a tiny kd puts one at 4e299 rad/s) must not drag the
+    # window off the loop (the mean did, and missed a phase crossover at 2.7 rad/s)
+    w0 = math.exp(float(np.median(np.log(scales))))
     lo = max(min(scales) / 10.0**EXTRA_DECADES, w0 / SPAN)
     hi = min(max(scales) * 10.0**EXTRA_DECADES, w0 * SPAN)
     if not lo < hi:
