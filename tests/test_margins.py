@@ -329,3 +329,16 @@ def test_points_per_decade_accepts_numpy_integers():
     L = INTEGER_LOOPS["third_order"]
     gm, pm, _, _, _, _ = control.stability_margins(L, method="poly")
     assert margins(L, points_per_decade=np.int64(20)).pm_deg == pytest.approx(pm, rel=1e-9)
+
+
+def test_tiny_derivative_gain_does_not_hide_the_phase_crossover():
+    # found by hypothesis: kd = 1e-300 puts a corner at 4e299 rad/s; the scan window was
+    # centred on the mean of the corners' logarithms and missed the phase crossover at
+    # 2.7 rad/s, which the loop without the negligible kd s term has
+    G = FracTF([0.5], {Fraction(5, 2): 0.179, 2: 0.1657, Fraction(3, 2): 0.04397,
+                          1: 0.04071, Fraction(1, 2): 1.08, 0: 1.0})
+    with_kd = margins(G * FracTF({0: 0.4341, 1: 1e-300}, 1.0))
+    without = margins(G * 0.4341)
+    assert np.isfinite(without.w_pc)
+    assert with_kd.w_pc == pytest.approx(without.w_pc, rel=1e-9)
+    assert with_kd.gm_db == pytest.approx(without.gm_db, rel=1e-9)
