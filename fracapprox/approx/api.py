@@ -192,7 +192,7 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
         ``<= loop_target`` (:func:`fracapprox.choose_order` passes ``tol``).
     loop_polish : {"auto", True, False}
         Loop fits: polish the fit in time, a minimax of the simulated step errors of the
-        loop (:mod:`fracapprox.approx.time_polish`; 10-70 s on the paper's loops);
+        loop (:mod:`fracapprox.approx.time_polish`; 6-50 s per fit on the paper's loops);
         ``"auto"`` (default) whenever ``G`` and ``C2`` are integer-order, ``False`` for
         the frequency-domain fit alone. ``.info["polish"]`` records it.
     horizon : float, optional

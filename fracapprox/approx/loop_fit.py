@@ -27,6 +27,10 @@ integrals over the chosen outputs:
    round's weights; on the paper's loops neither norm wins every order: Example 2,
    y alone, 5 states: minimax 2.5e-3, L1 1.5e-3; Example 1, 4 states: 0.97e-3 / 1.07e-3).
 
+6. with an integer-order ``G`` and ``C2`` (``polish="auto"``), the chosen fit is polished in
+   time (:mod:`.time_polish`: a minimax of the simulated step errors over poles, residues
+   and direct term, stable and minimum phase) and its certified bound recomputed.
+
 The result's ``.error`` is a :class:`LoopFitError`: the band error plus the
 loop bound (:func:`.loop_weight.loop_error_bound`).
 """
