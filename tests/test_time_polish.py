@@ -182,3 +182,14 @@ def test_fractional_controller_skips_the_polish_and_says_so(g3_loop):
     assert a.info["polish"]["kept"] is False
     assert "fractional" in a.info["polish"]["skipped"]
     assert a.is_stable and a.is_minimum_phase
+
+
+def test_polish_reports_each_output_in_any_order(g3_loop):
+    # outputs given u first: the per-output errors still belong to their outputs
+    G, C2, C1 = g3_loop
+    a = loop_weighted_fit(C1, 4, (G, C2), outputs=("u", "y"), horizon=20.0,
+                          polish_iterations=3)
+    c = fa.compare(G, C2, C1, a, np.linspace(0, 20, 40001))
+    per = a.info["polish"]["errors"]
+    for o in ("y", "u"):
+        assert per[o] == pytest.approx(c.max_abs_error[o], rel=1e-2), (o, per, c.max_abs_error)

@@ -258,7 +258,7 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
     per = {}
     k0 = 0
     for t, sel in zip(prob.grids, prob.sel):
-        for o in outputs:
+        for o in [o for o in ("y", "u") if o in outputs]:  # Problem.errors' stacking order
             n = t.size if o == "y" else int(np.count_nonzero(sel))
             per[o] = max(per.get(o, 0.0), float(np.max(np.abs(e[k0:k0 + n]))) if n else 0.0)
             k0 += n
