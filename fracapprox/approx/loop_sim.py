@@ -21,8 +21,9 @@ from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError, NotIntegerOrderError
 from ._blas import single_thread_blas
 from .improper_factors import approximant_ss, plant_ss, split_c2, times_polynomial
+from .statespace import pole_residue_step
 
-__all__ = ["ApproximatedLoop", "approximated_loop", "step_on_grid"]
+__all__ = ["ApproximatedLoop", "approximated_loop", "step_on_grid", "modal_form", "modal_step"]
 
 
 @dataclass(frozen=True)
@@ -131,33 +132,39 @@ def step_on_grid(sys: control.StateSpace, t: np.ndarray) -> np.ndarray:
     return np.asarray(r.outputs, dtype=float).ravel()
 
 
-#: Largest condition number of the eigenvector matrix for :func:`modal_step`.
+#: Largest condition number of the eigenvector matrix for :func:`modal_form`.
 MODAL_COND = 1e8
 
 
-def modal_step(sys: control.StateSpace, t: np.ndarray) -> np.ndarray | None:
-    """Unit step response from the eigen-decomposition, or None if it is ill-conditioned.
+def modal_form(sys) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """Eigenvalues ``l``, step weights ``g = (C V) * (V^-1 B)`` and ``D`` of a SISO model.
 
-    ``y(t) = D + sum_i c_i b_i (exp(l_i t) - 1) / l_i`` with ``A = V diag(l) V^-1``,
-    ``c = C V``, ``b = V^-1 B`` (exact for distinct eigenvalues; ``t`` for ``l_i = 0``),
-    vectorised over ``t``: the loop fit's time-domain polish simulates the loop hundreds
-    of times. Returns None when ``cond(V) > MODAL_COND`` (near-defective ``A``) or the
-    response overflows; then use :func:`step_on_grid`.
+    ``A = V diag(l) V^-1``; None when ``A`` has non-finite eigenvalues or
+    ``cond(V) > MODAL_COND`` (near-defective ``A``). Computed once per model, it gives the
+    model's stability (``l``) and its step response at any times (:func:`modal_step`).
     """
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
-    t = np.asarray(t, dtype=float)
     if A.size == 0:
-        return np.full(t.shape, float(D[0, 0]))
+        return np.zeros(0, dtype=complex), np.zeros(0, dtype=complex), float(D[0, 0])
     lam, V = np.linalg.eig(A)
     if not np.all(np.isfinite(lam)) or np.linalg.cond(V) > MODAL_COND:
         return None
-    b = np.linalg.solve(V, B[:, 0].astype(complex))
-    c = C[0] @ V
-    g = c * b
-    zero = np.abs(lam) <= 1e-300
-    lam_safe = np.where(zero, 1.0, lam)
-    with np.errstate(over="ignore", invalid="ignore"):
-        E = np.expm1(np.outer(t, lam_safe)) / lam_safe
-        E[:, zero] = t[:, None]
-        y = float(D[0, 0]) + np.real(E @ g)
+    g = (C[0] @ V) * np.linalg.solve(V, B[:, 0].astype(complex))
+    return lam, g, float(D[0, 0])
+
+
+def modal_step(sys, t: np.ndarray, form=None) -> np.ndarray | None:
+    """Unit step response from the eigen-decomposition, or None if it is ill-conditioned.
+
+    ``y(t) = D + sum_i g_i (exp(l_i t) - 1) / l_i`` (:func:`modal_form`;
+    :func:`fracapprox.approx.statespace.pole_residue_step`: exact for distinct eigenvalues,
+    ``t`` for ``l_i = 0``), vectorised over ``t``: the loop fit's time-domain polish
+    simulates the loop hundreds of times. ``form``: :func:`modal_form` of ``sys`` if already
+    computed. Returns None when the decomposition is ill-conditioned or the response
+    overflows; then use :func:`step_on_grid`.
+    """
+    form = modal_form(sys) if form is None else form
+    if form is None:
+        return None
+    y = pole_residue_step(*form, t)
     return y if np.all(np.isfinite(y)) else None

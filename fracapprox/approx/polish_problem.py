@@ -18,7 +18,7 @@ import numpy as np
 from ..exact.fractf import FracTF, frac
 from ..responses.loop import closed_loop
 from .improper_factors import plant_ss, split_c2, times_polynomial
-from .loop_sim import approximated_loop, modal_step, step_on_grid
+from .loop_sim import approximated_loop, modal_form, modal_step, step_on_grid
 from .result import Approximation
 from .statespace import _modal
 
@@ -43,14 +43,12 @@ class Params:
     """Pack/unpack of the approximant's parameters (module docstring)."""
 
     def __init__(self, a: Approximation, biproper: bool):
-        p, r = a.poles, a.residues
+        p = a.poles
         self.real = np.abs(p.imag) == 0
         self.upper = p.imag > 0
-        self.pr, self.rr = p[self.real].real, r[self.real].real
-        self.pc, self.rc = p[self.upper], r[self.upper]
         self.biproper = biproper
         self.band = a.band
-        self.nr, self.nc = self.pr.size, self.pc.size
+        self.nr, self.nc = int(np.count_nonzero(self.real)), int(np.count_nonzero(self.upper))
 
     def pack(self, a: Approximation) -> np.ndarray:
         p, r = a.poles, a.residues
@@ -135,7 +133,8 @@ class FastLoop:
         self.d2 = tuple(np.asarray(m, dtype=float) for m in (inv_d2.A, inv_d2.B, inv_d2.C,
                                                              inv_d2.D))
 
-    def systems(self, a: Approximation):
+    def systems(self, a: Approximation, with_u: bool = True):
+        """``(T, U)`` (``U`` None without ``with_u``), or None if ``P`` is improper."""
         if not self.proper:
             return None
         c1 = tuple(np.asarray(m, dtype=float) for m in _modal(a.poles, a.residues, a.direct))
@@ -143,6 +142,8 @@ class FastLoop:
         k = 1.0 / (1.0 + D[0, 0])
         At = A - k * B @ C
         T = SimpleNamespace(A=At, B=k * B, C=k * C, D=k * D)
+        if not with_u:
+            return T, None
         S = (At, k * B, -k * C, np.array([[k]]))
         chain = _series(_series(S, c1), self.d2)
         U, _ = times_polynomial(SimpleNamespace(A=chain[0], B=chain[1], C=chain[2],
@@ -170,15 +171,21 @@ class Problem:
         only those (the Jacobian's rows), simulated at those times only."""
         if not a.is_stable:
             return None
-        pair = self.fast.systems(a)
+        with_u = "u" in self.outputs
+        pair = self.fast.systems(a, with_u)
         if pair is None:
             loop = approximated_loop(self.G, self.C2, a)
-            if not loop.is_stable:
+            pair = (loop.T, loop.U if with_u else None)
+        # one eigen-decomposition per model gives its stability and its steps; T (the
+        # loop) must be stable whatever the outputs, U may keep a PID's cancelled integrator
+        systems = {}
+        for o, sys, ok in (("y", pair[0], _stable), ("u", pair[1], _no_growth)):
+            if sys is None:
+                continue
+            form = modal_form(sys)
+            if not ok(form[0] if form is not None else np.linalg.eigvals(sys.A)):
                 return None
-            pair = (loop.T, loop.U)
-        elif not (np.all(np.linalg.eigvals(pair[0].A).real < 0) and _no_growth(pair[1].A)):
-            return None
-        systems = {"y": pair[0], "u": pair[1]}
+            systems[o] = (sys, form)
         parts, k0 = [], 0
         for t, ref, sel in zip(self.grids, self.ref, self.sel):
             for o, r in zip(("y", "u"), ref):
@@ -191,16 +198,21 @@ class Problem:
                     k0 += n
                     if not np.any(keep):
                         continue
-                y = modal_step(systems[o], t[keep])
+                sys, form = systems[o]
+                y = modal_step(sys, t[keep], form) if form is not None else None
                 if y is None:  # ill-conditioned eigenvectors: python-control on the grid
-                    y = step_on_grid(systems[o], t)[keep]
+                    y = step_on_grid(sys, t)[keep]
                 parts.append(y - r[keep])
         e = np.concatenate(parts)
         return e if np.all(np.isfinite(e)) else None
 
 
-def _no_growth(A: np.ndarray) -> bool:
+def _stable(lam: np.ndarray) -> bool:
+    """All eigenvalues of T's realisation in the open left half-plane."""
+    return bool(np.all(lam.real < 0))
+
+
+def _no_growth(lam: np.ndarray) -> bool:
     """No growing mode in U's realisation (the integrator of a PID, cancelled by S, sits
     at 0 up to rounding and is allowed)."""
-    lam = np.linalg.eigvals(A)
-    return bool(np.all(lam.real <= 1e-9 * max(1.0, float(np.max(np.abs(lam))))))
+    return bool(lam.size == 0 or np.all(lam.real <= 1e-9 * max(1.0, float(np.max(np.abs(lam))))))

@@ -38,6 +38,7 @@ __all__ = [
     "FORMS",
     "ss_from_pole_residue",
     "pole_residue_response",
+    "pole_residue_step",
     "ConditioningWarning",
 ]
 
@@ -156,6 +157,24 @@ def pole_residue_response(poles, residues, direct, s) -> np.ndarray:
     for pk, rk in zip(p, r):
         out = out + rk / (s - pk)
     return out
+
+
+def pole_residue_step(poles, residues, direct, t) -> np.ndarray:
+    """Unit step response ``d + sum_k r_k (exp(p_k t) - 1) / p_k`` at the times ``t``.
+
+    ``expm1`` keeps the small-``p t`` terms accurate; a pole at 0 contributes ``r t``.
+    Vectorised over ``t`` (one ``exp`` per pole and time); conjugate pairs must come with
+    conjugate residues for a real result (the real part is returned).
+    """
+    p = np.asarray(poles, dtype=complex).ravel()
+    r = np.asarray(residues, dtype=complex).ravel()
+    t = np.asarray(t, dtype=float)
+    zero = np.abs(p) <= 1e-300
+    p_safe = np.where(zero, 1.0, p)
+    with np.errstate(over="ignore", invalid="ignore"):
+        E = np.expm1(np.outer(t, p_safe)) / p_safe
+        E[:, zero] = t[:, None]
+        return float(direct) + np.real(E @ r)
 
 
 def _balanced(A, B, C, D):

@@ -188,14 +188,15 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
     c1 = np.asarray(C1(jw), dtype=complex)
     x = params.pack(a)
     log_range = (float(np.log(w[0])), float(np.log(w[-1])))
-    e = prob.errors(params.model(x))
+    start = params.model(x)
+    e = prob.errors(start)
     record = {"outputs": tuple(outputs), "horizon": horizon, "samples": int(
         sum(t.size for t in prob.grids)), "iterations": 0, "simulations": 1}
     if e is None:
         record.update(start=float("inf"), error=float("inf"), time_s=time.perf_counter() - t0)
         return a, record
     f = f0 = float(np.max(np.abs(e)))
-    q = _phase(params.model(x), jw, c1)
+    q = _phase(start, jw, c1)
     marg = min(PHASE_MARGIN, 0.5 * float(np.min(q)))
     delta, best, restarts = 1.0, a, 0
     trace, history = [f], [(f, delta)]
