@@ -69,7 +69,7 @@ def check_fit_args(C1, order, loop, outputs, norm, iterations, u_t_min, horizon,
                                    and target > 0):
         raise ValueError(f"target (loop_target) must be a positive error bound, got "
                          f"{target!r}")
-    if not any(polish is p for p in POLISH) and polish != "auto":
+    if not (polish is True or polish is False or polish == "auto"):
         raise ValueError(f"polish (loop_polish) must be 'auto', True or False, got {polish!r}")
     if polish is True and not (G.is_integer_order and C2.is_integer_order):
         raise ValueError("polish=True simulates the approximated loop in python-control, "
