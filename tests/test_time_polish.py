@@ -34,12 +34,35 @@ def g3_loop():
     return G, C2, C1
 
 
+def _random_stable_ss(rng):
+    """A random stable SISO model drawn from ``rng`` alone (control.rss draws from numpy's
+    global state, so its systems changed from run to run): real poles and lightly to well
+    damped pairs over two decades, in a random basis."""
+    n_real, n_pair = int(rng.integers(0, 4)), int(rng.integers(0, 3))
+    blocks = [np.array([[-10 ** rng.uniform(-1, 1)]]) for _ in range(n_real)]
+    for _ in range(n_pair):
+        w, z = 10 ** rng.uniform(-1, 1), rng.uniform(0.02, 0.9)
+        blocks.append(np.array([[-z * w, w * np.sqrt(1 - z**2)],
+                                [-w * np.sqrt(1 - z**2), -z * w]]))
+    if not blocks:
+        blocks = [np.array([[-1.0]])]
+    A = np.zeros((sum(b.shape[0] for b in blocks),) * 2)
+    i = 0
+    for b in blocks:
+        A[i:i + b.shape[0], i:i + b.shape[0]] = b
+        i += b.shape[0]
+    n = A.shape[0]
+    V = rng.normal(size=(n, n)) + 3 * np.eye(n)
+    A = V @ A @ np.linalg.inv(V)
+    D = [[rng.normal()]] if rng.random() < 0.5 else [[0.0]]
+    return control.ss(A, rng.normal(size=(n, 1)), rng.normal(size=(1, n)), D)
+
+
 def test_modal_step_against_python_control():
     rng = np.random.default_rng(7)
     for _ in range(20):
-        n = int(rng.integers(1, 9))
-        sys = control.rss(n, 1, 1, strictly_proper=bool(rng.random() < 0.5))
-        t = np.linspace(0, 30 / max(np.min(np.abs(sys.poles())), 1e-2), 2001)
+        sys = _random_stable_ss(rng)
+        t = np.linspace(0, 30 / np.min(np.abs(sys.poles())), 2001)
         ref = control.forced_response(sys, T=t, U=np.ones_like(t)).outputs
         got = modal_step(sys, t)
         if got is None:  # near-defective A: the caller falls back to forced_response
