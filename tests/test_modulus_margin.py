@@ -40,3 +40,33 @@ def test_integer_loops_match_python_control(L):
     # python-control refines sm on its own grid; ours is at least as small
     assert m.sm == pytest.approx(sm, rel=1e-6)
     assert m.w_sm == pytest.approx(wms, rel=1e-4)
+
+
+def test_modulus_margin_false_skips_only_sm(monkeypatch):
+    """margins(L, modulus_margin=False): the same crossings and margins, sm and w_sm nan; the
+    callers that need only the crossings (u window, loop weight, design's phase-margin
+    constraint) do not pay for the refinement of |1 + L| (the costly part on the paper's loops)."""
+    import fracapprox.exact.loop_margins as lm
+    from fracapprox.approx.loop_weight import crossover_frequency
+    from fracapprox.approx.u_window import default_u_t_min
+
+    G = fa.plants.example2()
+    C1, _ = fa.partial_cancel(G, 5)
+    C2 = fa.pid(5.0, kd=2.0)
+    L = C2 * C1 * G
+    full, lean = fa.margins(L), fa.margins(L, modulus_margin=False)
+    assert lean.crossings == full.crossings and tuple(lean) == tuple(full)
+    assert lean.grid_points == full.grid_points and np.isfinite(full.sm)
+    assert np.isnan(lean.sm) and np.isnan(lean.w_sm)
+    assert np.isnan(fa.margins(fa.frac(0), modulus_margin=False).sm)
+    wc = max(c.omega for c in full.crossings if c.kind == "gain")
+
+    def refuse(*args):
+        raise AssertionError("stability_margin computed but not used")
+
+    monkeypatch.setattr(lm, "stability_margin", refuse)
+    assert crossover_frequency(L) == wc
+    assert default_u_t_min(G, C2, C1) == pytest.approx(2.17e-3 / wc, rel=1e-15)
+    d = fa.design(fa.plants.example1(), "pd", v=20, constraints={"phase_margin": 60.0},
+                  maxfev=0, polish_maxfev=0)
+    assert np.isfinite(d.metrics["phase_margin"])

@@ -52,7 +52,7 @@ import numpy as np
 from ..exact.fractf import frac
 from .log_quadrature import LogIntegral, log_integral
 from .step_split import SPLIT_ORDER, split_bound, u_split
-from .u_window import u_window_start
+from .u_window import highest_crossover, u_window_start
 
 __all__ = ["LoopData", "LoopErrorBound", "loop_error_bound", "u_error_bound",
            "crossover_frequency", "DEFAULT_U_T_MIN"]
@@ -81,10 +81,7 @@ def crossover_frequency(L, omega_range=None, points: int = 4000) -> float | None
     ``points`` there, then bisection in ``log w``.
     """
     if omega_range is None:
-        from ..exact.loop_margins import margins
-
-        gains = [c.omega for c in margins(L).crossings if c.kind == "gain" and c.omega > 0]
-        return max(gains) if gains else None
+        return highest_crossover(L)
     H = frac(L)
     w = np.geomspace(*omega_range, points)
     m = np.log(np.abs(H(1j * w)))

@@ -50,7 +50,8 @@ def highest_crossover(L) -> float | None:
     """
     from ..exact.loop_margins import margins
 
-    gains = [c.omega for c in margins(L).crossings if c.kind == "gain" and c.omega > 0]
+    crossings = margins(L, modulus_margin=False).crossings  # sm not needed (the costly part)
+    gains = [c.omega for c in crossings if c.kind == "gain" and c.omega > 0]
     return max(gains) if gains else None
 
 

@@ -275,7 +275,7 @@ def _root(fun, a: float, b: float, fa: float) -> float:
 
 
 def margins(L, *, omega_range: tuple[float, float] | None = None,
-            points_per_decade: int = POINTS_PER_DECADE) -> Margins:
+            points_per_decade: int = POINTS_PER_DECADE, modulus_margin: bool = True) -> Margins:
     """Gain and phase margins of the loop ``L`` from its exact frequency response.
 
     Parameters
@@ -288,6 +288,11 @@ def margins(L, *, omega_range: tuple[float, float] | None = None,
     points_per_decade : int
         Initial log-spaced samples per decade (default 100), before adaptive
         refinement.
+    modulus_margin : bool
+        Compute ``sm`` and ``w_sm`` (default). ``False`` leaves both ``nan`` and skips the
+        refinement of the minima of ``|1 + L|``, most of the cost on some loops (callers
+        that need only the crossings: the u window, the loop weight, the phase-margin
+        constraint of ``design``); the crossings and margins are the same.
 
     Returns
     -------
@@ -319,7 +324,8 @@ def margins(L, *, omega_range: tuple[float, float] | None = None,
     else:
         lo, hi = _default_range(H)
     if H.num.is_zero:  # L = 0: no crossing of either kind
-        return Margins(math.inf, math.inf, math.nan, math.nan, (), (lo, hi), sm=1.0)
+        return Margins(math.inf, math.inf, math.nan, math.nan, (), (lo, hi),
+                       sm=1.0 if modulus_margin else math.nan)
     n = max(int(math.ceil(math.log10(hi / lo) * points_per_decade)) + 1, 2)
     w, h, resolved = _refine(H, np.geomspace(lo, hi, n))
     if not resolved:
@@ -379,6 +385,6 @@ def margins(L, *, omega_range: tuple[float, float] | None = None,
         pm_deg, w_gc = best.margin, best.omega
     else:
         pm_deg, w_gc = math.inf, math.nan
-    sm, w_sm = stability_margin(H, w, h)
+    sm, w_sm = stability_margin(H, w, h) if modulus_margin else (math.nan, math.nan)
     return Margins(gm_db, pm_deg, w_pc, w_gc, tuple(crossings), (lo, hi), int(w.size), resolved,
                    sm, w_sm)

@@ -132,7 +132,8 @@ class _Evaluator:
             if self.constraints.get("phase_margin") is not None:
                 from ..exact.loop_margins import margins
 
-                m["phase_margin"] = float(margins(C2 * C1 * self.G).pm_deg)
+                L = C2 * C1 * self.G
+                m["phase_margin"] = float(margins(L, modulus_margin=False).pm_deg)
             value, feas = self.penalised(m)
             cand = Candidate(v, p, "ok", value, feas, m, self.level)
         self.cache[key] = cand
