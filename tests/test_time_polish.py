@@ -216,3 +216,123 @@ def test_polish_reports_each_output_in_any_order(g3_loop):
     per = a.info["polish"]["errors"]
     for o in ("y", "u"):
         assert per[o] == pytest.approx(c.max_abs_error[o], rel=1e-2), (o, per, c.max_abs_error)
+
+
+# ------------------------------------------------------- non-finite values, rounding noise
+def _polish_start(g3_loop, outputs=("y", "u")):
+    """A frequency-domain loop fit of the G3 loop (order 4) and the polish's arguments."""
+    G, C2, C1 = g3_loop
+    a = loop_weighted_fit(C1, 4, (G, C2), outputs=outputs, horizon=20.0, polish=False)
+    kw = dict(outputs=outputs, horizon=20.0, u_t_min=a.info["u_t_min"], wc=a.info["loop_wc"])
+    return a, kw
+
+
+@pytest.fixture(scope="module")
+def g3_start(g3_loop):
+    return _polish_start(g3_loop)
+
+
+def test_polish_survives_non_finite_values(g3_loop, g3_start, monkeypatch):
+    # inf and NaN injected into the sampled errors of every third simulation and into the
+    # phase of every fifth model: the polish must neither raise nor keep such a model
+    from fracapprox.approx import polish_problem, time_polish
+
+    G, C2, C1 = g3_loop
+    a, kw = g3_start
+    calls = {"e": 0, "q": 0}
+    errors, phase = polish_problem.Problem.errors, time_polish._phase
+
+    def bad_errors(self, model, rows=None):
+        e = errors(self, model, rows)
+        calls["e"] += 1
+        if e is not None and calls["e"] > 1 and calls["e"] % 3 == 0:
+            e = e.copy()
+            e[calls["e"] % e.size] = np.inf if calls["e"] % 2 else np.nan
+        return e
+
+    def bad_phase(model, jw, c1):
+        q = phase(model, jw, c1)
+        calls["q"] += 1
+        if calls["q"] % 5 == 0:
+            q = q.copy()
+            q[::7] = np.nan
+        return q
+
+    monkeypatch.setattr(polish_problem.Problem, "errors", bad_errors)
+    monkeypatch.setattr(time_polish, "_phase", bad_phase)
+    b, rec = time_polish.polish_in_time(a, C1, G, C2, iterations=6, **kw)
+    assert rec["frozen"] + rec["rejected"] > 0, rec
+    assert np.isfinite(rec["error"]) and rec["error"] <= rec["start"]
+    assert b.is_stable and b.is_minimum_phase
+    assert np.all(np.isfinite(b.poles)) and np.all(np.isfinite(b.residues))
+
+
+def test_polish_numerical_failure_keeps_the_best_model(g3_loop, g3_start, monkeypatch):
+    # a QP that fails outright (here: LinAlgError from the third call on) ends the polish
+    # with the best model so far and says why
+    from fracapprox.approx import time_polish
+
+    G, C2, C1 = g3_loop
+    a, kw = g3_start
+    qp, calls = time_polish._qp, {"n": 0}
+
+    def failing_qp(*args):
+        calls["n"] += 1
+        if calls["n"] >= 3:
+            raise np.linalg.LinAlgError("injected")
+        return qp(*args)
+
+    monkeypatch.setattr(time_polish, "_qp", failing_qp)
+    b, rec = time_polish.polish_in_time(a, C1, G, C2, iterations=10, **kw)
+    assert "numerical failure" in rec["stopped"] and "injected" in rec["stopped"]
+    assert rec["error"] <= rec["start"] and b.is_stable and b.is_minimum_phase
+
+
+def test_loop_fit_with_a_failing_polish_still_returns_a_certified_fit(g3_loop, monkeypatch):
+    from fracapprox.approx import time_polish
+
+    G, C2, C1 = g3_loop
+
+    def nan_qp(*args):
+        return None  # the solver never solves: every step rejected
+
+    monkeypatch.setattr(time_polish, "_qp", nan_qp)
+    a = loop_weighted_fit(C1, 4, (G, C2), outputs=("y",), horizon=20.0, polish_iterations=5)
+    rec = a.info["polish"]
+    assert rec["kept"] is False and "trust region" in rec["stopped"]
+    assert a.is_stable and a.is_minimum_phase and np.isfinite(a.error.bound_y)
+
+
+def test_polish_does_not_follow_rounding(g3_loop, g3_start):
+    # the start perturbed at the level of rounding (1e-13 relative, about what another
+    # BLAS kernel changes): the polish must end at the same error, far within 1e-4; a
+    # polish whose decisions sit at the noise level (an LP vertex, accept on any decrease,
+    # a step budget in mid-creep) ended 1-2 % apart from such starts
+    from fracapprox.approx.result import Approximation
+    from fracapprox.approx.time_polish import polish_in_time
+
+    G, C2, C1 = g3_loop
+    a, kw = g3_start
+    rng = np.random.default_rng(11)
+    jig = Approximation.from_pole_residue(
+        a.poles * (1 + 1e-13 * rng.standard_normal()), a.residues * (1 + 1e-13),
+        a.direct, band=a.band, method="loop", warn=False)
+    jig.info["relative_degree"] = a.info["relative_degree"]
+    _, r0 = polish_in_time(a, C1, G, C2, **kw)
+    _, r1 = polish_in_time(jig, C1, G, C2, **kw)
+    assert r0["error"] < 0.9 * r0["start"]
+    for o in ("y", "u"):
+        assert r1["errors"][o] == pytest.approx(r0["errors"][o], rel=1e-4), (r0, r1)
+
+
+def test_example1_order6_polish_does_not_raise():
+    # the reported crash: Example 1 (v = 20, C2 = 0.1 + 0.5 s), y and u, order 6, horizon
+    # 40 s raised "A_ub must not contain values inf, nan" from an infinite Jacobian entry
+    G = fa.plants.example1()
+    C1 = fa.partial_cancel(G, 20)[0]
+    C2 = fa.pid(0.1, kd=0.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        a = loop_weighted_fit(C1, 6, (G, C2), horizon=40.0, polish_iterations=12)
+    assert a.is_stable and a.is_minimum_phase and np.isfinite(a.error.bound_y)
+    assert a.info["polish"]["error"] <= a.info["polish"]["start"]

@@ -231,7 +231,7 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
                       norm: str = "auto", band=None, iterations: int = 2, widen: float = 3.0,
                       vf_iterations: int = 10, lawson_iterations: int = 20,
                       horizon: float | None = None, target: float | None = None,
-                      polish="auto", polish_iterations: int = 150) -> Approximation:
+                      polish="auto", polish_iterations: int = 60) -> Approximation:
     """Loop-weighted, stable, minimum-phase approximation of the canceller ``C1`` (module doc).
 
     Parameters

@@ -79,21 +79,17 @@ def _stabilise(p: np.ndarray, real_only: bool) -> np.ndarray:
 
 
 def _lstsq(M: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Least squares by column-scaled normal equations plus one refinement step.
+    """Least squares by Householder QR (``M = QR``, ``x = R^-1 Q^T b``).
 
-    About 100x faster than ``numpy.linalg.lstsq`` (SVD) for these tall, narrow
-    systems on a loaded machine (no multithreaded LAPACK call on the tall
-    matrix); the lost accuracy (condition number squared) does not matter for
-    pole relocation, whose iterates are judged by their actual error.
+    Backward stable: the solution's rounding error is about ``eps cond(M)``. The normal
+    equations used before (``M^T M``, error ``eps cond(M)^2``) were 100x faster on a
+    loaded machine, but ``cond(M)^2`` reaches 1e11 on these column-scaled systems, so the
+    relocated poles differed by 1e-5 (relative) between two BLAS kernels and every fit
+    after them followed rounding. QR of these tall, narrow systems (a few hundred rows by
+    a few dozen columns) under one BLAS thread costs well under a millisecond.
     """
-    G = M.T @ M
-    # LAPACK potrf/potrs directly: what cho_factor/cho_solve call, without their wrappers'
-    # per-call overhead (0.2-0.5 ms, 100 solves per fit)
-    c, info = scipy.linalg.lapack.dpotrf(G, lower=False, clean=False)
-    if info != 0:  # not numerically positive definite
-        return np.linalg.lstsq(G, M.T @ b, rcond=None)[0]
-    x = scipy.linalg.lapack.dpotrs(c, M.T @ b, lower=False)[0]
-    return x + scipy.linalg.lapack.dpotrs(c, M.T @ (b - M @ x), lower=False)[0]
+    q, r = scipy.linalg.qr(M, mode="economic", check_finite=False)
+    return scipy.linalg.solve_triangular(r, q.T @ b, check_finite=False)
 
 
 def vf_step(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarray,

@@ -11,32 +11,58 @@ over the approximant's parameters ``x``: log pole positions (``log(-p)`` of a re
 term. ``y``/``u`` are the exact fractional loop's responses (:func:`fracapprox.closed_loop`,
 computed once), ``y_a``/``u_a`` the python-control loop (:mod:`.loop_sim`), stepped by
 its eigen-decomposition (:func:`.loop_sim.modal_step`, python-control's ``forced_response``
-when that is ill-conditioned). Method: a
-sequential linear programme with a trust region (the classical minimax Gauss-Newton
-method; Madsen, "An algorithm for minimax solution of overdetermined systems of
-non-linear equations", IMA J. Appl. Math. 16, 1975), each LP solved by HiGHS
-(``scipy.optimize.linprog``):
+when that is ill-conditioned).
 
-1. Jacobian of the sampled errors on the LP's rows (step 2) by forward differences (one
-   loop simulation per parameter at those times only, step ``1e-6`` for a log pole
-   position and ``1e-6 max(u_k, |x_k|)`` for a residue or direct term, ``u_k`` the
-   variable's natural size, :meth:`.polish_problem.Params.typical`: the steps follow the
-   loop's scale),
-   columns scaled to unit max norm;
-2. LP: minimise ``z`` subject to ``|e + J dx| <= z`` at the local maxima of ``|e|`` above
-   ``ACTIVE_FRACTION max |e|`` (with ``PEAK_NEIGHBOURS`` samples either side) and about
-   ``SPREAD_ROWS`` others, the linearised
-   phase constraint ``Re(C1a(jw)/C1(jw)) >= m`` on ``PHASE_POINTS`` frequencies over
-   ``wc 1e-8 .. wc 1e8`` (``m = min(PHASE_MARGIN, q_min / 2)`` of the start), the
-   relative degree kept (``d`` of a biproper fit keeps its sign or becomes 0, the leading
-   numerator coefficient of a strictly proper fit keeps its sign or becomes 0; a relative
-   degree 2 fit may become relative degree 1 if 1 is within 1 of C1's, as in the loop
-   fit's candidates; fits of relative degree > 2 are not polished), ``|dx| <= Delta e_max``
-   and the poles' moduli (and imaginary parts) within the phase grid;
-3. the step is taken only if the simulated objective decreases and the new model is
-   stable and minimum phase (computed zeros) with a stable loop; ``Delta`` grows (x2)
-   when the gain is at least 3/4 of the LP's prediction, shrinks (x1/2 below 1/4, x0.3
-   on a rejected step).
+Method: sequential quadratic programming for a minimax problem with a damped BFGS
+approximation of the Hessian of the Lagrangian and a trust region (Han 1981; Powell
+1978; Nocedal and Wright 2006, Procedure 18.2); each subproblem is a strictly convex QP
+solved by Clarabel. A sequential *linear* programme (Madsen 1975) was used before: it
+crept (0.1 % a step for 60 steps on Example 1), stopped wherever its step budget ran
+out, and so ended where rounding had steered it (max |dy| 6.61e-4 with one BLAS kernel
+and 6.48e-4 with another, from the same start). Here every decision sits well above
+rounding noise and the iteration stops where the model predicts no further gain:
+
+1. Jacobian of the sampled errors on the QP's rows (step 2) by central differences in
+   the scaled variables ``xi = x / x_unit`` (``x_unit`` the variables' natural sizes at
+   the start, :meth:`.polish_problem.Params.typical`: 1 for a log pole position, the
+   largest residue for a residue, so that the steps follow the loop's scale), step
+   ``FD_STEP``: truncation ``O(FD_STEP^2)`` and rounding ``eps / FD_STEP`` both about
+   1e-10 of the errors' scale, 100x below the forward differences used before. A
+   parameter whose perturbed models are unstable or give non-finite errors on both sides
+   is held fixed for that step (one-sided differences if one side works), and the record
+   counts it (``frozen``).
+2. QP in ``d = dxi`` (columns scaled so that each variable moves the errors by at most
+   ``Delta f``): minimise ``z + d' B d / 2 + REGULARISATION f |d_s|^2`` subject to
+   ``|e + J d| <= z`` at the local maxima of ``|e|`` above ``ACTIVE_FRACTION max |e|``
+   (with ``PEAK_NEIGHBOURS`` samples either side), about ``SPREAD_ROWS`` others and the
+   rows active at the previous step; the linearised phase constraint
+   ``Re(C1a(jw)/C1(jw)) >= m`` on ``PHASE_POINTS`` frequencies over ``wc 1e-8 .. wc 1e8``
+   (``m = min(PHASE_MARGIN, q_min / 2)`` of the start); the relative degree kept (``d``
+   of a biproper fit keeps its sign or becomes 0, the leading numerator coefficient of a
+   strictly proper fit keeps its sign or becomes 0; a relative degree 2 fit may become
+   relative degree 1 if 1 is within 1 of C1's, as in the loop fit's candidates; fits of
+   relative degree > 2 are not polished); the trust region and the poles' moduli (and
+   imaginary parts) within the phase grid. The tiny regularisation makes the QP's
+   solution unique, so it moves continuously with its data: a linear programme's vertex
+   can jump between the corners of a degenerate optimal face when its data change by
+   rounding.
+3. The step is taken only if the simulated peak error falls by more than a relative
+   ``ACCEPT_GAIN`` (1e-6, well above the 1e-10 noise of the errors) and the new model
+   is stable and minimum phase (computed zeros) with a stable loop; ``B`` is updated by
+   damped BFGS from the change of the Lagrangian's gradient (multipliers of the QP);
+   ``Delta`` doubles (at most ``DELTA_MAX``) when the gain is at least 3/4 of the
+   prediction with the step on the trust region, halves below 1/4, and falls to
+   ``REJECT_SHRINK`` of the step's length on a rejected step.
+4. Stop when the QP predicts a relative gain below ``CONVERGED`` from a step inside the
+   trust region (a local minimax point), when ``STOP_WINDOW`` steps together gained less
+   than a relative ``STOP_GAIN`` (1e-4), when ``Delta < DELTA_MIN``, after
+   ``iterations`` steps, or, with a target, once the sampled error is
+   ``<= TARGET_MARGIN target``. ``record["stopped"]`` says which.
+
+A non-finite value anywhere (errors, Jacobian, scaling, QP data) never reaches the QP:
+its column is frozen or the step rejected; a numerical failure that remains (a singular
+decomposition, a QP the solver cannot finish) ends the polish with the best model so
+far, and ``record["stopped"]`` says why.
 
 Samples: ``COARSE_POINTS`` uniform times on ``[0, horizon]`` plus a fine segment (step
 ``min(horizon / FINE_DIVISIONS, t_u / 10)``) on ``[0, max(horizon / 80, 50 t_u)]``, where
@@ -44,14 +70,27 @@ the responses move fastest (the u window opens at ``t_u``). The polish is local:
 keeps the loop fit's structure (order, pole types, relative degree) and starts from it.
 Its result carries no new certificate of its own; :func:`.loop_fit.loop_weighted_fit`
 recomputes the certified bound of the polished model.
+
+References
+----------
+S.-P. Han, "Variable metric methods for minimizing a class of nondifferentiable
+functions", Math. Programming 20 (1981) 1-13.
+M. J. D. Powell, "A fast algorithm for nonlinearly constrained optimization
+calculations", Numerical Analysis, Lecture Notes in Math. 630 (1978) 144-157.
+J. Nocedal, S. J. Wright, Numerical Optimization, 2nd ed., Springer, 2006, ch. 18.
+K. Madsen, "An algorithm for minimax solution of overdetermined systems of non-linear
+equations", IMA J. Appl. Math. 16 (1975) 321-328.
+P. J. Goulart, Y. Chen, "Clarabel: an interior-point solver for conic programs with
+quadratic objectives", arXiv:2405.12762, 2024.
 """
 
 from __future__ import annotations
 
 import time
 
+import clarabel
 import numpy as np
-from scipy.optimize import linprog
+import scipy.sparse as sp
 
 from ..exact.fractf import FracTF
 from .polish_problem import COARSE_POINTS, FINE_DIVISIONS, Params, Problem, polish_grid
@@ -63,19 +102,29 @@ __all__ = ["polish_in_time", "polish_grid", "COARSE_POINTS", "FINE_DIVISIONS", "
 POLISH_PERIODS = 2.0
 #: Phase-constraint frequencies (over wc 1e-8 .. wc 1e8) and margin on Re(C1a / C1).
 PHASE_POINTS, PHASE_DECADES, PHASE_MARGIN = 800, 8.0, 0.02
-#: LP rows: the local maxima of |e| above ACTIVE_FRACTION max|e| with PEAK_NEIGHBOURS
+#: QP rows: the local maxima of |e| above ACTIVE_FRACTION max|e| with PEAK_NEIGHBOURS
 #: samples either side, plus about SPREAD_ROWS samples spread evenly.
 ACTIVE_FRACTION, PEAK_NEIGHBOURS, SPREAD_ROWS = 0.25, 3, 400
-#: Stop when STALL_ITERATIONS steps gained less than STALL_GAIN (relative) together.
-STALL_ITERATIONS, STALL_GAIN = 10, 1e-2
+#: A step is accepted only if it lowers the peak error by more than ACCEPT_GAIN
+#: (relative): the sampled errors carry about 1e-10 of rounding noise (step 1).
+ACCEPT_GAIN = 1e-6
+#: Stop when STOP_WINDOW steps together gained less than STOP_GAIN (relative), or when
+#: the QP predicts less than CONVERGED (relative) from a step inside the trust region.
+STOP_WINDOW, STOP_GAIN, CONVERGED = 5, 1e-4, 1e-6
 #: With a target, stop once the sampled error is <= TARGET_MARGIN target (room for the
 #: error between samples).
 TARGET_MARGIN = 0.8
-#: Trust-region resets (Delta back to 1) after a stall or a rejected step, before stopping.
-RESTARTS = 4
-#: Forward-difference step (relative to the variable's natural size) and the trust
-#: region's floor.
-FD_STEP, DELTA_MIN = 1e-6, 1e-6
+#: Central-difference step in the scaled variables; trust region's start, ceiling and
+#: floor; shrink factor (of the step's length) on a rejected step; most QP tries a step.
+FD_STEP, DELTA_START, DELTA_MAX, DELTA_MIN = 1e-5, 1.0, 1e3, 1e-6
+REJECT_SHRINK, TRIES = 0.3, 12
+#: Regularisation of the QP (relative to f, in the scaled step): makes its solution
+#: unique, 1e-6 of the objective at most.
+REGULARISATION = 1e-6
+#: Clarabel's tolerances for the QP: far below the step's own accuracy, far above rounding.
+_QP_TOL = 1e-10
+#: Multipliers below this fraction of the largest are taken as zero (inactive rows).
+_ACTIVE_MU = 1e-6
 
 
 def _phase(a: Approximation, jw: np.ndarray, c1: np.ndarray) -> np.ndarray:
@@ -83,7 +132,7 @@ def _phase(a: Approximation, jw: np.ndarray, c1: np.ndarray) -> np.ndarray:
 
 
 def _rows(e: np.ndarray, f: float) -> np.ndarray:
-    """LP rows: the samples near the error peaks plus an even spread (module docstring)."""
+    """QP rows: the samples near the error peaks plus an even spread (module docstring)."""
     ae = np.abs(e)
     peak = np.zeros(e.size, dtype=bool)
     peak[1:-1] = (ae[1:-1] >= ae[:-2]) & (ae[1:-1] >= ae[2:])
@@ -97,41 +146,75 @@ def _rows(e: np.ndarray, f: float) -> np.ndarray:
     return keep
 
 
-def _lp_step(e, J, Q, q, marg, delta, f, params: Params, x, lead_sign, fixed_lead,
-             log_range):
-    """One trust-region LP (module docstring, step 2): the scaled step or None."""
-    m = x.size
-    scale = 1.0 / np.maximum(np.max(np.abs(J), axis=0), 1e-300)
-    Js, Qs = J * scale, Q * scale
-    ones = np.ones((e.size, 1))
-    A = [np.hstack([Js, -ones]), np.hstack([-Js, -ones]),
-         np.hstack([-Qs, np.zeros((Q.shape[0], 1))])]
-    b = [-e, e, q - marg]
-    A_eq = b_eq = None
-    if not params.biproper:
-        g = params.lead_row() * scale
-        if fixed_lead:  # relative degree 2: the s^(n-1) coefficient stays 0
-            A_eq, b_eq = np.r_[g, 0.0][None, :], [0.0]
-        else:  # relative degree 1 (or 2 -> 1): it keeps the sign of C1's leading coefficient
-            A.append(np.r_[-lead_sign * g, 0.0][None, :])
-            b.append([lead_sign * (params.lead_row() @ x)])
-    bounds = [(-delta * f, delta * f)] * m + [(0.0, None)]
-    for k in range(params.nr + 2 * params.nc):  # log |pole| parts stay in the phase grid
-        lo, hi = ((v - x[k]) / scale[k] for v in log_range)
-        bounds[k] = (max(-delta * f, lo), min(delta * f, hi))
-    if params.biproper:  # d keeps the sign of C1's leading coefficient (d = 0 allowed)
-        lo, hi = -delta * f, delta * f
-        lim = -x[-1] / scale[-1]
-        bounds[m - 1] = (max(lo, lim), hi) if lead_sign > 0 else (lo, min(hi, lim))
-    res = linprog(np.r_[np.zeros(m), 1.0], A_ub=np.vstack(A), b_ub=np.concatenate(b),
-                  A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs")
-    if res.status != 0:
-        return None, None
-    return scale * res.x[:m], float(res.x[-1])
+def _qp(H, Js, er, Qs, q_rhs, eq, ub, lo, hi):
+    """The QP of step 2 in the scaled step ``d``: ``min z + d'Hd/2`` subject to
+    ``|er + Js d| <= z``, ``-Qs d <= q_rhs``, the rows ``eq`` (``g d = c``) and ``ub``
+    (``g d <= c``), ``lo <= d <= hi``. Returns ``(d, z, mu, nu)`` (``mu`` the multipliers
+    of ``er + Js d <= z`` minus those of ``-(er + Js d) <= z``, ``nu`` those of the phase
+    rows) or None when Clarabel does not solve it."""
+    m, nr = Js.shape[1], er.size
+    P = sp.csc_matrix(np.triu(np.pad(H, ((0, 1), (0, 1)))))
+    c = np.r_[np.zeros(m), 1.0]
+    one = np.ones((nr, 1))
+    blocks = [np.hstack([Js, -one]), np.hstack([-Js, -one]),
+              np.hstack([-Qs, np.zeros((Qs.shape[0], 1))])]
+    rhs = [-er, er, q_rhs]
+    for g, cc in ub:
+        blocks.append(np.r_[g, 0.0][None, :])
+        rhs.append([cc])
+    eye = np.hstack([np.eye(m), np.zeros((m, 1))])
+    blocks += [eye, -eye]
+    rhs += [hi, -lo]
+    A_ub, b_ub = np.vstack(blocks), np.concatenate([np.asarray(r, dtype=float) for r in rhs])
+    A_eq = np.array([np.r_[g, 0.0] for g, _ in eq]).reshape(len(eq), m + 1)
+    b_eq = np.array([cc for _, cc in eq], dtype=float)
+    A = sp.csc_matrix(np.vstack([A_eq, A_ub]))
+    b = np.concatenate([b_eq, b_ub])
+    if not (np.all(np.isfinite(A.data)) and np.all(np.isfinite(b)) and np.all(np.isfinite(H))):
+        return None
+    cones = ([clarabel.ZeroConeT(len(eq))] if eq else []) + [clarabel.NonnegativeConeT(b_ub.size)]
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = _QP_TOL
+    settings.max_threads = 1
+    sol = clarabel.DefaultSolver(P, c, A, b, cones, settings).solve()
+    if sol.status not in (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved):
+        return None
+    v, y = np.asarray(sol.x), np.asarray(sol.z)[len(eq):]
+    if not (np.all(np.isfinite(v)) and np.all(np.isfinite(y))):
+        return None
+    return v[:m], float(v[m]), y[:nr] - y[nr:2 * nr], y[2 * nr:2 * nr + Qs.shape[0]]
+
+
+def _bfgs(B, s, yv):
+    """Damped BFGS update of ``B`` (Powell's damping: ``B`` stays positive definite;
+    Nocedal and Wright, Procedure 18.2); the first update starts from ``(y'y/y's) I``."""
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(yv))) or not np.any(s):
+        return B
+    if B is None:
+        sy = float(s @ yv)
+        gamma = float(yv @ yv) / sy if sy > 0 else float(np.linalg.norm(yv) / np.linalg.norm(s))
+        if not (np.isfinite(gamma) and gamma > 0):
+            return None
+        B = gamma * np.eye(s.size)
+    Bs = B @ s
+    sBs = float(s @ Bs)
+    sy = float(s @ yv)
+    theta = 1.0 if sy >= 0.2 * sBs else 0.8 * sBs / (sBs - sy)
+    r = theta * yv + (1.0 - theta) * Bs
+    sr = float(s @ r)
+    if not (sBs > 0 and sr > 0):
+        return B
+    Bn = B - np.outer(Bs, Bs) / sBs + np.outer(r, r) / sr
+    return Bn if np.all(np.isfinite(Bn)) else B
+
+
+class _Stop(Exception):
+    """Ends the polish with the best model so far; the message says why."""
 
 
 def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
-                   horizon: float, u_t_min: float, wc: float, iterations: int = 150,
+                   horizon: float, u_t_min: float, wc: float, iterations: int = 60,
                    target: float | None = None) -> tuple[Approximation, dict]:
     """Minimax of the sampled closed-loop step errors from the loop fit ``a`` (module doc).
 
@@ -150,9 +233,8 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
     wc : float
         The loop's crossover (rad/s): centre of the phase-constraint grid.
     iterations : int
-        Most LP steps. When ``STALL_ITERATIONS`` steps together gained less than
-        ``STALL_GAIN`` (relative), or no step is accepted, the trust region is reset
-        (``Delta = 1``), at most ``RESTARTS`` times; then the polish stops.
+        Most SQP steps (the stopping rules of the module docstring usually end it
+        earlier).
     target : float, optional
         Stop once the sampled error is ``<= TARGET_MARGIN target``.
 
@@ -161,8 +243,10 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
     (Approximation, dict)
         The polished model (``a`` itself if no step was accepted) and a record:
         ``start`` and ``error`` (largest sampled error before and after), ``errors``
-        (per output), ``iterations``, ``restarts``, ``history`` (sampled error and trust
-        radius after each step), ``simulations``, ``samples``, ``time_s``.
+        (per output), ``iterations``, ``stopped`` (why the polish ended), ``frozen``
+        (parameters held fixed for a step, non-finite or unstable perturbations),
+        ``rejected`` (steps refused), ``history`` (sampled error and trust radius after
+        each step), ``simulations``, ``samples``, ``method``, ``time_s``.
     """
     t0 = time.perf_counter()
     prob = Problem(G, C2, C1, outputs, horizon, u_t_min)
@@ -176,86 +260,58 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
     # a relative degree 2 fit may become 1 (leading coefficient leaves 0 with its sign)
     # when 1 is within 1 of C1's relative degree, as the loop fit's candidates are
     biproper, fixed_lead = int(degree) == 0, int(degree) >= 2 and not abs(rho - 1) < 1
+    record = {"outputs": tuple(outputs), "horizon": horizon, "iterations": 0,
+              "simulations": 0, "method": "SQP, damped BFGS, trust region (Clarabel QPs)"}
     if int(degree) > 2:
-        record = {"outputs": tuple(outputs), "horizon": horizon, "iterations": 0,
-                  "simulations": 0, "start": float("nan"), "error": float("nan"),
-                  "skipped": f"relative degree {degree} > 2 (the polish keeps at most one "
-                             f"vanishing numerator coefficient)", "time_s": 0.0}
+        record.update(start=float("nan"), error=float("nan"), time_s=0.0,
+                      skipped=f"relative degree {degree} > 2 (the polish keeps at most one "
+                              f"vanishing numerator coefficient)")
         return a, record
     params = Params(a, biproper)
     w = np.geomspace(wc * 10**-PHASE_DECADES, wc * 10**PHASE_DECADES, PHASE_POINTS)
     jw = 1j * w
     c1 = np.asarray(C1(jw), dtype=complex)
     x = params.pack(a)
+    unit = params.typical(x)  # the scaled variables xi = x / unit (fixed for the polish)
+    n_log = params.nr + 2 * params.nc
     log_range = (float(np.log(w[0])), float(np.log(w[-1])))
     start = params.model(x)
     e = prob.errors(start)
-    record = {"outputs": tuple(outputs), "horizon": horizon, "samples": int(
-        sum(t.size for t in prob.grids)), "iterations": 0, "simulations": 1}
+    record["samples"] = int(sum(t.size for t in prob.grids))
+    record["simulations"] = 1
     if e is None:
-        record.update(start=float("inf"), error=float("inf"), time_s=time.perf_counter() - t0)
+        record.update(start=float("inf"), error=float("inf"), stopped="the start's loop "
+                      "cannot be simulated (unstable or non-finite)",
+                      time_s=time.perf_counter() - t0)
         return a, record
     f = f0 = float(np.max(np.abs(e)))
     q = _phase(start, jw, c1)
     marg = min(PHASE_MARGIN, 0.5 * float(np.min(q)))
-    delta, best, restarts = 1.0, a, 0
-    trace, history = [f], [(f, delta)]
-    for it in range(iterations):
-        if target is not None and f <= TARGET_MARGIN * target:
-            break
-        if len(trace) > STALL_ITERATIONS and f > (1 - STALL_GAIN) * trace[-1 - STALL_ITERATIONS]:
-            if restarts >= RESTARTS:
-                break
-            restarts, delta, trace = restarts + 1, 1.0, [f]  # stalled: trust region reset
-        m = x.size
-        rows = _rows(e, f)  # the Jacobian is simulated on the LP's rows only
-        unit, n_log = params.typical(x), params.nr + 2 * params.nc
-        er = e[rows]
-        J = np.empty((er.size, m))
-        Q = np.empty((w.size, m))
-        ok = True
-        for k in range(m):
-            # log pole positions: an absolute step (they are relative already)
-            h = FD_STEP * (1.0 if k < n_log else max(unit[k], abs(x[k])))
-            xk = x.copy()
-            xk[k] += h
-            mk = params.model(xk)
-            ek = prob.errors(mk, rows)
-            record["simulations"] += 1
-            if ek is None:
-                ok = False
-                break
-            J[:, k] = (ek - er) / h
-            Q[:, k] = (_phase(mk, jw, c1) - q) / h
-        if not ok:
-            break
-        accepted = False
-        while delta >= DELTA_MIN:
-            dx, pred = _lp_step(er, J, Q, q, marg, delta, f, params, x, lead_sign, fixed_lead,
-                                log_range)
-            if dx is None:
-                delta *= 0.3
-                continue
-            xn = x + dx
-            an = params.model(xn)
-            en = prob.errors(an) if an.is_minimum_phase else None
-            record["simulations"] += 1
-            fn = float(np.max(np.abs(en))) if en is not None else np.inf
-            if fn < f:
-                gain = (f - fn) / max(f - pred, 1e-300)
-                delta = delta * 2.0 if gain > 0.75 else (delta if gain > 0.25 else delta * 0.5)
-                x, e, f, best = xn, en, fn, an
-                q = _phase(an, jw, c1)
-                accepted = True
-                break
-            delta *= 0.3
-        record["iterations"] = it + 1
-        trace.append(f)
-        history.append((f, delta))
-        if not accepted:
-            if restarts >= RESTARTS:
-                break
-            restarts, delta, trace = restarts + 1, 1.0, [f]
+    state = {"x": x, "e": e, "f": f, "q": q, "best": a, "B": None, "mu": None,
+             "nu": None, "grad": None, "delta": DELTA_START, "frozen": 0, "rejected": 0}
+    trace, history = [f], [(f, DELTA_START)]
+    stopped = f"{iterations} iterations (the step budget)"
+    with np.errstate(all="ignore"):
+        try:
+            for it in range(iterations):
+                if target is not None and state["f"] <= TARGET_MARGIN * target:
+                    stopped = f"target: sampled error <= {TARGET_MARGIN} x {target:.3g}"
+                    break
+                if len(trace) > STOP_WINDOW and (
+                        state["f"] > (1 - STOP_GAIN) * trace[-1 - STOP_WINDOW]):
+                    stopped = (f"stalled: {STOP_WINDOW} steps gained less than "
+                               f"{STOP_GAIN:g} together")
+                    break
+                _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign,
+                         fixed_lead, log_range, record_it=it)
+                record["iterations"] = it + 1
+                trace.append(state["f"])
+                history.append((state["f"], state["delta"]))
+        except _Stop as why:
+            stopped = str(why)
+        except (np.linalg.LinAlgError, ValueError, ArithmeticError) as exc:
+            stopped = f"numerical failure ({type(exc).__name__}: {exc}); best model kept"
+    e, f = state["e"], state["f"]
     per = {}
     k0 = 0
     for t, sel in zip(prob.grids, prob.sel):
@@ -263,6 +319,129 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
             n = t.size if o == "y" else int(np.count_nonzero(sel))
             per[o] = max(per.get(o, 0.0), float(np.max(np.abs(e[k0:k0 + n]))) if n else 0.0)
             k0 += n
-    record.update(start=f0, error=f, errors=per, restarts=restarts, history=history,
+    record.update(start=f0, error=f, errors=per, stopped=stopped, history=history,
+                  frozen=state["frozen"], rejected=state["rejected"],
                   time_s=time.perf_counter() - t0)
-    return best, record
+    return state["best"], record
+
+
+def _jacobian(prob, params, x, er, rows, unit, jw, c1, q, record):
+    """Central differences in the scaled variables (step 1): ``(J, Q, frozen)``; a column
+    whose perturbed models fail on both sides is zero and marked frozen."""
+    m = x.size
+    J = np.zeros((er.size, m))
+    Q = np.zeros((jw.size, m))
+    frozen = np.zeros(m, dtype=bool)
+    for k in range(m):
+        h = FD_STEP * max(unit[k], abs(x[k])) if k >= params.nr + 2 * params.nc else FD_STEP
+        side = []
+        for sign in (1.0, -1.0):
+            xk = x.copy()
+            xk[k] += sign * h
+            mk = params.model(xk)
+            ek = prob.errors(mk, rows)
+            record["simulations"] += 1
+            qk = _phase(mk, jw, c1)
+            ok = ek is not None and np.all(np.isfinite(qk))
+            side.append((ek, qk) if ok else None)
+        if side[0] is not None and side[1] is not None:
+            dj = (side[0][0] - side[1][0]) / (2 * h)
+            dq = (side[0][1] - side[1][1]) / (2 * h)
+        elif side[0] is not None or side[1] is not None:  # one-sided where one side fails
+            sgn = 1.0 if side[0] is not None else -1.0
+            ek, qk = side[0] if side[0] is not None else side[1]
+            dj, dq = sgn * (ek - er) / h, sgn * (qk - q) / h
+        else:
+            frozen[k] = True
+            continue
+        col_j, col_q = dj * unit[k], dq * unit[k]  # d/dxi = unit d/dx
+        if np.all(np.isfinite(col_j)) and np.all(np.isfinite(col_q)):
+            J[:, k], Q[:, k] = col_j, col_q
+        else:
+            frozen[k] = True
+    return J, Q, frozen
+
+
+def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, fixed_lead,
+             log_range, record_it):
+    """One SQP step of the module docstring (steps 1-3), updating ``state`` in place."""
+    x, e, f, q = state["x"], state["e"], state["f"], state["q"]
+    m = x.size
+    rows = _rows(e, f)
+    if state["mu"] is not None:  # the rows active last step: BFGS needs J there again
+        rows |= state["mu"] != 0
+    er = e[rows]
+    J, Q, frozen = _jacobian(prob, params, x, er, rows, unit, jw, c1, q, record)
+    state["frozen"] += int(np.count_nonzero(frozen))
+    if np.all(frozen):
+        raise _Stop("every parameter's perturbed models failed (unstable or non-finite)")
+    if state["mu"] is not None and state["grad"] is not None:  # BFGS from the last step
+        mu_rows = state["mu"][rows]
+        grad_new = J.T @ mu_rows - Q.T @ state["nu"]
+        state["B"] = _bfgs(state["B"], state["step"], grad_new - state["grad"])
+    # column scaling: each variable moves the linearised errors by at most delta f
+    colmax = np.max(np.abs(J), axis=0)
+    frozen |= ~(np.isfinite(colmax) & (colmax > 0))
+    sc = np.where(frozen, 0.0, f / np.where(frozen, 1.0, colmax))  # d = sc * d_s
+    Js, Qs = J * sc, Q * sc
+    Bs = (state["B"] if state["B"] is not None else np.zeros((m, m))) * np.outer(sc, sc)
+    H = Bs + 2.0 * REGULARISATION * f * np.eye(m)
+    eq, ub = [], []
+    if not params.biproper:
+        g = params.lead_row() * unit  # s^(n-1) coefficient, in the scaled variables
+        if fixed_lead:  # relative degree 2: the s^(n-1) coefficient stays 0
+            eq.append((g * sc, 0.0))
+        else:  # relative degree 1 (or 2 -> 1): it keeps the sign of C1's leading coefficient
+            ub.append((-lead_sign * g * sc, lead_sign * float(params.lead_row() @ x)))
+    delta = state["delta"]
+    for _ in range(TRIES):
+        if delta < DELTA_MIN:
+            raise _Stop(f"trust region below {DELTA_MIN:g}")
+        lo, hi = np.full(m, -delta), np.full(m, delta)
+        lo[frozen] = hi[frozen] = 0.0
+        for k in range(n_log):  # log |pole| parts stay in the phase grid
+            if not frozen[k]:
+                lo[k] = max(lo[k], (log_range[0] - x[k]) / (unit[k] * sc[k]))
+                hi[k] = min(hi[k], (log_range[1] - x[k]) / (unit[k] * sc[k]))
+        if params.biproper and not frozen[-1]:  # d keeps C1's leading sign (d = 0 allowed)
+            lim = -x[-1] / (unit[-1] * sc[-1])
+            if lead_sign > 0:
+                lo[-1] = max(lo[-1], lim)
+            else:
+                hi[-1] = min(hi[-1], lim)
+        lo, hi = np.minimum(lo, 0.0), np.maximum(hi, 0.0)
+        sol = _qp(H, Js, er, Qs, q - marg, eq, ub, lo, hi)
+        if sol is None:
+            delta *= REJECT_SHRINK
+            state["rejected"] += 1
+            continue
+        d_s, z, mu, nu = sol
+        dxi = sc * d_s
+        model = z + 0.5 * float(d_s @ Bs @ d_s)  # the QP model without its regularisation
+        pred = f - model
+        inside = float(np.max(np.abs(d_s))) < 0.99 * delta
+        if pred <= CONVERGED * f and inside:
+            raise _Stop(f"converged: the QP predicts a relative gain below {CONVERGED:g}")
+        xn = x + unit * dxi
+        an = params.model(xn)
+        en = prob.errors(an) if an.is_minimum_phase else None
+        record["simulations"] += 1
+        fn = float(np.max(np.abs(en))) if en is not None else np.inf
+        if fn < (1.0 - ACCEPT_GAIN) * f:
+            ratio = (f - fn) / pred if pred > 0 else 0.0
+            if ratio > 0.75 and not inside:
+                delta = min(2.0 * delta, DELTA_MAX)
+            elif ratio < 0.25:
+                delta *= 0.5
+            mu = np.where(np.abs(mu) > _ACTIVE_MU * np.max(np.abs(mu)), mu, 0.0)
+            nu = np.where(np.abs(nu) > _ACTIVE_MU * max(float(np.max(np.abs(nu), initial=0.0)),
+                                                        1e-300), nu, 0.0)
+            mu_full = np.zeros(e.size)
+            mu_full[np.flatnonzero(rows)] = mu
+            state.update(x=xn, e=en, f=fn, q=_phase(an, jw, c1), best=an, delta=delta,
+                         mu=mu_full, nu=nu, step=dxi, grad=J.T @ mu - Q.T @ nu)
+            return
+        state["rejected"] += 1
+        delta = REJECT_SHRINK * min(delta, float(np.max(np.abs(d_s))))
+    state["delta"] = delta
+    state["mu"] = None  # no accepted step: no curvature pair for BFGS next time
