@@ -91,8 +91,10 @@ def check_loop(G, C, t, k):
     assert np.all((ratio > 0.1) & (ratio < 10)), ratio
     h0, hk = fa.impulse(L0.T, t), fa.impulse(Lk.T, t / k)
     close(hk.y / k, h0.y, h0.y)
-    m0 = fa.margins(G * C)
-    mk = fa.margins(scaled(G, k) * scaled(C, k))
+    # gm, pm and their frequencies (sm is not compared here; its refinement was 95 % of the
+    # time of this check on the paper's loops)
+    m0 = fa.margins(G * C, modulus_margin=False)
+    mk = fa.margins(scaled(G, k) * scaled(C, k), modulus_margin=False)
     for a, b in ((mk.gm_db, m0.gm_db), (mk.pm_deg, m0.pm_deg)):
         assert a == b or abs(a - b) <= 1e-9 * abs(b), (a, b)
     for a, b in ((mk.w_pc, m0.w_pc), (mk.w_gc, m0.w_gc)):
