@@ -15,7 +15,7 @@ import pytest
 
 import fracapprox as fa
 from fracapprox.approx.api import MAX_FIT_ORDER, MAX_OUSTALOUP_N
-from fracapprox.approx.fit_checks import ACCURACY_WARN_REL
+from fracapprox.approx.fit_checks import ACCURACY_WARN_DB
 from fracapprox.exact.cancellation import MAX_CANCELLER_TERMS, MAX_V
 
 
@@ -38,23 +38,23 @@ def test_minimum_phase_target_gets_a_minimum_phase_fit():
     assert np.max(np.abs(a(1j * w) / H(1j * w) - 1)) < 0.05   # still a usable fit
 
 
-@pytest.fixture(scope="module")
-def hopeless():
-    """s^1.5 at order 5 (issue 11: 88 dB off), with the warnings it raised."""
-    with warnings.catch_warnings(record=True) as rec:
-        warnings.simplefilter("always")
-        a = fa.approximate(fa.FracTF({"1.5": 1.0}, [1.0]), order=5)
-    return a, {r.category: str(r.message) for r in rec}
+def test_non_minimum_phase_fit_warns_with_the_zero():
+    # s^1.5 is not strictly proper: no re-fit, the warning names the right-half-plane zero.
+    # The fit is built, not fitted: A = (s - 5)(s + 2) / ((s + 1)(s + 10)) has its zeros at
+    # +5 and -2 by construction (the default order-5 fit of s^1.5 used before had a zero at
+    # +0.00069 or +0.58 depending on the BLAS kernel, and none once vector fitting moved to QR)
+    from fracapprox.approx.fit_checks import check_fit
 
-
-def test_non_minimum_phase_fit_warns_with_the_zero(hopeless):
-    # s^1.5 is not strictly proper: no re-fit, the warning names a right-half-plane zero
-    a, caught = hopeless
-    msg = caught[fa.NonMinimumPhaseFitWarning]
+    H = fa.FracTF({"1.5": 1.0}, [1.0])
+    a = fa.Approximation.from_pole_residue([-1.0, -10.0], [-2 / 3, -40 / 3], 1.0,
+                                           band=(1e-3, 1e3), method="optimal")
+    np.testing.assert_allclose(np.sort(_numerator_zeros(a).real), [-2.0, 5.0], rtol=1e-12)
+    with pytest.warns(fa.NonMinimumPhaseFitWarning) as rec:
+        check_fit(a, H, H(1j * np.array([1.0])), np.array([1.0]), refit=None)
+    msg = str(rec[0].message)
+    assert "1 right-half-plane zero(s)" in msg
     z = complex(re.search(r"e\.g\. ([^ ]+) \(band", msg).group(1))
-    zeros = _numerator_zeros(a)
-    assert z.real > 0
-    assert np.min(np.abs(zeros - z)) < 1e-3 * abs(z)
+    assert abs(z - 5.0) < 1e-3 * 5.0      # printed to 4 significant digits
 
 
 def test_user_hf_bound_is_respected_and_warned():
@@ -65,14 +65,38 @@ def test_user_hf_bound_is_respected_and_warned():
     assert np.any(_numerator_zeros(a).real > 0)
 
 
-def test_accuracy_warning_on_a_hopeless_fit(hopeless):
-    a, caught = hopeless
+@pytest.fixture(scope="module")
+def hopeless_by_construction():
+    """s^1.5 at order 1 on the default band (1e-3, 1e3), with the warnings it raised.
+
+    No first-order model comes near: a real ``A = (a s + b)/(s + c)`` has
+    ``|A|^2 = (a^2 w^2 + b^2)/(w^2 + c^2)``, whose log-slope ``d log|A| / d log w`` lies
+    strictly between -1 and 1, while ``s^1.5``'s is 1.5. So ``log10 |A/H|`` falls by more
+    than 0.5 per decade, by more than 3 over the band's 6 decades, and ``|20 log10 |A/H||``
+    exceeds 30 dB at one end or the other whatever the fit: 5x ACCURACY_WARN_DB. (The fit of
+    issue 11, order 5, is hopeless only by the optimiser's luck: 12.7, 43 or 87 dB off
+    depending on the code and the BLAS kernel, its relative error 0.97 .. 1.00002 around
+    the old rule's threshold of 1.)
+    """
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        a = fa.approximate(fa.FracTF({"1.5": 1.0}, [1.0]), order=1)
+    return a, {r.category: str(r.message) for r in rec}
+
+
+def test_accuracy_warning_on_a_hopeless_fit(hopeless_by_construction):
+    a, caught = hopeless_by_construction
+    assert a.order == 1 and np.all(a.poles.imag == 0)   # the premise of the slope argument
+    assert a.band == pytest.approx((1e-3, 1e3), rel=1e-12)
     w = np.geomspace(*a.band, 2000)
-    rel = np.max(np.abs(a(1j * w) / (1j * w) ** 1.5 - 1))
-    assert rel > ACCURACY_WARN_REL
+    db = np.abs(20 * np.log10(np.abs(a(1j * w) / (1j * w) ** 1.5)))
+    assert np.max(db) > 30 > ACCURACY_WARN_DB              # the fixture's bound, checked here
     msg = caught[fa.AccuracyWarning]
     assert re.search(r"dB / .* deg off the target", msg)
-    assert float(re.search(r"is ([0-9.]+) dB", msg).group(1)) > 60   # issue 11: 88 dB off
+    reported = float(re.search(r"is ([0-9.e+]+) dB", msg).group(1))
+    assert reported > 30
+    # the message prints the fit's own max_db to 3 significant digits (rounding <= 5e-3)
+    assert reported == pytest.approx(a.error.max_db, rel=5e-3)
 
 
 def test_good_fit_is_silent():

@@ -214,7 +214,8 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
     NonMinimumPhaseFitWarning
         Minimum-phase target, fit with a right-half-plane zero (named in the message).
     AccuracyWarning
-        ``.error.max_rel`` above ``fit_checks.ACCURACY_WARN_REL`` (= 1).
+        ``.error.max_rel`` above ``fit_checks.ACCURACY_WARN_REL`` (= 1) or ``.error.max_db``
+        above ``fit_checks.ACCURACY_WARN_DB`` (= 6.02 dB, the model under half the target).
 
     Raises
     ------

@@ -18,8 +18,15 @@
   names the zero. Callable targets are not judged (their zeros are unknown).
 * **Accuracy.** An :class:`~fracapprox.AccuracyWarning` is issued when the
   maximum relative error ``max |A/H - 1|`` on the band exceeds
-  :data:`ACCURACY_WARN_REL` = 1: the model is further from the target than the
-  target's own size (e.g. ``s^1.5`` at order 5: 88 dB off).
+  :data:`ACCURACY_WARN_REL` = 1 (the model is further from the target than the
+  target's own size), or when the magnitude error ``max |20 log10 |A/H||`` exceeds
+  :data:`ACCURACY_WARN_DB` = 20 log10 2 = 6.02 dB. The relative error alone cannot
+  see a model that is too small: ``A = 0`` has ``max |A/H - 1| = 1``, so a fit that
+  minimises the relative error stays at or below 1 however hopeless it is
+  (``s^1.5`` at order 1: 177 dB below the target at the band's end, relative error
+  1 - 1e-9; at order 5, 43 dB with relative error 0.9967 on one BLAS kernel and
+  87 dB with 1.00002 on another, warned on one only). The dB rule is the relative
+  rule's +6 dB (``|A/H| = 2``) made symmetric (``|A/H| = 1/2``).
 """
 
 from __future__ import annotations
@@ -34,12 +41,18 @@ from ..exact.fractf import FracTF
 from ..exceptions import AccuracyWarning, NonMinimumPhaseFitWarning
 from .result import Approximation, approximation_error
 
-__all__ = ["ACCURACY_WARN_REL", "target_is_minimum_phase", "check_fit"]
+__all__ = ["ACCURACY_WARN_REL", "ACCURACY_WARN_DB", "target_is_minimum_phase", "check_fit"]
 
 #: ``approximate`` warns (AccuracyWarning) when ``max |A(jw)/H(jw) - 1|`` on the band
 #: exceeds this: an error as large as the target itself (about +6 dB, or -inf dB, or a
 #: phase error of 60 deg) leaves nothing of the target's shape.
 ACCURACY_WARN_REL = 1.0
+
+#: ... or when ``max |20 log10 |A(jw)/H(jw)||`` exceeds this (dB): the model is more than
+#: twice or less than half the target somewhere. ``|A/H| > 2`` already has a relative
+#: error above 1; this catches ``|A/H| < 1/2``, which the relative error (at most 1 there)
+#: cannot.
+ACCURACY_WARN_DB = float(20.0 * np.log10(2.0))
 
 
 def target_is_minimum_phase(H) -> bool | None:
@@ -70,7 +83,7 @@ def _rhp_zeros(approx: Approximation) -> np.ndarray:
 def check_fit(approx: Approximation, H, h_err: np.ndarray, w_err: np.ndarray,
               refit: Callable[[], Approximation] | None = None) -> Approximation:
     """Keep ``approx`` minimum phase if ``H`` is, and warn with the figure when it is not,
-    or when its error exceeds :data:`ACCURACY_WARN_REL`.
+    or when its error exceeds :data:`ACCURACY_WARN_REL` or :data:`ACCURACY_WARN_DB`.
 
     Parameters
     ----------
@@ -110,10 +123,11 @@ def check_fit(approx: Approximation, H, h_err: np.ndarray, w_err: np.ndarray,
                 f"..{approx.band[1]:.3g} rad/s): its step response can undershoot. {tried}"
                 f"Try another order or band", NonMinimumPhaseFitWarning, stacklevel=3)
     e = approx.error
-    if e is not None and not e.max_rel <= ACCURACY_WARN_REL:
+    if e is not None and not (e.max_rel <= ACCURACY_WARN_REL and e.max_db <= ACCURACY_WARN_DB):
         warnings.warn(
             f"{approx.method} fit of order {approx.order} is {e.max_db:.3g} dB / "
-            f"{e.max_deg:.3g} deg off the target (relative error {e.max_rel:.3g} at "
-            f"{e.w_rel:.3g} rad/s, more than {ACCURACY_WARN_REL:g}): raise the order, narrow "
+            f"{e.max_deg:.3g} deg off the target (the dB error at {e.w_db:.3g} rad/s, relative "
+            f"error {e.max_rel:.3g} at {e.w_rel:.3g} rad/s; more than {ACCURACY_WARN_DB:.3g} dB "
+            f"or {ACCURACY_WARN_REL:g} is warned): raise the order, narrow "
             f"the band, or check the target", AccuracyWarning, stacklevel=3)
     return approx
