@@ -57,6 +57,75 @@ def _ls_canceller_fit(n):
     return p, c[:-1], c[-1]
 
 
+def _balancing(modal) -> tuple[float, np.ndarray]:
+    """cond(T) of the modal-to-balanced similarity and the Hankel singular values (scipy).
+
+    Square-root formulas: ``Wc = S S^T``, ``Wo = R^T R``, ``R S = U Sigma V^T``,
+    ``T = Sigma^-1/2 U^T R``; ``Sigma`` holds the Hankel singular values.
+    """
+    import scipy.linalg
+
+    A, B, C = modal.A, modal.B, modal.C
+    S = scipy.linalg.cholesky(scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T), lower=True)
+    R = scipy.linalg.cholesky(scipy.linalg.solve_continuous_lyapunov(A.T, -C.T @ C))
+    U, sig, _ = np.linalg.svd(R @ S)
+    return float(np.linalg.cond(np.diag(sig ** -0.5) @ U.T @ R)), sig
+
+
+def _rounding_bounds(sys, p, r, d, w, form) -> tuple[np.ndarray, np.ndarray]:
+    """First-order bounds, from rounding alone, on ``|H_sys(jw) - (d + sum_k r_k/(jw - p_k))|``
+    per frequency and on the error of each pole (in the order of ``np.sort_complex(p)``).
+
+    Every step is backward stable with a backward error of about n eps of what it works on
+    (``gamma = 4 n eps`` covers their sum): the reference sum of n + 1 terms; python-control's
+    evaluation (slycot TB05AD: orthogonal Hessenberg reduction of ``A``, a solve with
+    ``jw I - A``); LAPACK's eigenvalues; and for ``"balanced"`` SLICOT AB09AD's square-root
+    balancing ``T A T^-1, T B, C T^-1`` (backward error ``cond(T)`` times larger).
+
+    * modal: ``A`` is block diagonal (already Hessenberg; nothing mixes the blocks), so each
+      term and each pole is computed to a few eps of itself:
+      ``gamma * (|d| + sum_k |r_k/(jw - p_k)|)`` and ``gamma |p_k|``.
+    * balanced: ``A`` is dense and its rounding ``dA`` normwise, ``eps ||A||`` with
+      ``||A|| ~ max |p|``, which the slow poles feel relative to their own size (this, not
+      cond(T), 1 to 2.3 here, is why the balanced form is 1e-10 off at low frequency where
+      the modal form is 1e-15 off). With ``x_c = (jw I - A)^-1 B``, ``x_o = C (jw I - A)^-1``
+      and ``dH = x_o dA x_c + x_o dB + dC x_c``: ``gamma * ((cond(T) ||A|| + w) |x_o| |x_c| +
+      cond(T) (||B|| |x_o| + ||C|| |x_c|))`` plus the reference's rounding. A pole moves by
+      its eigenvalue condition ``1/|y^H x|`` times ``cond(T) ||dA||``, and by a relative
+      ``eps sigma_1/sigma_n`` more: AB09AD's ``T`` and ``T^-1`` are inverse only up to the
+      error of the SVD of ``R S`` divided by ``sigma_i`` (``T T^-1 = I + F``, which moves
+      every eigenvalue relatively by ``|F|``).
+
+    A wrong realisation fails: moving any one entry of the balanced A, B or C by 1e-6 takes
+    fit10 and fit16 past the response bound (by 2.3x, fit16's fastest state, to 1e7x), and
+    93% of the entries of "mixed" (the rest change H by 3e-10 relative, under the rounding
+    this bound allows for a dense A with ||A|| = 1e5).
+    """
+    import scipy.linalg
+
+    eps = np.finfo(float).eps
+    n = sys.nstates
+    gamma = 4 * n * eps
+    s = 1j * np.asarray(w, dtype=float)
+    p_sorted = np.sort_complex(p)
+    terms = abs(d) + np.sum(np.abs(r[None, :] / (s[:, None] - p[None, :])), axis=1)
+    if form == "modal":
+        return gamma * terms, gamma * np.abs(p_sorted)
+    kappa, hsv = _balancing(ss_from_pole_residue(p, r, d, form="modal"))
+    A, B, C = sys.A, sys.B, sys.C
+    nA, nB, nC = np.linalg.norm(A, 2), np.linalg.norm(B), np.linalg.norm(C)
+    out = np.empty(s.size)
+    for i, sk in enumerate(s):
+        M = sk * np.eye(n) - A
+        xc = np.linalg.norm(np.linalg.solve(M, B))
+        xo = np.linalg.norm(np.linalg.solve(M.T, C.T))
+        out[i] = (kappa * nA + abs(sk)) * xo * xc + kappa * (nB * xo + nC * xc)
+    _, yl, xr = scipy.linalg.eig(A, left=True, right=True)
+    cond_eig = np.max(1.0 / np.abs(np.sum(yl.conj() * xr, axis=0)))
+    poles = gamma * cond_eig * (kappa * nA + np.abs(p_sorted) * hsv[0] / hsv[-1])
+    return gamma * (out + terms), poles
+
+
 @pytest.mark.parametrize("form", ["modal", "balanced"])
 @pytest.mark.parametrize("case", ["mixed", "fit10", "fit16"])
 def test_forms_reproduce_pole_residue_sum(form, case):
@@ -64,10 +133,14 @@ def test_forms_reproduce_pole_residue_sum(form, case):
     sys = ss_from_pole_residue(p, r, d, form=form)
     assert sys.nstates == p.size
     ref = pole_residue_response(p, r, d, 1j * W)
-    rel = np.max(np.abs(_freq(sys) - ref) / np.abs(ref))
-    # modal: a handful of roundings per block; balanced: SLICOT square-root balancing
-    assert rel <= (1e-13 if form == "modal" else 1e-10)
-    np.testing.assert_allclose(np.sort_complex(sys.poles()), np.sort_complex(p), rtol=1e-9)
+    err = np.abs(_freq(sys) - ref)
+    # tolerances from the rounding analysis of each form (_rounding_bounds); measured at most
+    # 0.31 of the response bound (balanced, fit10, OpenBLAS Nehalem kernel; the fixed 1e-10
+    # used before was 1.01e-10 on Haswell, 2.9e-10 on SandyBridge)
+    bound, pole_bound = _rounding_bounds(sys, p, r, d, W, form)
+    assert np.all(err <= bound), np.max(err / bound)
+    pole_err = np.abs(np.sort_complex(sys.poles()) - np.sort_complex(p))
+    assert np.all(pole_err <= pole_bound), np.max(pole_err / pole_bound)
 
 
 def test_pole_residue_reference_matches_python_control_tf():
@@ -180,6 +253,49 @@ class _PR:
         self.order, self.method = len(p), "lsq"
 
 
+def _fold_bound(res_sys, C2, p, r, d, w) -> np.ndarray:
+    """Rounding bound on ``|realize_controller(C2, C1a)(jw) - C2(jw) C1a(jw)|``, per frequency.
+
+    Three sources, each first order (``gamma = 4 n eps``, as in :func:`_rounding_bounds`):
+
+    * the balanced C1a itself, ``_rounding_bounds``, multiplied by ``|C2(jw)|``;
+    * the fold ``q(s) H(s) = (A, B, sum_k q_k C A^k, ...)`` of C2's numerator ``q`` into
+      ``C1a / D2``: the products ``C A^k`` are rounded componentwise,
+      ``|dCn| <= gamma sum_k |q_k| |C| |A|^k``, which meets ``x_c = (jw I - A)^-1 B``
+      (and the Markov parameters in the direct term: ``gamma sum_k |q_k| |C||A|^(k-1)|B|``);
+    * the evaluation of the folded ``(A, B, Cn, Dn)`` (TB05AD, normwise):
+      ``gamma ((||A|| + w) |x_o| |x_c| + |Dn|)`` with ``x_o = Cn (jw I - A)^-1``.
+    """
+    import fracapprox as fa
+    from fracapprox.approx.improper_factors import split_c2
+
+    eps = np.finfo(float).eps
+    s = 1j * np.asarray(w, dtype=float)
+    c1 = ss_from_pole_residue(p, r, d, form="balanced")
+    b1, _ = _rounding_bounds(c1, p, r, d, w, "balanced")
+    q, inv_d2 = split_c2(fa.frac(C2))
+    base = control.series(c1, inv_d2)
+    Ab, Bb, Cb = np.abs(base.A), np.abs(base.B), np.abs(base.C)
+    qa = np.abs(q[::-1])  # ascending: qa[k] multiplies s^k
+    pows = [Cb]
+    for _ in range(1, qa.size):
+        pows.append(pows[-1] @ Ab)
+    dC = sum(qa[k] * pows[k] for k in range(qa.size))
+    dD = sum(qa[k] * float((pows[k - 1] @ Bb)[0, 0]) for k in range(1, qa.size))
+    A, B, C, D = res_sys.A, res_sys.B, res_sys.C, res_sys.D
+    n = A.shape[0]
+    gamma = 4 * n * eps
+    nA, ndC = np.linalg.norm(A, 2), np.linalg.norm(dC)
+    out = np.empty(s.size)
+    for i, sk in enumerate(s):
+        xcb = np.linalg.norm(np.linalg.solve(sk * np.eye(base.nstates) - base.A, base.B))
+        M = sk * np.eye(n) - A
+        xc = np.linalg.norm(np.linalg.solve(M, B))
+        xo = np.linalg.norm(np.linalg.solve(M.T, C.T))
+        out[i] = ndC * xcb + dD + (nA + abs(sk)) * xo * xc + abs(D[0, 0])
+    return np.abs(fa.frac(C2)(s)) * b1 + gamma * out
+
+
 def test_times_polynomial_matches_direct_product():
     from fracapprox.approx.improper_factors import times_polynomial
 
@@ -206,7 +322,9 @@ def test_realize_controller_exact_fold_for_strictly_proper_approximant():
         res = fa.realize_controller(fa.pid(0.1, kd=0.5), a)
     assert res.exact and res.tau is None
     ref = (0.1 + 0.5j * W) * pole_residue_response(p, r, 0.0, 1j * W)
-    np.testing.assert_allclose(_freq(res.sys), ref, rtol=1e-9)
+    err = np.abs(_freq(res.sys) - ref)
+    bound = _fold_bound(res.sys, fa.pid(0.1, kd=0.5), p, r, 0.0, W)
+    assert np.all(err <= bound), np.max(err / bound)
     assert res.sys.nstates == 12
 
 
@@ -227,7 +345,9 @@ def test_realize_controller_filters_only_the_direct_remainder():
     # closed form of the result: exact product minus kd d s + kd d s / (tau s + 1)
     c1 = pole_residue_response(p, r, d, s)
     ref = (0.1 + 0.5 * s) * c1 - 0.5 * d * s + 0.5 * d * s / (res.tau * s + 1)
-    np.testing.assert_allclose(_freq(res.sys), ref, rtol=1e-8)
+    err = np.abs(_freq(res.sys) - ref)
+    bound = _fold_bound(res.sys, fa.pid(0.1, kd=0.5), p, r, d, W)
+    assert np.all(err <= bound), np.max(err / bound)
     np.testing.assert_allclose(res.remainder, [0.5 * d, 0.0], rtol=1e-12)
     assert "tau" in res.note
     # an explicit tau: no warning, used as given
@@ -245,8 +365,12 @@ def test_realize_controller_pid_with_integrator():
     res = fa.realize_controller(fa.pid(1.0, ki=0.2, kd=0.5), a)
     s = 1j * W
     ref = (1.0 + 0.2 / s + 0.5 * s) * pole_residue_response(p, r, 0.0, s)
-    # the integrator state and the balanced C1a: 1.3e-9 measured at w = 1e-4
-    np.testing.assert_allclose(_freq(res.sys), ref, rtol=1e-8)
+    # the balanced C1a's slow poles, seen through the integrator at w = 1e-4: 1.4e-9 to
+    # 3e-8 relative by BLAS kernel (the fixed rtol=1e-8 failed on SandyBridge); the bound is
+    # the rounding analysis of C1a and of the fold (_fold_bound)
+    err = np.abs(_freq(res.sys) - ref)
+    bound = _fold_bound(res.sys, fa.pid(1.0, ki=0.2, kd=0.5), p, r, 0.0, W)
+    assert np.all(err <= bound), np.max(err / bound)
     assert res.exact
 
 

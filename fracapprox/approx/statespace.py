@@ -249,8 +249,11 @@ def ss_from_pole_residue(poles, residues, direct=0.0, form: str = "balanced") ->
     -------
     control.StateSpace
         A SISO continuous-time model whose frequency response equals the
-        pole-residue sum (about 1e-13 relative for ``"modal"`` and ``"balanced"``
-        on approximants spanning six decades; see ``tests/test_realize.py``).
+        pole-residue sum up to rounding: a few eps times the sum of the terms' sizes for
+        ``"modal"`` (block diagonal, each term its own block; about 1e-15 relative), and
+        for ``"balanced"`` (dense ``A``) about ``eps ||A|| ~ eps max|p|`` as seen by the
+        slowest poles (1e-10 relative at low frequency for poles over eight decades; the
+        error analysis is in ``tests/test_realize.py``).
 
     Raises
     ------
