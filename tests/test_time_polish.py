@@ -336,3 +336,32 @@ def test_example1_order6_polish_does_not_raise():
         a = loop_weighted_fit(C1, 6, (G, C2), horizon=40.0, polish_iterations=12)
     assert a.is_stable and a.is_minimum_phase and np.isfinite(a.error.bound_y)
     assert a.info["polish"]["error"] <= a.info["polish"]["start"]
+
+
+def test_polish_that_grows_the_certified_bound_is_not_kept(g3_loop, monkeypatch):
+    # the polish sees samples of [0, horizon]; the certificate covers every t: a polished
+    # model whose recomputed bound is larger than the start's must not be returned (here
+    # the polished model's bound is made 10x the true one)
+    from dataclasses import replace
+
+    from fracapprox.approx import loop_fit
+
+    G, C2, C1 = g3_loop
+    real, calls = loop_fit.loop_error_bound, {"n": 0}
+
+    a0 = loop_weighted_fit(C1, 4, (G, C2), outputs=("y",), horizon=20.0, polish=False)
+    # the polished model is the one bound after the rounds: count the rounds' bounds first
+    n_rounds = sum(1 for h in a0.info["history"] if "round" in h)
+    calls["n"] = 0
+
+    def polished_only(ld, a, **kw):
+        b = real(ld, a, **kw)
+        calls["n"] += 1
+        return replace(b, y=10 * b.y, u=10 * b.u) if calls["n"] > n_rounds else b
+
+    monkeypatch.setattr(loop_fit, "loop_error_bound", polished_only)
+    a = loop_weighted_fit(C1, 4, (G, C2), outputs=("y",), horizon=20.0, polish_iterations=5)
+    rec = a.info["polish"]
+    assert rec["kept"] is False and "exceeds the unpolished" in rec["not_kept"]
+    np.testing.assert_allclose(np.sort_complex(a.poles), np.sort_complex(a0.poles), rtol=1e-12)
+    assert a.error.bound_y == pytest.approx(a0.error.bound_y, rel=1e-12)

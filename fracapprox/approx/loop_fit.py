@@ -29,7 +29,8 @@ integrals over the chosen outputs:
 
 6. with an integer-order ``G`` and ``C2`` (``polish="auto"``), the chosen fit is polished in
    time (:mod:`.time_polish`: a minimax of the simulated step errors over poles, residues
-   and direct term, stable and minimum phase) and its certified bound recomputed.
+   and direct term, stable and minimum phase, by SQP) and its certified bound recomputed;
+   the polished model is kept only if that bound did not grow.
 
 The result's ``.error`` is a :class:`LoopFitError`: the band error plus the
 loop bound (:func:`.loop_weight.loop_error_bound`).
@@ -220,6 +221,16 @@ def _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min, iterations, targ
         a.info["polish"] = rec
         return a, bound
     nb = loop_error_bound(ld, b, u_t_min=u_t_min, horizon=horizon, with_u="u" in outputs)
+    # the polish judges samples of [0, span]; the certificate covers every t (or the
+    # horizon): a polished model whose certified bound grew is not kept
+    old = max(bound.y if o == "y" else bound.u for o in outputs)
+    new = max(nb.y if o == "y" else nb.u for o in outputs)
+    if not new <= old:
+        rec["kept"] = False
+        rec["not_kept"] = (f"the polished model's certified bound {new:.3g} exceeds the "
+                           f"unpolished {old:.3g}")
+        a.info["polish"] = rec
+        return a, bound
     rec["kept"] = True
     b.info.update(a.info)
     b.info["polish"] = rec
@@ -269,9 +280,10 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
         simulated step errors over ``[0, horizon]``, or ``[0, POLISH_PERIODS 2 pi / wc]``
         without a horizon); ``"auto"`` (default) when ``G`` and ``C2`` are integer-order
         (the loop can be simulated). The polished model is kept if its simulated error is
-        smaller; its certified bound is recomputed.
+        smaller and its recomputed certified bound (the larger over ``outputs``) is no
+        larger than the unpolished fit's; ``info["polish"]["not_kept"]`` says when not.
     polish_iterations : int
-        Most LP steps of the polish.
+        Most SQP steps of the polish (60; its stopping rules usually end it earlier).
 
     Returns
     -------
