@@ -39,8 +39,36 @@ def demo_dir(demo_run):
     return demo_run[0]
 
 
+def _last_digit_unit(token: str) -> float:
+    """One unit of the last printed digit of ``token`` (``6.53e-04`` -> ``1e-06``)."""
+    mant, _, exp = token.partition("e")
+    decimals = len(mant.partition(".")[2])
+    return 10.0 ** (int(exp or 0) - decimals)
+
+
+def _agree_to_printed_digits(quoted: str, printed: str) -> bool:
+    """Same words, and every number within one unit of its last printed digit: a value that
+    sits on a rounding boundary of the print may come out one digit apart on another
+    machine (the fits reproduce to about 1e-5 relative across BLAS kernels and thread
+    counts, far inside one unit of a three-digit print, 1e-2 .. 1e-3 relative)."""
+    a, b = quoted.split(), printed.split()
+    if len(a) != len(b):
+        return False
+    for x, y in zip(a, b):
+        try:
+            fx, fy = float(x), float(y)
+        except ValueError:
+            if x != y:
+                return False
+            continue
+        if abs(fx - fy) > 1.01 * _last_digit_unit(x):
+            return False
+    return True
+
+
 def test_readme_quotes_the_demo_output(demo_run):
-    """The README's table under 'make demo' is what the demo prints (same rows, same digits)."""
+    """The README's table under 'make demo' is what the demo prints: same rows, each number
+    to within one unit of its last printed digit."""
     import re
     from pathlib import Path
 
@@ -49,9 +77,17 @@ def test_readme_quotes_the_demo_output(demo_run):
     assert len(quoted) == 1
     printed = demo_run[1].splitlines()
     for line in quoted[0].splitlines():
-        assert line in printed, line
+        rows = [p for p in printed if p.split()[:1] == line.split()[:1]]
+        assert any(_agree_to_printed_digits(line, p) for p in rows), (line, rows)
     order = re.search(r"smallest order with max \|dy\| <= 1e-4 \(order (\d+)\)", readme)
     assert order and f"exported order {order.group(1)} " in demo_run[1]
+
+
+def test_printed_digit_check_can_fail():
+    assert _agree_to_printed_digits("7  6.53e-04  x", "7  6.54e-04  x")
+    assert not _agree_to_printed_digits("7  6.53e-04  x", "7  6.55e-04  x")
+    assert not _agree_to_printed_digits("7  6.53e-04  x", "7  6.53e-04  y")
+    assert not _agree_to_printed_digits("10  0.0085", "10  0.0087")
 
 
 @pytest.mark.slow
