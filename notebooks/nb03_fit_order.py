@@ -44,10 +44,13 @@ METHODS = TERMWISE + FITS
 FIT_ORDERS = (4, 6, 8, 10, 12, 14, 16)  # states of the whole-function fits
 OUSTALOUP_N = (1, 2, 3, 4, 5, 6, 7)      # N: 2N + 1 pole/zero pairs per s^a term
 TERMWISE_N = (1, 2, 3)                   # term-wise models of the cancellers (many states)
+# timings are medians of REPEAT runs; the test suite, which checks the errors and not the
+# times, sets FRACAPPROX_NB_REPEAT=1 (each fit once: the notebook's errors are the same)
+REPEAT = int(os.environ.get("FRACAPPROX_NB_REPEAT", "3"))
 print(f"{platform.machine()}, {os.cpu_count()} cores, numpy {np.__version__}")
 """),
 ("code", r"""
-def timed(fun, *args, repeat=3, **kw):
+def timed(fun, *args, repeat=REPEAT, **kw):
     '''fun(*args, **kw), and the median of ``repeat`` wall times (s): one run is noisy.'''
     times = []
     for _ in range(repeat):
@@ -179,7 +182,8 @@ def plot_errors(axes):
     for name, rows in canceller_rows.items():
         panels.append((name + ": closed loop", rows, "err_y", "max |y_a - y| (step)"))
     last = list(canceller_rows)[-1]
-    panels.append(("fit time, " + last, canceller_rows[last], "time_s", "seconds (median of 3)"))
+    panels.append(("fit time, " + last, canceller_rows[last], "time_s",
+                   f"seconds (median of {REPEAT})"))
     for ax, (title, rows, key, ylabel) in zip(axes, panels):
         for m in METHODS:
             rr = [r for r in rows if r["method"] == m]
@@ -214,7 +218,7 @@ for a, (title, rows) in zip(ax, [("s^0.5", power_rows)] + list(canceller_rows.it
     for m in METHODS:
         rr = [r for r in rows if r["method"] == m]
         a.loglog([r["states"] for r in rr], [r["time_s"] for r in rr], "o-", ms=4, label=m)
-    a.set(title=f"fit time: {title}", xlabel="states", ylabel="seconds (median of 3)")
+    a.set(title=f"fit time: {title}", xlabel="states", ylabel=f"seconds (median of {REPEAT})")
     a.grid(alpha=0.3, which="both")
 ax[0].legend(fontsize=8)
 plt.tight_layout()

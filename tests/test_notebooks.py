@@ -4,8 +4,9 @@ Each notebook asserts its own claims (the paper's qualitative results, round tri
 agreement with independent recomputations), so executing it is the test. The kernel runs
 in a temporary working directory, so nothing is written into the repository, and with
 ``FRACAPPROX_FIGDIR`` pointing there too. Per-notebook time limits (seconds) are generous
-multiples of the measured run times (about 15, 9 and 34 s with ``-n 2`` on a loaded 2-core
-machine) to tolerate a slower one; together the three notebooks take under a minute.
+multiples of the measured run times (about 14, 8, 22 and 7 s of CPU for 01 to 04, one
+process; two to three times that in wall time on a loaded 2-core machine) to tolerate a
+slower one.
 
 The committed notebooks must also be the ones ``notebooks/build_notebooks.py`` generates,
 and carry no outputs.
@@ -84,6 +85,9 @@ def test_committed_notebook_matches_its_source_and_has_no_outputs(name):
 def test_notebook_executes(name, tmp_path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     monkeypatch.setenv("FRACAPPROX_FIGDIR", str(tmp_path))
+    # 03 times each fit once instead of taking the median of 3 runs: it asserts the errors,
+    # never the times, so nothing checked changes (its sweeps took half its run time)
+    monkeypatch.setenv("FRACAPPROX_NB_REPEAT", "1")
     monkeypatch.chdir(tmp_path)
     before = sorted(p.name for p in NB_DIR.iterdir())
     nb = nbformat.read(NB_DIR / name, as_version=4)
