@@ -19,6 +19,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fracapprox as fa
+from fracapprox.approx.loop_weight import BOUND_RTOL
 from fracapprox.approx.u_window import U_T_MIN_CROSSOVER, u_window_start
 from fracapprox.responses.characteristics import PEAK_T_MIN_FRACTION, peak_window_start
 from fracapprox.tuning.objectives import step_metrics, time_grid
@@ -108,6 +109,33 @@ def test_step_metrics_closed_form_at_every_scale(k):
         assert m["peak_u"] == pytest.approx(2 * math.exp(-0.006), rel=1e-12)
 
 
+def _same_bound(b0, bk) -> None:
+    """``b0`` and ``bk`` (the loop and ``L(s/k)``) agree to the accuracy the bound states.
+
+    Both are split bounds (asserted): ``sup_r + rem``. ``step_sup`` / ``impulse_sup`` return
+    the supremum of the rational part's response to within their sampling slack (a value in
+    ``[sup, sup + tol]``, ``tol = _SLACK * l1`` for y, ``_U_SLACK * u_ibp`` for u), and the
+    samples are placed by R's poles and residues, which rounding moves (R is a 40-pole vector
+    fit: equally good fits differ in their representation). Two fits R0, Rk of the same data
+    differ by at most the sum of their remainders (each an L1 / integration-by-parts bound of
+    ``data - R``), so ``|b0 - bk| <= tol + 2 (rem0 + remk)``. In exact arithmetic the bounds
+    are equal: every grid, window and sampling step follows ``s -> s/k``.
+    """
+    from fracapprox.approx.loop_weight import _U_SLACK
+    from fracapprox.approx.step_split import _SLACK
+
+    for b in (b0, bk):
+        assert b.y == b.y_parts["split"] and b.u == b.y_parts["u_split"]
+    P0, Pk = b0.y_parts, bk.y_parts
+    l1 = abs(b0.dc) + min(P0["abs"], P0["re"], P0["im"])
+    tol_y = _SLACK * l1 + 2 * (P0["remainder"] + Pk["remainder"])
+    tol_u = _U_SLACK * P0["u_ibp"] + 2 * (P0["u_remainder"] + Pk["u_remainder"])
+    assert abs(bk.y - b0.y) <= tol_y, (bk.y, b0.y, tol_y)
+    assert abs(bk.u - b0.u) <= tol_u, (bk.u, b0.u, tol_u)
+    # the plain L1 bound has no fit in it: the same quadrature, up to its error estimate
+    assert Pk["abs"] == pytest.approx(P0["abs"], rel=2 * BOUND_RTOL)
+
+
 @settings(max_examples=2, deadline=None)
 @given(lk=log_k)
 def test_step_error_bound_default_u_window_is_scale_invariant(lk):
@@ -121,10 +149,27 @@ def test_step_error_bound_default_u_window_is_scale_invariant(lk):
     bk = fa.step_error_bound(Gk, C2k, C1k, ak)
     assert b0.u_t_min == pytest.approx(U_T_MIN_CROSSOVER / WC_EX1, rel=1e-9)
     assert bk.u_t_min * k == pytest.approx(b0.u_t_min, rel=1e-9)
-    # the bounds themselves are certified to their quadrature / sampling tolerances
-    # (BOUND_RTOL = 1e-3 relative), not to 1e-10: their adaptive grids differ by rounding
-    assert bk.y == pytest.approx(b0.y, rel=1e-3)
-    assert bk.u == pytest.approx(b0.u, rel=1e-3)
+    # the bounds to their own stated accuracy (_same_bound), not to 1e-3: the u bound of
+    # L(s/k) was 0.3% off when vector fitting used the normal equations (cond^2 ~ 1e11), and
+    # the y bound 1e-4 off when ceil(240 +- rounding) gave 241 quadrature panels
+    _same_bound(b0, bk)
+
+
+@pytest.mark.parametrize("k", [1e-6, 1e6])
+def test_u_bound_of_a_pi_loop_is_finite_at_every_scale(k):
+    # with a proper C2 (no derivative) F = dU/(jw) decays like 1/w above the band; whether
+    # it "vanishes" was judged against an absolute 1e-12, and F scales as 1/k: u was inf for
+    # k <= 1e-3 and 0.00168 for k >= 1
+    G, C1 = fa.plants.example1(), fa.partial_cancel(fa.plants.example1(), 20)[0]
+    C2 = fa.pid(0.05, ki=0.005)
+    band = (7.2e-3, 1e3)
+    b = []
+    for kk in (1.0, k):
+        a = fa.approximate(scaled(C1, kk), order=8, band=(band[0] * kk, band[1] * kk),
+                           method="lsq")
+        b.append(fa.step_error_bound(scaled(G, kk), scaled(C2, kk), scaled(C1, kk), a))
+    assert np.isfinite(b[0].u) and np.isfinite(b[1].u)
+    _same_bound(*b)
 
 
 @pytest.mark.parametrize("k", [1e-6, 1e6])
@@ -159,3 +204,29 @@ def test_loop_scale_without_gain_crossover_is_the_loops_own(k):
     # put it at 1e-6 rad/s for every k)
     ref = LoopData(G0, C20, C10).wc
     assert ld.wc / k == pytest.approx(ref, rel=1e-10)
+
+
+@pytest.mark.parametrize("k", [1e-2, 1e2, 10**2.7, 1e5])
+def test_log_integral_panel_count_does_not_follow_rounding(k):
+    # the bounds' quadrature runs over wc 1e-6 .. wc 1e6: 12 decades of 20 panels, whose count
+    # was ceil(240 +- rounding of ln(w_hi) - ln(w_lo)): 241 at these k, 240 at k = 1, and the
+    # bounds of L(s/k) moved by up to 1e-4 relative (Example 1, step_error_bound's y)
+    from fracapprox.approx.log_quadrature import log_integral
+
+    def f(kk):
+        def g(w):
+            x = w / kk  # a resonance (damping 0.05) and a kink: the panels get bisected
+            return np.vstack([np.abs(1.0 / (1.0 + 0.1j * x - x**2)) * x / (1.0 + x),
+                              np.abs(np.cos(np.log(x)))])
+        return g
+
+    r1 = log_integral(f(1.0), 1e-6, 1e6)
+    rk = log_integral(f(k), k * 1e-6, k * 1e6)
+    assert rk.panels == r1.panels
+    # same nodes up to the rounding of ln w (|ln w| <= 30 here: 30 eps relative in w); the
+    # value and the error estimate (sums of the 15 * panels node values, |K15 - G7| rounded
+    # to a few eps of |K15|) up to the rounding of such a sum
+    np.testing.assert_allclose(rk.omega / k, r1.omega, rtol=100 * np.finfo(float).eps)
+    tol = 15 * r1.panels * np.finfo(float).eps
+    np.testing.assert_allclose(rk.value, r1.value, rtol=tol)
+    assert np.all(np.abs(rk.quad_error - r1.quad_error) <= tol * r1.value)

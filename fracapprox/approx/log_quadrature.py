@@ -136,6 +136,18 @@ def _tail(f, w_end: float, direction: float, comps):
     return np.where(np.isfinite(tail), tail, np.inf), bool(np.all(ok))
 
 
+def _whole_count(m: float) -> int:
+    """``ceil(m)``, with ``m`` within ``1e-9 m`` of a whole number taken as that number.
+
+    Counts from a computed real: ``20 * (ln(1e6 wc) - ln(1e-6 wc)) / ln 10`` is 240 up to
+    rounding, and a bare ``ceil`` made it 240 or 241 panels by the scale of ``wc`` (12% of
+    random ``k`` for ``L(s/k)``), which moved the bounds by up to 1e-4 relative. The
+    rounding of ``m`` is about ``2 eps max|ln w| / ln 10`` per unit of ``m / decades``
+    (3e-12 for 20 panels per decade even at ``w = 1e308``), far below the slack.
+    """
+    return int(np.ceil(m - 1e-9 * abs(m)))
+
+
 def log_integral(f: Callable[[np.ndarray], np.ndarray], w_lo: float, w_hi: float, *,
                  rtol: float = 1e-3, atol: float = 0.0, panels_per_decade: int = 20,
                  max_panels: int = 20000, tail_components=None) -> LogIntegral:
@@ -167,7 +179,7 @@ def log_integral(f: Callable[[np.ndarray], np.ndarray], w_lo: float, w_hi: float
     LogIntegral
     """
     xa, xb = np.log(w_lo), np.log(w_hi)
-    n0 = max(4, int(np.ceil(panels_per_decade * (xb - xa) / np.log(10.0))))
+    n0 = max(4, _whole_count(panels_per_decade * (xb - xa) / np.log(10.0)))
     edges = np.linspace(xa, xb, n0 + 1)
     a, b = edges[:-1], edges[1:]
     k, e, x, v = _panels(f, a, b)

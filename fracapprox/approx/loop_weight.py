@@ -50,7 +50,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..exact.fractf import frac
-from .log_quadrature import LogIntegral, log_integral
+from .log_quadrature import LogIntegral, _whole_count, log_integral
 from .step_split import SPLIT_ORDER, split_bound, u_split
 from .u_window import highest_crossover, u_window_start
 
@@ -285,7 +285,7 @@ def _ibp(F_of_w, w_lo: float, w_hi: float, u_t_min: float) -> float:
     f_below = float(np.max(np.abs(F_of_w(w_below))))
     out = []
     for ppd in (_U_POINTS_PER_DECADE // 2, _U_POINTS_PER_DECADE):
-        n = int(np.ceil(ppd * np.log10(w_hi / w_lo))) + 1
+        n = _whole_count(ppd * np.log10(w_hi / w_lo)) + 1
         w = np.geomspace(w_lo, w_hi, n)
         F = F_of_w(w)
         G = np.abs(F)
@@ -308,7 +308,13 @@ def u_error_bound(loop: LoopData, approx, u_t_min: float, w_lo: float, w_hi: flo
     w_top = np.array([w_hi * 1e3, w_hi * 1e4])
     Ft = loop.errors(w_top, approx)["dU"] / (1j * w_top)
     c = complex(Ft[-1])
-    if not np.all(np.isfinite(Ft)) or abs(Ft[0] - Ft[1]) > 1e-3 * max(abs(Ft[1]), 1e-300) + 1e-12:
+    # F settles above the band: to c (within 1e-3 of it), or to 0 below 1e-12 of F's own size
+    # on the band. (An absolute 1e-12 made it scale-dependent, F scaling as 1/k for L(s/k): a
+    # PI loop's F ~ 1/w got u = inf for k <= 1e-3 and a finite u for k >= 1.)
+    w_band = np.geomspace(w_lo, w_hi, 61)
+    f_band = float(np.max(np.abs(loop.errors(w_band, approx)["dU"] / w_band)))
+    if (not (np.all(np.isfinite(Ft)) and np.isfinite(f_band))
+            or abs(Ft[0] - Ft[1]) > 1e-3 * abs(Ft[1]) + 1e-12 * f_band):
         return float("inf"), float("nan"), {}
 
     def F(w):
