@@ -17,6 +17,8 @@ from accuracy_cases import cases, fracapprox_step, integer_case, reference
 
 import fracapprox as fa
 
+pytestmark = pytest.mark.numeric  # numerically sensitive: rerun under a second BLAS kernel
+
 CASES = cases(5, seed=2)  # one of each kind; the two_pairs one has error ~2.6e-9
 
 

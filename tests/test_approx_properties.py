@@ -13,10 +13,13 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fracapprox import FracTF, approximate
+
+pytestmark = pytest.mark.numeric  # numerically sensitive: rerun under a second BLAS kernel
 
 exps = st.integers(-19, 19).filter(lambda k: k != 0).map(lambda k: Fraction(k, 20))
 coefs = st.floats(-1.0, 1.0).map(lambda u: 10.0**u)

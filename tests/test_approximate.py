@@ -22,6 +22,8 @@ from fracapprox import Approximation, approximate, canceller, plants, s
 from fracapprox.exact.cancellation import partial_cancel
 from fracapprox.exceptions import UnstableFitWarning
 
+pytestmark = pytest.mark.numeric  # numerically sensitive: rerun under a second BLAS kernel
+
 W_ERR = np.geomspace(1e-3, 1e3, 1201)
 Z1, V1 = 8.2057, 20
 

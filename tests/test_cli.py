@@ -23,6 +23,8 @@ from fracapprox.cli import main
 
 @pytest.fixture(scope="module")
 def demo_run(tmp_path_factory):
+    """One run of ``fracapprox demo`` (the suite's longest step) for the three tests below,
+    which are one xdist group so that a parallel run does it on one worker only."""
     import contextlib
     import io
 
@@ -66,6 +68,8 @@ def _agree_to_printed_digits(quoted: str, printed: str) -> bool:
     return True
 
 
+@pytest.mark.numeric
+@pytest.mark.xdist_group("demo")  # the demo tests share one run of it (--dist loadgroup)
 def test_readme_quotes_the_demo_output(demo_run):
     """The README's table under 'make demo' is what the demo prints: same rows, each number
     to within one unit of its last printed digit."""
@@ -90,6 +94,8 @@ def test_printed_digit_check_can_fail():
     assert not _agree_to_printed_digits("10  0.0085", "10  0.0087")
 
 
+@pytest.mark.numeric
+@pytest.mark.xdist_group("demo")  # the demo tests share one run of it (--dist loadgroup)
 @pytest.mark.slow
 def test_demo_outputs_load_back(demo_dir):
     for name in ("canceller.json", "canceller.mat", "canceller.h", "step.png", "bode.png",
@@ -120,6 +126,8 @@ def test_demo_outputs_load_back(demo_dir):
     assert a.order <= 14
 
 
+@pytest.mark.numeric
+@pytest.mark.xdist_group("demo")  # the demo tests share one run of it (--dist loadgroup)
 def test_demo_prints_table(demo_run):
     out = demo_run[1]
     for word in ("order", "max|dy|", "undershoot", "settling", "peak u", "exact"):

@@ -23,6 +23,8 @@ import fracapprox as fa
 from fracapprox.validation.comparison import approximated_loop
 from fracapprox.validation.order import loop_band
 
+pytestmark = pytest.mark.numeric  # numerically sensitive: rerun under a second BLAS kernel
+
 T1 = np.linspace(0.0, 40.0, 4001)
 T2 = np.linspace(0.0, 6.0, 6001)
 

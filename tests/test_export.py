@@ -23,6 +23,8 @@ import fracapprox as fa
 from fracapprox.exceptions import FracApproxError
 from fracapprox.realize.sampling import SamplingWarning
 
+pytestmark = pytest.mark.numeric  # numerically sensitive: rerun under a second BLAS kernel
+
 DT = 1e-3
 
 

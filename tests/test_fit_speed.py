@@ -13,6 +13,8 @@ from fracapprox.approx._blas import single_thread_blas
 from fracapprox.approx.convex import PoleBasis, fit_residues
 from fracapprox.approx.relocate import initial_poles
 
+pytestmark = pytest.mark.numeric  # numerically sensitive: rerun under a second BLAS kernel
+
 
 def _problem(n=7, band=(1e-2, 1e2), alpha=0.5):
     w = np.geomspace(band[0], band[1], 300)

@@ -15,6 +15,8 @@ from mpref import foh_response
 
 import fracapprox as fa
 
+pytestmark = pytest.mark.numeric  # numerically sensitive: rerun under a second BLAS kernel
+
 T = np.linspace(0.0, 60.0, 601)
 SYSTEMS = {
     "z=0.01": ([1.0], [1.0, 0.02, 1.0]),

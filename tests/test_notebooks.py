@@ -80,8 +80,13 @@ def test_committed_notebook_matches_its_source_and_has_no_outputs(name):
                 f"{name}: commit notebooks without outputs")
 
 
+#: 03 checks its table against the copy in docs/notebooks.md (numbers a BLAS kernel may move)
+NUMERIC = {"03_fit_order_benchmark.ipynb"}
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(TIMEOUTS))
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.numeric) if n in NUMERIC
+                                  else n for n in sorted(TIMEOUTS)])
 def test_notebook_executes(name, tmp_path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     monkeypatch.setenv("FRACAPPROX_FIGDIR", str(tmp_path))

@@ -17,6 +17,8 @@ import pytest
 from fracapprox import oustaloup, refined_oustaloup
 from fracapprox.exceptions import UnstableFitWarning
 
+pytestmark = pytest.mark.numeric  # numerically sensitive: rerun under a second BLAS kernel
+
 BAND = (1e-3, 1e3)
 W_ERR = np.geomspace(1e-3, 1e3, 1201)
 
