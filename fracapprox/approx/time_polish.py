@@ -118,6 +118,9 @@ TARGET_MARGIN = 0.8
 #: floor; shrink factor (of the step's length) on a rejected step; most QP tries a step.
 FD_STEP, DELTA_START, DELTA_MAX, DELTA_MIN = 1e-5, 1.0, 1e3, 1e-6
 REJECT_SHRINK, TRIES = 0.3, 12
+#: Trust-region update: double on the boundary at a gain ratio above GROW_RATIO, halve
+#: below SHRINK_RATIO.
+GROW_RATIO, SHRINK_RATIO = 0.75, 0.25
 #: Regularisation of the QP (relative to f, in the scaled step): makes its solution
 #: unique, 1e-6 of the objective at most.
 REGULARISATION = 1e-6
@@ -214,7 +217,7 @@ class _Stop(Exception):
 
 
 def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
-                   horizon: float, u_t_min: float, wc: float, iterations: int = 60,
+                   horizon: float, u_t_min: float, wc: float, iterations: int = 150,
                    target: float | None = None) -> tuple[Approximation, dict]:
     """Minimax of the sampled closed-loop step errors from the loop fit ``a`` (module doc).
 
@@ -429,9 +432,9 @@ def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, 
         fn = float(np.max(np.abs(en))) if en is not None else np.inf
         if fn < (1.0 - ACCEPT_GAIN) * f:
             ratio = (f - fn) / pred if pred > 0 else 0.0
-            if ratio > 0.75 and not inside:
+            if ratio > GROW_RATIO and not inside:
                 delta = min(2.0 * delta, DELTA_MAX)
-            elif ratio < 0.25:
+            elif ratio < SHRINK_RATIO:
                 delta *= 0.5
             mu = np.where(np.abs(mu) > _ACTIVE_MU * np.max(np.abs(mu)), mu, 0.0)
             nu = np.where(np.abs(nu) > _ACTIVE_MU * max(float(np.max(np.abs(nu), initial=0.0)),
