@@ -25,8 +25,13 @@ demo: $(VENV)/.installed
 lint: $(VENV)/.installed-dev
 	$(BIN)/ruff check fracapprox tests benchmarks
 
+# Two workers are the parallelism: one BLAS thread each (OpenBLAS threads on top of them
+# oversubscribe two cores: 25-70 % more CPU measured). Whole modules go to a worker (their
+# module fixtures computed once), the costliest first (tests/conftest.py). The slowest 15
+# tests are printed.
 test: $(VENV)/.installed-dev lint
-	MPLBACKEND=Agg $(BIN)/python -m pytest -n 2 -q
+	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -n 2 --dist loadfile \
+		--no-loadscope-reorder -q --durations=15
 
 bench: $(VENV)/.installed-dev
 	MPLBACKEND=Agg $(BIN)/python benchmarks/run_all.py

@@ -7,6 +7,11 @@ hypothesis keeps failing examples in ``.hypothesis/``), which is where new cases
 Marker ``numeric`` (numerically sensitive tests, which ``.ci/run`` repeats under a second
 BLAS kernel): modules mark themselves with ``pytestmark``; the modules listed in
 ``NUMERIC_MODULES`` are marked here instead.
+
+Order under xdist: ``make test`` hands whole modules to the two workers (``--dist loadfile
+--no-loadscope-reorder``, so a module's fixtures are computed once) in the order collected
+here: the most expensive modules first (``COSTLIEST_FIRST``), then the rest in the usual
+order, so that no long module is left for the end while the other worker idles.
 """
 
 from __future__ import annotations
@@ -23,6 +28,22 @@ NUMERIC_MODULES = frozenset({
     "test_input_limits.py",
 })
 
+#: Modules by their CPU time, largest first (seconds on one core, measured on the 2-core
+#: development machine); modules not listed take under 10 s and follow in the usual order.
+COSTLIEST_FIRST = (
+    "test_loop_fit.py",  # 78
+    "test_time_polish.py",  # 72
+    "test_cli.py",  # 57 (the demo: 48)
+    "test_notebooks.py",  # 51
+    "test_design.py",  # 24
+    "test_stability.py",  # 17
+    "test_timeresp.py",  # 16
+    "test_readme.py",  # 14
+    "test_sweep.py",  # 14
+    "test_closedloop.py",  # 11
+    "test_compare.py",  # 11
+)
+
 settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
     settings.load_profile("ci")
@@ -32,3 +53,6 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.path.name in NUMERIC_MODULES:
             item.add_marker(pytest.mark.numeric)
+    if os.environ.get("PYTEST_XDIST_WORKER"):  # every worker sorts alike: same collection
+        rank = {name: i for i, name in enumerate(COSTLIEST_FIRST)}
+        items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable
