@@ -177,8 +177,13 @@ def test_balanced_gramians_equal_and_diagonal():
     sys = ss_from_pole_residue(p, r, d, form="balanced")
     Wc = control.gram(sys, "c")
     Wo = control.gram(sys, "o")
-    np.testing.assert_allclose(Wc, Wo, atol=1e-9 * np.max(np.abs(Wc)))
-    np.testing.assert_allclose(Wc, np.diag(np.diag(Wc)), atol=1e-9 * np.max(np.abs(Wc)))
+    # the Lyapunov solves (SLICOT through control.gram) leave a residual of about
+    # n eps ||A|| ||W||, which the inverse of W -> A W + W A^T amplifies by 1/sep =
+    # 1/(2 min|Re p|): relative error n eps ||A|| / (2 min|Re p|) (1.1e-7 here, measured
+    # 2e-10 and 1e-9 used before); an unbalanced realisation (the modal form) is off by 0.6
+    tol = sys.nstates * np.finfo(float).eps * np.linalg.norm(sys.A, 2) / (2 * np.min(-p.real))
+    np.testing.assert_allclose(Wc, Wo, atol=tol * np.max(np.abs(Wc)))
+    np.testing.assert_allclose(Wc, np.diag(np.diag(Wc)), atol=tol * np.max(np.abs(Wc)))
 
 
 def test_controllable_warns_and_matches_on_small_system():
