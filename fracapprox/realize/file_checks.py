@@ -39,7 +39,9 @@ __all__ = ["FileFields", "RESPONSE_RTOL", "ERROR_FIELDS"]
 
 #: An approximation's stored ``A, B, C, D`` must reproduce its pole-residue form to this
 #: pointwise relative difference on 64 log-spaced points of its band (a balanced
-#: realisation agrees to about 1e-12; an edited entry of ``A`` changes it by far more).
+#: realisation agrees to 1e-13 .. 1e-10 for fits whose poles span up to eight decades: the
+#: dense ``A``'s rounding, ``eps ||A||``, as the slowest poles see it, growing with the span;
+#: error analysis in ``tests/test_realize.py``. An edited entry of ``A`` changes it by more).
 RESPONSE_RTOL = 1e-6
 #: Fields of a saved ``ApproximationError`` (``omega`` is optional).
 ERROR_FIELDS = ("max_db", "w_db", "max_deg", "w_deg", "max_rel", "w_rel")
