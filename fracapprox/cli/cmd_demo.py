@@ -48,19 +48,26 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return d
 
 
-def _table(rows, exact_info) -> str:
-    head = (f"{'order':>6} {'max dB':>9} {'max deg':>9} {'max|dy|':>10} {'max|du|':>10} "
+def _table(rows, exact_info, band_columns: bool) -> str:
+    """The demo's table; the band error (``max dB``, ``max deg``) only for band fits. A
+    polished loop fit is a minimax of the loop's step errors, which leaves directions that
+    the loop does not see free: two machines reach the same loop errors (to 1e-5) with band
+    errors 30 % apart (Example 1, 10 states: 1.12 dB and 0.81 dB), so that column would
+    print rounding, not a property of the fit."""
+    band = (f" {'max dB':>9} {'max deg':>9}", " {:>9.2e} {:>9.2e}") if band_columns else ("", "")
+    head = (f"{'order':>6}{band[0]} {'max|dy|':>10} {'max|du|':>10} "
             f"{'undershoot':>10} {'settling':>9} {'peak u':>8}")
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(
-            f"{r['order']:>6} {r['max_db']:>9.2e} {r['max_deg']:>9.2e} {r['err_y']:>10.2e} "
-            f"{r['err_u']:>10.2e} {r['undershoot']:>10.4f} {r['settling_time']:>9.2f} "
-            f"{r['peak_u']:>8.4f}"
+            f"{r['order']:>6}" + band[1].format(r["max_db"], r["max_deg"])
+            + f" {r['err_y']:>10.2e} {r['err_u']:>10.2e} {r['undershoot']:>10.4f} "
+            f"{r['settling_time']:>9.2f} {r['peak_u']:>8.4f}"
         )
     e = exact_info
+    blank = f" {'':>9} {'':>9}" if band_columns else ""
     lines.append(
-        f"{'exact':>6} {'':>9} {'':>9} {'':>10} {'':>10} {e['undershoot']:>10.4f} "
+        f"{'exact':>6}{blank} {'':>10} {'':>10} {e['undershoot']:>10.4f} "
         f"{e['settling_time']:>9.2f} {e['peak_u']:>8.4f}"
     )
     return "\n".join(lines)
@@ -127,7 +134,7 @@ def run(args) -> int:
          if band_fit else "loop-weighted fits of y and u, polished in time "
          "(approximate(C1, loop=(G, C2))); ")
         + f"du over t >= {cmp_.u_t_min:g} s",
-        _table(rows, exact_info),
+        _table(rows, exact_info, band_fit),
         f"exported order {chosen.order} (smallest with max|dy| <= {DEMO_TOL:g}): "
         f"{out / 'canceller.json'}, {out / 'canceller.mat'}, {out / 'canceller.h'} "
         f"(Tustin, dt = {DEMO_DT:g} s)",
