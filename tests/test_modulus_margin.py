@@ -50,16 +50,22 @@ def test_modulus_margin_false_skips_only_sm(monkeypatch):
     from fracapprox.approx.loop_weight import crossover_frequency
     from fracapprox.approx.u_window import default_u_t_min
 
-    G = fa.plants.example2()
-    C1, _ = fa.partial_cancel(G, 5)
-    C2 = fa.pid(5.0, kd=2.0)
-    L = C2 * C1 * G
-    full, lean = fa.margins(L), fa.margins(L, modulus_margin=False)
+    # a fractional loop with crossings of both kinds, whose sm is quick to refine
+    G1 = fa.plants.example1()
+    L1 = fa.pid(0.05, kd=0.05) * fa.partial_cancel(G1, 2)[1]
+    full, lean = fa.margins(L1), fa.margins(L1, modulus_margin=False)
+    assert {c.kind for c in full.crossings} == {"gain", "phase"}
     assert lean.crossings == full.crossings and tuple(lean) == tuple(full)
     assert lean.grid_points == full.grid_points and np.isfinite(full.sm)
     assert np.isnan(lean.sm) and np.isnan(lean.w_sm)
     assert np.isnan(fa.margins(fa.frac(0), modulus_margin=False).sm)
-    wc = max(c.omega for c in full.crossings if c.kind == "gain")
+    # Example 2's loop, where sm is the costly part of margins (2 s of the 2.1 s)
+    G = fa.plants.example2()
+    C1, _ = fa.partial_cancel(G, 5)
+    C2 = fa.pid(5.0, kd=2.0)
+    L = C2 * C1 * G
+    wc = max(c.omega for c in fa.margins(L, modulus_margin=False).crossings
+             if c.kind == "gain")
 
     def refuse(*args):
         raise AssertionError("stability_margin computed but not used")
@@ -67,6 +73,6 @@ def test_modulus_margin_false_skips_only_sm(monkeypatch):
     monkeypatch.setattr(lm, "stability_margin", refuse)
     assert crossover_frequency(L) == wc
     assert default_u_t_min(G, C2, C1) == pytest.approx(2.17e-3 / wc, rel=1e-15)
-    d = fa.design(fa.plants.example1(), "pd", v=20, constraints={"phase_margin": 60.0},
+    d = fa.design(G1, "pd", v=20, constraints={"phase_margin": 60.0},
                   maxfev=0, polish_maxfev=0)
     assert np.isfinite(d.metrics["phase_margin"])
