@@ -53,7 +53,7 @@ def run(example, v, kp, kd, n=N_T):
     C2 = fa.pid(kp, kd=kd)
     loop = fa.closed_loop(G, C2 * C1)
     st = loop.stability
-    m = fa.margins(C2 * P)
+    m = fa.margins(C2 * P, modulus_margin=False)  # gm and pm; sm (min |1 + L|) not shown here
     case = dict(example=example, v=v, C2=f"{kp:g} + {kd:g}s", kp=kp, kd=kd, C1=C1,
                 stable=st.stable, matignon=st.margin, unstable_poles=st.unstable_poles,
                 gm_db=m.gm_db, pm_deg=m.pm_deg, w_gc=m.w_gc, w_pc=m.w_pc)
@@ -298,7 +298,8 @@ about it).
 ("md", r"""
 ## Margins
 
-`fa.margins(C2 * P)` on the exact frequency response (python-control conventions: the
+`fa.margins(C2 * P)` (gain and phase margins only: `modulus_margin=False` skips the
+stability margin `sm`, which this table does not show) on the exact frequency response (python-control conventions: the
 margins closest to instability), with the closed-loop verdict of `fa.stability`.
 """),
 ("code", r"""

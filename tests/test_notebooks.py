@@ -4,7 +4,7 @@ Each notebook asserts its own claims (the paper's qualitative results, round tri
 agreement with independent recomputations), so executing it is the test. The kernel runs
 in a temporary working directory, so nothing is written into the repository, and with
 ``FRACAPPROX_FIGDIR`` pointing there too. Per-notebook time limits (seconds) are generous
-multiples of the measured run times (about 14, 8, 22 and 7 s of CPU for 01 to 04, one
+multiples of the measured run times (about 10, 8, 22 and 7 s of CPU for 01 to 04, one
 process; two to three times that in wall time on a loaded 2-core machine) to tolerate a
 slower one.
 
