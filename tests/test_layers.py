@@ -17,7 +17,10 @@ PKG = Path(fa.__file__).parent
 #: Bottom to top. A module may import from its own layer or any layer below it.
 LAYERS = ["exceptions", "_version", "exact", "responses", "approx", "realize", "validation",
           "tuning", "cli"]
-MAX_LINES = 400
+#: Modules are split by concept, never to meet a line count (a 400-line limit split the
+#: polish from its problem and kept trimming the loop weight): a module over this many lines
+#: is flagged as a likely sign of two concepts in one file.
+MAX_LINES = 800
 
 
 def _modules() -> dict[str, Path]:
@@ -109,7 +112,7 @@ def test_no_import_circles():
     assert not cycles, "import circles: " + "; ".join(" -> ".join(c) for c in cycles)
 
 
-def test_modules_are_small():
+def test_no_module_is_two_concepts_long():
     big = {n: len(p.read_text().splitlines()) for n, p in _modules().items()}
     big = {n: k for n, k in big.items() if k > MAX_LINES}
     assert not big, f"modules over {MAX_LINES} lines: {big}"
