@@ -21,9 +21,11 @@ Writes ``benchmarks/results/bench_reproducibility.csv`` and ``bench_reproducibil
 (the table of ``docs/reproducibility.md``).
 
 Run: ``python benchmarks/bench_reproducibility.py`` (all v: Example 1 v = 15, 20, 25,
-Example 2 v = 4, 5, 6; several hours on 2 cores) or ``--quick`` (v = 20 and v = 5 only;
-about an hour); ``--orders 4,7,10`` to choose the orders; ``--jobs 2`` runs two
-configurations at a time.
+Example 2 v = 4, 5, 6) or ``--quick`` (v = 20 and v = 5 only: 40 fits a configuration,
+about 20 CPU-minutes each); ``--orders 4,7,10`` to choose the orders,
+``--two-thread-orders`` those of the 2-thread configuration; ``--jobs 2`` runs two
+configurations at a time. The table of ``docs/reproducibility.md``:
+``--quick --kernels SandyBridge --two-thread-orders 4,7,10``.
 """
 
 from __future__ import annotations
@@ -91,12 +93,12 @@ def worker(spec: str) -> None:
         print(json.dumps(row, default=float), flush=True)
 
 
-def run(configs, job_cases, jobs: int):
+def run(configs, jobs: int):
     procs, out = [], {}
     pending = list(configs)
     while pending or procs:
         while pending and len(procs) < jobs:
-            name, env_extra = pending.pop(0)
+            name, env_extra, job_cases = pending.pop(0)
             env = {**os.environ, **env_extra}
             spec = json.dumps({"cases": job_cases})
             p = subprocess.Popen([sys.executable, str(HERE), "--worker", spec], env=env,
@@ -105,6 +107,8 @@ def run(configs, job_cases, jobs: int):
         for name, p in list(procs):
             if p.poll() is not None:
                 lines = [json.loads(x) for x in p.stdout.read().splitlines() if x.strip()]
+                if not lines:  # the worker died before it could name its kernel
+                    lines = [{"arch": [f"worker failed (exit {p.returncode})"]}]
                 out[name] = lines
                 procs.remove((name, p))
                 print(f"  {name}: {len(lines) - 1} fits, kernel {lines[0]['arch']}",
@@ -119,6 +123,8 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--orders", default="3,4,5,6,7,8,9,10,11,12")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--two-thread-orders", default=None,
+                    help="orders of the 2-thread configuration (default: --orders)")
     ap.add_argument("--kernels", default=",".join(KERNELS),
                     help="OPENBLAS_CORETYPE values to try besides the default")
     args = ap.parse_args()
@@ -126,17 +132,20 @@ def main() -> None:
         worker(args.worker)
         return
     orders = [int(x) for x in args.orders.split(",")]
-    job_cases = cases(args.quick or os.environ.get("FRACAPPROX_BENCH_QUICK") == "1", orders)
+    quick = args.quick or os.environ.get("FRACAPPROX_BENCH_QUICK") == "1"
+    job_cases = cases(quick, orders)
+    two = ([int(x) for x in args.two_thread_orders.split(",")] if args.two_thread_orders
+           else orders)
     base = {"OPENBLAS_NUM_THREADS": "1"}
-    configs = [("default, 1 thread", {**base}),
-               ("default, 2 threads", {"OPENBLAS_NUM_THREADS": "2"})]
-    configs += [(f"{k}, 1 thread", {**base, "OPENBLAS_CORETYPE": k})
+    configs = [("default, 1 thread", {**base}, job_cases),
+               ("default, 2 threads", {"OPENBLAS_NUM_THREADS": "2"}, cases(quick, two))]
+    configs += [(f"{k}, 1 thread", {**base, "OPENBLAS_CORETYPE": k}, job_cases)
                 for k in args.kernels.split(",") if k]
     env0 = {k: v for k, v in os.environ.items() if k != "OPENBLAS_CORETYPE"}
     os.environ.clear()
     os.environ.update(env0)
     t0 = time.perf_counter()
-    res = run(configs, job_cases, args.jobs)
+    res = run(configs, args.jobs)
     report(res, job_cases, time.perf_counter() - t0)
 
 
