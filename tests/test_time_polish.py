@@ -318,8 +318,9 @@ def test_polish_does_not_follow_rounding(g3_loop, g3_start):
         a.poles * (1 + 1e-13 * rng.standard_normal()), a.residues * (1 + 1e-13),
         a.direct, band=a.band, method="loop", warn=False)
     jig.info["relative_degree"] = a.info["relative_degree"]
-    _, r0 = polish_in_time(a, C1, G, C2, **kw)
-    _, r1 = polish_in_time(jig, C1, G, C2, **kw)
+    # 40 steps: the budget stops both mid-way, where a polish that follows rounding drifts
+    _, r0 = polish_in_time(a, C1, G, C2, iterations=40, **kw)
+    _, r1 = polish_in_time(jig, C1, G, C2, iterations=40, **kw)
     assert r0["error"] < 0.9 * r0["start"]
     for o in ("y", "u"):
         assert r1["errors"][o] == pytest.approx(r0["errors"][o], rel=1e-4), (r0, r1)
