@@ -12,7 +12,7 @@ complex pair, whose conjugate gets the conjugate residue; the direct term
   point: one 3-dimensional second-order cone per frequency, solved by Clarabel.
 
 ``w_i = weight(w_i) / |H(jw_i)|``: relative error, the right measure across
-decades (``shared/notes/rational-fitting.md``). The cvxpy problem is built once
+decades (Gustavsen and Semlyen, IEEE Trans. Power Delivery 14(3), 1999). The cvxpy problem is built once
 per shape with ``cvxpy.Parameter`` data (DPP) and cached, so refitting targets of
 the same shape (a sweep over ``v``, gains, weights) only re-solves it.
 

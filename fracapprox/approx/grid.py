@@ -31,7 +31,7 @@ __all__ = [
 #: fits of up to ~25 poles per 6 decades (checked against a 10x denser grid).
 DEFAULT_POINTS_PER_DECADE = 150
 #: Number of log-spaced points of the band on which ``Approximation.error`` is measured
-#: (the figure used in ``shared/notes/rational-fitting.md``).
+#: (200 points a decade over a six-decade band, 1e-3 .. 1e3, plus the end point).
 ERROR_POINTS = 1201
 #: Decades added on each side of the outermost break frequency of a FracTF for the
 #: default band (Oustaloup's lesson: error concentrates at the band edges).

@@ -4,8 +4,8 @@ An approximation is held in pole/residue form
 ``H~(s) = d + sum_k r_k / (s - p_k)`` (fits) or in zero/pole/gain form
 ``k prod(s - z_i) / prod(s - p_k)`` (Oustaloup filters, term-wise models);
 the other form is derived on demand. Never in polynomial coefficients, which
-are hopelessly ill-conditioned across several decades
-(``shared/notes/rational-fitting.md``).
+are hopelessly ill-conditioned across several decades (Gautschi, "How (un)stable are
+Vandermonde systems?", Asymptotic and Computational Analysis, 1990).
 """
 
 from __future__ import annotations

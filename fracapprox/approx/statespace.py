@@ -6,7 +6,7 @@ An integer-order approximant is kept in pole-residue form
 
 (real ``d``; poles real or in complex-conjugate pairs with conjugate
 residues). Polynomial coefficients across six decades of poles are hopelessly
-ill-conditioned (``shared/notes/rational-fitting.md``), so every realisation
+ill-conditioned (Gautschi, "How (un)stable are Vandermonde systems?", 1990), so every realisation
 here starts from the *modal* form, built block by block from ``(p_k, r_k)``:
 
 * a real pole ``p`` with residue ``r``: ``A = [p]``, ``B = [sqrt|r|]``,

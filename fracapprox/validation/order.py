@@ -4,8 +4,9 @@
 whose approximated closed-loop step response is within ``tol`` of the exact
 fractional one (max abs error over the given times, :func:`fracapprox.compare`).
 A fit is judged by the loop, not by its band error (the lesson of
-``shared/notes/rational-fitting.md``: in a lightly damped loop a small phase
-error near a resonance moves the closed-loop poles).
+a lightly damped loop, a small phase error near a resonance moves the closed-loop poles;
+see Skogestad and Postlethwaite, Multivariable Feedback Control, 2nd ed., Wiley, 2005,
+ch. 7 on uncertainty and robustness).
 
 Automatic band (``band=None``), from the loop ``L = C2 C1 G`` and the time grid:
 
