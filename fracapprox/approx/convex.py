@@ -12,9 +12,9 @@ complex pair, whose conjugate gets the conjugate residue; the direct term
   point: one 3-dimensional second-order cone per frequency, solved by Clarabel.
 
 ``w_i = weight(w_i) / |H(jw_i)|``: relative error, the right measure across
-decades (Gustavsen and Semlyen, IEEE Trans. Power Delivery 14(3), 1999). The cvxpy problem is built once
-per shape with ``cvxpy.Parameter`` data (DPP) and cached, so refitting targets of
-the same shape (a sweep over ``v``, gains, weights) only re-solves it.
+decades (Gustavsen and Semlyen, IEEE Trans. Power Delivery 14(3), 1999). The cvxpy
+problem is built once per shape with ``cvxpy.Parameter`` data (DPP) and cached, so
+refitting targets of the same shape (a sweep over ``v``, gains, weights) only re-solves it.
 
 Optional linear constraints: ``H~(0) = H(0)`` (DC gain), residue signs that make
 the model minimum-phase with a stable inverse (real poles only: residues of one
