@@ -306,7 +306,7 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
                                f"{STOP_GAIN:g} together")
                     break
                 _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign,
-                         fixed_lead, log_range, record_it=it)
+                         fixed_lead, log_range)
                 record["iterations"] = it + 1
                 trace.append(state["f"])
                 history.append((state["f"], state["delta"]))
@@ -366,7 +366,7 @@ def _jacobian(prob, params, x, er, rows, unit, jw, c1, q, record):
 
 
 def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, fixed_lead,
-             log_range, record_it):
+             log_range):
     """One SQP step of the module docstring (steps 1-3), updating ``state`` in place."""
     x, e, f, q = state["x"], state["e"], state["f"], state["q"]
     m = x.size
