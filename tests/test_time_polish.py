@@ -366,3 +366,27 @@ def test_polish_that_grows_the_certified_bound_is_not_kept(g3_loop, monkeypatch)
     assert rec["kept"] is False and "exceeds the unpolished" in rec["not_kept"]
     np.testing.assert_allclose(np.sort_complex(a.poles), np.sort_complex(a0.poles), rtol=1e-12)
     assert a.error.bound_y == pytest.approx(a0.error.bound_y, rel=1e-12)
+
+
+def test_qp_without_unreachable_phase_rows_has_the_same_solution():
+    # the phase rows that no step in the box can violate are left out of the QP: on
+    # random QPs (rows near and far from their margin) the solution must not change
+    from fracapprox.approx.time_polish import _qp, _reachable
+
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        m, nr, nq = 6, 40, 120
+        Js = rng.normal(size=(nr, m)) / m
+        er = rng.normal(size=nr) * 0.3
+        Qs = rng.normal(size=(nq, m)) * 0.05
+        slack = rng.uniform(0.0, 1.0, nq) ** 3  # many rows far from their margin
+        H = np.diag(rng.uniform(0.1, 1.0, m))
+        lo, hi = -np.full(m, 2.0), np.full(m, 2.0)
+        full = _qp(H, Js, er, Qs, slack, [], [], lo, hi)
+        near = _reachable(Qs, slack, lo, hi)
+        assert 0 < np.count_nonzero(near) < nq
+        part = _qp(H, Js, er, Qs[near], slack[near], [], [], lo, hi)
+        assert full is not None and part is not None
+        np.testing.assert_allclose(part[0], full[0], atol=1e-6)
+        # and the rows left out hold at the solution
+        assert np.all(slack[~near] + Qs[~near] @ full[0] >= 0)

@@ -242,7 +242,7 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
                       norm: str = "auto", band=None, iterations: int = 2, widen: float = 3.0,
                       vf_iterations: int = 10, lawson_iterations: int = 20,
                       horizon: float | None = None, target: float | None = None,
-                      polish="auto", polish_iterations: int = 150) -> Approximation:
+                      polish="auto", polish_iterations: int = 300) -> Approximation:
     """Loop-weighted, stable, minimum-phase approximation of the canceller ``C1`` (module doc).
 
     Parameters
@@ -283,7 +283,8 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
         smaller and its recomputed certified bound (the larger over ``outputs``) is no
         larger than the unpolished fit's; ``info["polish"]["not_kept"]`` says when not.
     polish_iterations : int
-        Most SQP steps of the polish (150: Example 1, y+u, 10 states converges in about 120).
+        Most SQP steps of the polish (it usually stops earlier, when its model predicts
+        no further gain; ``info["polish"]["stopped"]`` says why).
 
     Returns
     -------

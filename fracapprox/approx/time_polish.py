@@ -13,24 +13,32 @@ computed once), ``y_a``/``u_a`` the python-control loop (:mod:`.loop_sim`), step
 its eigen-decomposition (:func:`.loop_sim.modal_step`, python-control's ``forced_response``
 when that is ill-conditioned).
 
-Method: sequential quadratic programming for a minimax problem with a damped BFGS
-approximation of the Hessian of the Lagrangian and a trust region (Han 1981; Powell
-1978; Nocedal and Wright 2006, Procedure 18.2); each subproblem is a strictly convex QP
-solved by Clarabel. A sequential *linear* programme (Madsen 1975) was used before: it
-crept (0.1 % a step for 60 steps on Example 1), stopped wherever its step budget ran
-out, and so ended where rounding had steered it (max |dy| 6.61e-4 with one BLAS kernel
-and 6.48e-4 with another, from the same start). Here every decision sits well above
-rounding noise and the iteration stops where the model predicts no further gain:
+Method: sequential quadratic programming for a minimax problem with the exact Hessian
+of the Lagrangian and a trust region (Han 1981; Powell 1978; Nocedal and Wright 2006,
+ch. 18); each subproblem is a strictly convex QP solved by Clarabel. A sequential
+*linear* programme (Madsen 1975) was used before: it crept (0.1 % a step for 60 steps on
+Example 1), stopped wherever its step budget ran out, and so ended where rounding had
+steered it (max |dy| 6.61e-4 with one BLAS kernel and 6.48e-4 with another, from the
+same start). A quasi-Newton (damped BFGS) version carried its path's history in its
+Hessian and stopped, at its budget or on a plateau, up to 4x apart between kernels.
+Here the step depends on the current point only, every decision sits well above
+rounding noise, and the iteration runs until the model predicts no further gain:
 
-1. Jacobian of the sampled errors on the QP's rows (step 2) by central differences in
-   the scaled variables ``xi = x / x_unit`` (``x_unit`` the variables' natural sizes at
-   the start, :meth:`.polish_problem.Params.typical`: 1 for a log pole position, the
-   largest residue for a residue, so that the steps follow the loop's scale), step
-   ``FD_STEP``: truncation ``O(FD_STEP^2)`` and rounding ``eps / FD_STEP`` both about
-   1e-10 of the errors' scale, 100x below the forward differences used before. A
-   parameter whose perturbed models are unstable or give non-finite errors on both sides
-   is held fixed for that step (one-sided differences if one side works), and the record
-   counts it (``frozen``).
+1. Jacobian of the sampled errors on the QP's rows (step 2), exact: the modal
+   sensitivities of the approximated loop (:mod:`.polish_jacobian`, one
+   eigen-decomposition and complex-step derivatives of the realisation, no simulation),
+   in the scaled variables ``xi = x / x_unit`` (``x_unit`` the variables' natural sizes
+   at the start, :meth:`.polish_problem.Params.typical`: 1 for a log pole position, the
+   largest residue for a residue, so that the steps follow the loop's scale). The
+   Hessian of the Lagrangian ``sum_i mu_i e_i`` (``mu`` the last QP's multipliers) from
+   forward differences of that Jacobian (step ``HESS_STEP``), its eigenvalues floored at
+   ``HESS_FLOOR`` of the largest; the first step, before any multipliers, uses the
+   curvature ``INITIAL_CURVATURE f`` (without it the first QP is nearly an LP, whose
+   solution jumps with its data). Where the loop has no well-conditioned modal form the
+   Jacobian comes from central differences (step ``FD_STEP``; a parameter whose perturbed
+   models are unstable or give non-finite errors on both sides is held fixed for that
+   step, one-sided differences if one side works, and the record counts it,
+   ``frozen``) and the Hessian from damped BFGS (Nocedal and Wright, Procedure 18.2).
 2. QP in ``d = dxi`` (columns scaled so that each variable moves the errors by at most
    ``Delta f``): minimise ``z + d' B d / 2 + REGULARISATION f |d_s|^2`` subject to
    ``|e + J d| <= z`` at the local maxima of ``|e|`` above ``ACTIVE_FRACTION max |e|``
@@ -42,14 +50,18 @@ rounding noise and the iteration stops where the model predicts no further gain:
    strictly proper fit keeps its sign or becomes 0; a relative degree 2 fit may become
    relative degree 1 if 1 is within 1 of C1's, as in the loop fit's candidates; fits of
    relative degree > 2 are not polished); the trust region and the poles' moduli (and
-   imaginary parts) within the phase grid. The tiny regularisation makes the QP's
+   imaginary parts) within the phase grid. The QP is solved by cutting planes
+   (:func:`_qp_cuts`: the rows near the peak first, then every row the solution
+   violates, until none is; phase rows no step in the box can violate are left out):
+   the same solution as the whole QP at a fraction of its size. The tiny
+   regularisation makes the QP's
    solution unique, so it moves continuously with its data: a linear programme's vertex
    can jump between the corners of a degenerate optimal face when its data change by
    rounding.
 3. The step is taken only if the simulated peak error falls by more than a relative
-   ``ACCEPT_GAIN`` (1e-6, well above the 1e-10 noise of the errors) and the new model
-   is stable and minimum phase (computed zeros) with a stable loop; ``B`` is updated by
-   damped BFGS from the change of the Lagrangian's gradient (multipliers of the QP);
+   ``ACCEPT_GAIN`` (1e-6: 200x the rounding noise of the peak error, which moves by
+   about 5e-9 of itself when the start is changed by 1e-14 on Example 2, order 7) and
+   the new model is stable and minimum phase (computed zeros) with a stable loop;
    ``Delta`` doubles (at most ``DELTA_MAX``) when the gain is at least 3/4 of the
    prediction with the step on the trust region, halves below 1/4, and falls to
    ``REJECT_SHRINK`` of the step's length on a rejected step.
@@ -93,6 +105,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..exact.fractf import FracTF
+from .polish_jacobian import c1_derivatives, modal_jacobian
 from .polish_problem import COARSE_POINTS, FINE_DIVISIONS, Params, Problem, polish_grid
 from .result import Approximation
 
@@ -106,7 +119,7 @@ PHASE_POINTS, PHASE_DECADES, PHASE_MARGIN = 800, 8.0, 0.02
 #: samples either side, plus about SPREAD_ROWS samples spread evenly.
 ACTIVE_FRACTION, PEAK_NEIGHBOURS, SPREAD_ROWS = 0.25, 3, 400
 #: A step is accepted only if it lowers the peak error by more than ACCEPT_GAIN
-#: (relative): the sampled errors carry about 1e-10 of rounding noise (step 1).
+#: (relative): the peak error carries about 5e-9 of itself in rounding noise (step 3).
 ACCEPT_GAIN = 1e-6
 #: Stop when STOP_WINDOW steps together gained less than STOP_GAIN (relative), or when
 #: the QP predicts less than CONVERGED (relative) from a step inside the trust region.
@@ -124,6 +137,18 @@ GROW_RATIO, SHRINK_RATIO = 0.75, 0.25
 #: Regularisation of the QP (relative to f, in the scaled step): makes its solution
 #: unique, 1e-6 of the objective at most.
 REGULARISATION = 1e-6
+#: Curvature of the first step's QP (relative to f, in the scaled step), before any
+#: multipliers exist: ``f |d_s|^2 / 2``. Without it the first QP is nearly an LP, whose
+#: solution jumps with its data (a start changed by 1e-12 moved the first step's error
+#: by 3.5e-3; with it, 6e-6).
+INITIAL_CURVATURE = 1.0
+#: Forward-difference step (scaled variables) of the exact Jacobian for the Lagrangian's
+#: Hessian, and the floor of its eigenvalues (relative to the largest) that keeps the QP
+#: convex.
+HESS_STEP, HESS_FLOOR = 1e-6, 1e-8
+#: Cutting planes for the QP (:func:`_qp_cuts`): first error rows those above CUT_START f,
+#: a row is added when violated by more than CUT_TOL (relative), at most CUT_ROUNDS rounds.
+CUT_START, CUT_TOL, CUT_ROUNDS = 0.5, 1e-8, 8
 #: Clarabel's tolerances for the QP: far below the step's own accuracy, far above rounding.
 _QP_TOL = 1e-10
 #: Multipliers below this fraction of the largest are taken as zero (inactive rows).
@@ -189,6 +214,43 @@ def _qp(H, Js, er, Qs, q_rhs, eq, ub, lo, hi):
     return v[:m], float(v[m]), y[:nr] - y[nr:2 * nr], y[2 * nr:2 * nr + Qs.shape[0]]
 
 
+def _reachable(Qs, slack, lo, hi):
+    """Phase rows ``slack + Qs d >= 0`` that some ``d`` in the box ``[lo, hi]`` can
+    violate: ``slack <= max_d (-Qs d) = sum_j max(-Qs_ij lo_j, -Qs_ij hi_j)`` (with a
+    factor 2 and a rounding margin). The others hold for every step in the trust region,
+    so the QP leaves them out: same solution, a QP a quarter the size (800 -> about 200
+    rows on Example 2)."""
+    worst = np.maximum(-Qs * lo, -Qs * hi).sum(axis=1)
+    return slack <= 2.0 * np.maximum(worst, 0.0) + 1e-12 * np.abs(slack)
+
+
+def _qp_cuts(H, Js, er, Qs, slack, eq, ub, lo, hi, start):
+    """The QP of step 2 by cutting planes: solved on the error rows ``start`` and no phase
+    rows, then again with every row the solution violates (beyond a relative
+    ``CUT_TOL``) added, until none is; a convex QP whose solution satisfies the rows it
+    left out is the solution of the whole QP. Phase rows no step in the box can violate
+    (:func:`_reachable`) are never added. After ``CUT_ROUNDS`` rounds the whole QP is
+    solved. Returns :func:`_qp`'s ``(d, z, mu, nu)`` with ``mu``, ``nu`` on all rows."""
+    work_e = start.copy()
+    reach = _reachable(Qs, slack, lo, hi)
+    work_q = np.zeros(slack.size, dtype=bool)
+    for _ in range(CUT_ROUNDS):
+        sol = _qp(H, Js[work_e], er[work_e], Qs[work_q], slack[work_q], eq, ub, lo, hi)
+        if sol is None:
+            return None
+        d, z, mu_w, nu_w = sol
+        scale = max(abs(z), float(np.max(np.abs(er))))
+        add_e = ~work_e & (np.abs(er + Js @ d) > z + CUT_TOL * scale)
+        add_q = reach & ~work_q & (slack + Qs @ d < -CUT_TOL * scale)
+        if not (np.any(add_e) or np.any(add_q)):
+            mu, nu = np.zeros(er.size), np.zeros(slack.size)
+            mu[work_e], nu[work_q] = mu_w, nu_w
+            return d, z, mu, nu
+        work_e |= add_e
+        work_q |= add_q
+    return _qp(H, Js, er, Qs, slack, eq, ub, lo, hi)
+
+
 def _bfgs(B, s, yv):
     """Damped BFGS update of ``B`` (Powell's damping: ``B`` stays positive definite;
     Nocedal and Wright, Procedure 18.2); the first update starts from ``(y'y/y's) I``."""
@@ -217,7 +279,7 @@ class _Stop(Exception):
 
 
 def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
-                   horizon: float, u_t_min: float, wc: float, iterations: int = 150,
+                   horizon: float, u_t_min: float, wc: float, iterations: int = 300,
                    target: float | None = None) -> tuple[Approximation, dict]:
     """Minimax of the sampled closed-loop step errors from the loop fit ``a`` (module doc).
 
@@ -264,7 +326,9 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
     # when 1 is within 1 of C1's relative degree, as the loop fit's candidates are
     biproper, fixed_lead = int(degree) == 0, int(degree) >= 2 and not abs(rho - 1) < 1
     record = {"outputs": tuple(outputs), "horizon": horizon, "iterations": 0,
-              "simulations": 0, "method": "SQP, damped BFGS, trust region (Clarabel QPs)"}
+              "simulations": 0, "jacobians": {"modal": 0, "central differences": 0},
+              "method": "SQP, exact Jacobian and Lagrangian Hessian (modal "
+                        "sensitivities), trust region, Clarabel QPs"}
     if int(degree) > 2:
         record.update(start=float("nan"), error=float("nan"), time_s=0.0,
                       skipped=f"relative degree {degree} > 2 (the polish keeps at most one "
@@ -330,7 +394,19 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
 
 def _jacobian(prob, params, x, er, rows, unit, jw, c1, q, record):
     """Central differences in the scaled variables (step 1): ``(J, Q, frozen)``; a column
-    whose perturbed models fail on both sides is zero and marked frozen."""
+    whose perturbed models fail on both sides is zero and marked frozen. The modal
+    sensitivities (:func:`.polish_jacobian.modal_jacobian`, exact) are used wherever the
+    loop has a well-conditioned modal form; a non-finite column is frozen."""
+    J = modal_jacobian(prob, params, x, rows)
+    if J is not None:
+        record["jacobians"]["modal"] += 1
+        Q = np.real(c1_derivatives(params, x, jw) / c1[:, None])
+        J, Q = J * unit, Q * unit  # d/dxi = unit d/dx
+        frozen = ~(np.all(np.isfinite(J), axis=0) & np.all(np.isfinite(Q), axis=0))
+        J[:, frozen] = 0.0
+        Q[:, frozen] = 0.0
+        return J, Q, frozen, True
+    record["jacobians"]["central differences"] += 1
     m = x.size
     J = np.zeros((er.size, m))
     Q = np.zeros((jw.size, m))
@@ -362,7 +438,38 @@ def _jacobian(prob, params, x, er, rows, unit, jw, c1, q, record):
             J[:, k], Q[:, k] = col_j, col_q
         else:
             frozen[k] = True
-    return J, Q, frozen
+    return J, Q, frozen, False
+
+
+def _lagrangian_hessian(prob, params, x, rows, unit, mu, J):
+    """Hessian of ``sum_i mu_i e_i`` in the scaled variables (step 1): forward differences
+    of the exact Jacobian (:func:`.polish_jacobian.modal_jacobian`) on the QP's rows, step
+    ``HESS_STEP``, symmetrised, its eigenvalues floored at ``HESS_FLOOR`` of the largest
+    (a convex QP); None where the modal Jacobian is not available or not finite."""
+    m = x.size
+    H = np.zeros((m, m))
+    act = mu != 0  # only the rows with a multiplier enter the Lagrangian
+    if not np.any(act):
+        return None
+    sub = rows.copy()
+    sub[rows] = act
+    Ja, mua = J[act], mu[act]
+    for k in range(m):
+        xk = x.copy()
+        xk[k] += HESS_STEP * unit[k]
+        Jk = modal_jacobian(prob, params, xk, sub)
+        if Jk is None:
+            return None
+        H[:, k] = ((Jk * unit - Ja).T @ mua) / HESS_STEP
+    H = 0.5 * (H + H.T)
+    if not np.all(np.isfinite(H)):
+        return None
+    lam, V = np.linalg.eigh(H)
+    top = float(np.max(np.abs(lam)))
+    if not top > 0:
+        return None
+    lam = np.maximum(lam, HESS_FLOOR * top)
+    return (V * lam) @ V.T
 
 
 def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, fixed_lead,
@@ -374,11 +481,14 @@ def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, 
     if state["mu"] is not None:  # the rows active last step: BFGS needs J there again
         rows |= state["mu"] != 0
     er = e[rows]
-    J, Q, frozen = _jacobian(prob, params, x, er, rows, unit, jw, c1, q, record)
+    J, Q, frozen, modal = _jacobian(prob, params, x, er, rows, unit, jw, c1, q, record)
     state["frozen"] += int(np.count_nonzero(frozen))
     if np.all(frozen):
         raise _Stop("every parameter's perturbed models failed (unstable or non-finite)")
-    if state["mu"] is not None and state["grad"] is not None:  # BFGS from the last step
+    if modal and state["mu"] is not None:  # the Lagrangian's Hessian at x
+        hess = _lagrangian_hessian(prob, params, x, rows, unit, state["mu"][rows], J)
+        state["B"] = hess if hess is not None else state["B"]
+    elif state["mu"] is not None and state["grad"] is not None:  # BFGS from the last step
         mu_rows = state["mu"][rows]
         grad_new = J.T @ mu_rows - Q.T @ state["nu"]
         state["B"] = _bfgs(state["B"], state["step"], grad_new - state["grad"])
@@ -387,7 +497,8 @@ def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, 
     frozen |= ~(np.isfinite(colmax) & (colmax > 0))
     sc = np.where(frozen, 0.0, f / np.where(frozen, 1.0, colmax))  # d = sc * d_s
     Js, Qs = J * sc, Q * sc
-    Bs = (state["B"] if state["B"] is not None else np.zeros((m, m))) * np.outer(sc, sc)
+    Bs = (state["B"] * np.outer(sc, sc) if state["B"] is not None
+          else INITIAL_CURVATURE * f * np.eye(m))
     H = Bs + 2.0 * REGULARISATION * f * np.eye(m)
     eq, ub = [], []
     if not params.biproper:
@@ -413,7 +524,7 @@ def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, 
             else:
                 hi[-1] = min(hi[-1], lim)
         lo, hi = np.minimum(lo, 0.0), np.maximum(hi, 0.0)
-        sol = _qp(H, Js, er, Qs, q - marg, eq, ub, lo, hi)
+        sol = _qp_cuts(H, Js, er, Qs, q - marg, eq, ub, lo, hi, np.abs(er) >= CUT_START * f)
         if sol is None:
             delta *= REJECT_SHRINK
             state["rejected"] += 1
