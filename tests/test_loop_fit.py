@@ -218,6 +218,13 @@ def test_loop_fit_bad_input(ex1):
         fa.approximate(C1, order=5, loop=(G, C2), horizon=-1.0)
     with pytest.raises(ValueError, match="objective"):
         fa.choose_order(G, C2, C1, T1, 1e-3, objective="fast")
+    with pytest.raises(ValueError, match="polish_iterations"):
+        fa.approximate(C1, order=5, loop=(G, C2), polish_iterations=0)
+    # options of loop fits without a loop are refused, not ignored
+    for kw in ({"horizon": 40.0}, {"polish_iterations": 5}, {"loop_target": 1e-3},
+               {"loop_norm": "l1"}, {"loop_polish": False}):
+        with pytest.raises(ValueError, match=f"{next(iter(kw))}.*loop=\\(G, C2\\)"):
+            fa.approximate(C1, order=5, band=(1e-2, 1e2), **kw)
 
 
 def test_step_error_bound_unstable_exact_loop_raises(ex1):

@@ -121,7 +121,8 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
                 lawson_iterations: int = 40, loop=None, outputs=("y", "u"),
                 u_t_min: float | None = DEFAULT_U_T_MIN, loop_norm: str = "auto",
                 loop_target: float | None = None, loop_polish="auto",
-                horizon: float | None = None) -> Approximation:
+                horizon: float | None = None,
+                polish_iterations: int | None = None) -> Approximation:
     """Integer-order approximation of ``H`` over a frequency band, with its error.
 
     Parameters
@@ -195,6 +196,9 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
         loop (:mod:`fracapprox.approx.time_polish`; 6-50 s per fit on the paper's loops);
         ``"auto"`` (default) whenever ``G`` and ``C2`` are integer-order, ``False`` for
         the frequency-domain fit alone. ``.info["polish"]`` records it.
+    polish_iterations : int, optional
+        Loop fits: most steps of the polish (default 300; it usually stops earlier, when
+        its model predicts no further gain; ``.info["polish"]["stopped"]`` says why).
     horizon : float, optional
         Loop fits: judge the errors over ``0 <= t <= horizon`` (s) only; default all t
         (the polish then samples ``[0, 4 pi / wc]``, ``wc`` the loop's crossover).
@@ -235,6 +239,9 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
                 "minimum_phase": bool(minimum_phase), "hf_bound": hf_bound is not None,
                 "design_band": design_band is not None}
         bad = [k for k, v in used.items() if v]
+        polish_kw = ({} if polish_iterations is None else
+                     {"polish_iterations": check_order(polish_iterations,
+                                                       "polish_iterations", 1)})
         if method != "optimal" or bad:
             raise ValueError(
                 f"loop=(G, C2): loop-weighted fits use method='optimal' and set their own "
@@ -246,12 +253,20 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
         _check_size(order, False)
         return loop_weighted_fit(H, order, loop, outputs=outputs, u_t_min=u_t_min,
                                  norm=loop_norm, horizon=horizon, target=loop_target,
-                                 polish=loop_polish,
+                                 polish=loop_polish, **polish_kw,
                                  band=None if band is None else
                                  check_band(band), widen=_real_option(widen, "widen", 1.0),
                                  vf_iterations=check_order(vf_iterations, "vf_iterations", 0),
                                  lawson_iterations=check_order(lawson_iterations,
                                                                "lawson_iterations", 0))
+    loop_only = {"horizon": horizon is not None, "loop_target": loop_target is not None,
+                 "loop_norm": loop_norm != "auto", "polish_iterations":
+                 polish_iterations is not None,
+                 "loop_polish": not (isinstance(loop_polish, str) and loop_polish == "auto")}
+    bad_loop = [k for k, used in loop_only.items() if used]
+    if bad_loop:
+        raise ValueError(f"{', '.join(bad_loop)}: options of loop-weighted fits; pass "
+                         f"loop=(G, C2) or drop them")
     H = _as_target(H)
     band = default_band(H) if band is None else check_band(band)
     if not callable(H):
