@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test lint bench clean
+.PHONY: sweep demo test lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -28,10 +28,14 @@ lint: $(VENV)/.installed-dev
 # Two workers are the parallelism: one BLAS thread each (OpenBLAS threads on top of them
 # oversubscribe two cores: 25-70 % more CPU measured). Whole modules go to a worker (their
 # module fixtures computed once), the costliest first (tests/conftest.py). The slowest 15
-# tests are printed.
+# tests are printed. The 120-fit sweep of the paper's loops (marker sweep, about 8
+# CPU-minutes) is left to .ci/run and `make sweep`.
 test: $(VENV)/.installed-dev lint
 	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -n 2 --dist loadfile \
-		--no-loadscope-reorder -q --durations=15
+		--no-loadscope-reorder -q --durations=15 -m "not sweep"
+
+sweep: $(VENV)/.installed-dev
+	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -n 2 -q -m sweep
 
 bench: $(VENV)/.installed-dev
 	MPLBACKEND=Agg $(BIN)/python benchmarks/run_all.py
