@@ -193,9 +193,10 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
         ``<= loop_target`` (:func:`fracapprox.choose_order` passes ``tol``).
     loop_polish : {"auto", True, False}
         Loop fits: polish the fit in time, a minimax of the simulated step errors of the
-        loop (:mod:`fracapprox.approx.time_polish`; 6-50 s per fit on the paper's loops);
-        ``"auto"`` (default) whenever ``G`` and ``C2`` are integer-order, ``False`` for
-        the frequency-domain fit alone. ``.info["polish"]`` records it.
+        loop (:mod:`fracapprox.approx.time_polish`; 2-70 s per fit on the paper's loops,
+        median 13 s, ``benchmarks/bench_reproducibility.py``); ``"auto"`` (default)
+        whenever ``G`` and ``C2`` are integer-order, ``False`` for the frequency-domain
+        fit alone. ``.info["polish"]`` records it.
     polish_iterations : int, optional
         Loop fits: most steps of the polish (default 300; it usually stops earlier, when
         its model predicts no further gain; ``.info["polish"]["stopped"]`` says why).

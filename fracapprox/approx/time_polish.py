@@ -251,6 +251,67 @@ def _qp_cuts(H, Js, er, Qs, slack, eq, ub, lo, hi, start):
     return _qp(H, Js, er, Qs, slack, eq, ub, lo, hi)
 
 
+def _block_ends(prob) -> np.ndarray:
+    """Boundaries of the stacked sample blocks of :meth:`.polish_problem.Problem.errors`
+    (y, then u after the window, per grid): each block is uniform in t."""
+    sizes = []
+    for t, sel in zip(prob.grids, prob.sel):
+        for o in ("y", "u"):
+            if o in prob.outputs:
+                sizes.append(t.size if o == "y" else int(np.count_nonzero(sel)))
+    return np.cumsum([0] + sizes)
+
+
+def _peaks(e, ends):
+    """Interior local maxima of ``|e|`` within each block, where the parabola through the
+    sample and its two neighbours is concave towards ``|e|``: their indices."""
+    ae = np.abs(e)
+    interior = np.zeros(e.size, dtype=bool)
+    for lo_, hi_ in zip(ends[:-1], ends[1:]):
+        if hi_ - lo_ >= 3:
+            interior[lo_ + 1:hi_ - 1] = True
+    i = np.flatnonzero(interior)
+    pk = i[(ae[i] >= ae[i - 1]) & (ae[i] > ae[i + 1])]
+    curv = (e[pk - 1] - 2 * e[pk] + e[pk + 1]) * np.sign(e[pk])
+    return pk[curv < 0]
+
+
+def _vertex(a, b, c):
+    """Value of the parabola through ``(-1, a), (0, b), (1, c)`` at its vertex and its
+    derivatives in ``a, b, c`` (columns)."""
+    D, N = a - 2 * b + c, a - c
+    P = b - N**2 / (8 * D)
+    W = np.column_stack([-N * (2 * D - N) / (8 * D**2), 1 - N**2 / (4 * D**2),
+                         N * (2 * D + N) / (8 * D**2)])
+    return P, W
+
+
+def _refine(e, pk):
+    """The sampled errors with each peak ``pk`` replaced by its parabola's vertex: the
+    peak's height between samples, a smooth function of the parameters while the peak
+    stays between its neighbours (a sampled maximum has a kink each time the peak passes
+    a sample). Returns ``(refined, W)``, ``W`` the vertex's weights of ``e[pk-1], e[pk],
+    e[pk+1]``."""
+    out = e.copy()
+    if pk.size == 0:
+        return out, np.zeros((0, 3))
+    P, W = _vertex(e[pk - 1], e[pk], e[pk + 1])
+    out[pk] = P
+    return out, W
+
+
+def _refined_jacobian(J, rows, pk, W):
+    """Rows of ``J`` (on the mask ``rows``) at the peaks replaced by the vertex's gradient
+    (chain rule through :func:`_vertex`); a peak whose neighbours are not rows keeps its
+    own row."""
+    pos = np.cumsum(rows) - 1
+    Jr = J.copy()
+    for k, i in enumerate(pk):
+        if rows[i] and rows[i - 1] and rows[i + 1]:
+            Jr[pos[i]] = W[k, 0] * J[pos[i - 1]] + W[k, 1] * J[pos[i]] + W[k, 2] * J[pos[i + 1]]
+    return Jr
+
+
 def _bfgs(B, s, yv):
     """Damped BFGS update of ``B`` (Powell's damping: ``B`` stays positive definite;
     Nocedal and Wright, Procedure 18.2); the first update starts from ``(y'y/y's) I``."""
@@ -343,6 +404,7 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
     n_log = params.nr + 2 * params.nc
     log_range = (float(np.log(w[0])), float(np.log(w[-1])))
     start = params.model(x)
+    ends = _block_ends(prob)
     e = prob.errors(start)
     record["samples"] = int(sum(t.size for t in prob.grids))
     record["simulations"] = 1
@@ -351,11 +413,13 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
                       "cannot be simulated (unstable or non-finite)",
                       time_s=time.perf_counter() - t0)
         return a, record
+    raw, e = e, _refine(e, _peaks(e, ends))[0]  # state["e"]: the errors, peaks refined
     f = f0 = float(np.max(np.abs(e)))
     q = _phase(start, jw, c1)
     marg = min(PHASE_MARGIN, 0.5 * float(np.min(q)))
     state = {"x": x, "e": e, "f": f, "q": q, "best": a, "B": None, "mu": None,
-             "nu": None, "grad": None, "delta": DELTA_START, "frozen": 0, "rejected": 0}
+             "nu": None, "grad": None, "delta": DELTA_START, "frozen": 0, "rejected": 0,
+             "ends": ends, "raw": raw}
     trace, history = [f], [(f, DELTA_START)]
     stopped = f"{iterations} iterations (the step budget)"
     with np.errstate(all="ignore"):
@@ -441,9 +505,11 @@ def _jacobian(prob, params, x, er, rows, unit, jw, c1, q, record):
     return J, Q, frozen, False
 
 
-def _lagrangian_hessian(prob, params, x, rows, unit, mu, J):
+def _lagrangian_hessian(prob, params, x, rows, unit, mu, J, pk):
     """Hessian of ``sum_i mu_i e_i`` in the scaled variables (step 1): forward differences
-    of the exact Jacobian (:func:`.polish_jacobian.modal_jacobian`) on the QP's rows, step
+    of the exact gradient (:func:`.polish_jacobian.modal_jacobian`; at a refined peak
+    ``pk`` the vertex's gradient, from the perturbed errors and Jacobian of its three
+    samples, so that the peak's motion enters) on the rows with a multiplier, step
     ``HESS_STEP``, symmetrised, its eigenvalues floored at ``HESS_FLOOR`` of the largest
     (a convex QP); None where the modal Jacobian is not available or not finite."""
     m = x.size
@@ -453,14 +519,25 @@ def _lagrangian_hessian(prob, params, x, rows, unit, mu, J):
         return None
     sub = rows.copy()
     sub[rows] = act
-    Ja, mua = J[act], mu[act]
+    peaks = pk[sub[pk]]  # active refined peaks: their neighbours are rows too
+    sub[peaks - 1] = sub[peaks + 1] = True
+    grad0 = J.T @ np.where(act, mu, 0.0)
+    mu_sub = np.zeros(int(sub.sum()))
+    pos_rows, pos_sub = np.cumsum(rows) - 1, np.cumsum(sub) - 1
+    idx = np.flatnonzero(rows)[act]
+    mu_sub[pos_sub[idx]] = mu[pos_rows[idx]]
     for k in range(m):
         xk = x.copy()
         xk[k] += HESS_STEP * unit[k]
         Jk = modal_jacobian(prob, params, xk, sub)
-        if Jk is None:
+        ek = prob.errors(params.model(xk), sub) if peaks.size else None
+        if Jk is None or (peaks.size and (ek is None or ek.size != Jk.shape[0])):
             return None
-        H[:, k] = ((Jk * unit - Ja).T @ mua) / HESS_STEP
+        if peaks.size:
+            full = np.zeros(rows.size)
+            full[sub] = ek
+            Jk = _refined_jacobian(Jk, sub, peaks, _refine(full, peaks)[1])
+        H[:, k] = ((Jk * unit).T @ mu_sub - grad0) / HESS_STEP
     H = 0.5 * (H + H.T)
     if not np.all(np.isfinite(H)):
         return None
@@ -478,15 +555,21 @@ def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, 
     x, e, f, q = state["x"], state["e"], state["f"], state["q"]
     m = x.size
     rows = _rows(e, f)
+    raw = state["raw"]
+    pk = _peaks(raw, state["ends"])
+    W = _refine(raw, pk)[1]
+    rows[pk - 1] |= rows[pk]  # a refined peak needs its neighbours' rows
+    rows[pk + 1] |= rows[pk]
     if state["mu"] is not None:  # the rows active last step: BFGS needs J there again
         rows |= state["mu"] != 0
     er = e[rows]
-    J, Q, frozen, modal = _jacobian(prob, params, x, er, rows, unit, jw, c1, q, record)
+    J, Q, frozen, modal = _jacobian(prob, params, x, raw[rows], rows, unit, jw, c1, q, record)
+    J = _refined_jacobian(J, rows, pk, W)
     state["frozen"] += int(np.count_nonzero(frozen))
     if np.all(frozen):
         raise _Stop("every parameter's perturbed models failed (unstable or non-finite)")
     if modal and state["mu"] is not None:  # the Lagrangian's Hessian at x
-        hess = _lagrangian_hessian(prob, params, x, rows, unit, state["mu"][rows], J)
+        hess = _lagrangian_hessian(prob, params, x, rows, unit, state["mu"][rows], J, pk)
         state["B"] = hess if hess is not None else state["B"]
     elif state["mu"] is not None and state["grad"] is not None:  # BFGS from the last step
         mu_rows = state["mu"][rows]
@@ -538,7 +621,8 @@ def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, 
             raise _Stop(f"converged: the QP predicts a relative gain below {CONVERGED:g}")
         xn = x + unit * dxi
         an = params.model(xn)
-        en = prob.errors(an) if an.is_minimum_phase else None
+        raw_n = prob.errors(an) if an.is_minimum_phase else None
+        en = _refine(raw_n, _peaks(raw_n, state["ends"]))[0] if raw_n is not None else None
         record["simulations"] += 1
         fn = float(np.max(np.abs(en))) if en is not None else np.inf
         if fn < (1.0 - ACCEPT_GAIN) * f:
@@ -552,7 +636,7 @@ def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, 
                                                         1e-300), nu, 0.0)
             mu_full = np.zeros(e.size)
             mu_full[np.flatnonzero(rows)] = mu
-            state.update(x=xn, e=en, f=fn, q=_phase(an, jw, c1), best=an, delta=delta,
+            state.update(x=xn, e=en, raw=raw_n, f=fn, q=_phase(an, jw, c1), best=an, delta=delta,
                          mu=mu_full, nu=nu, step=dxi, grad=J.T @ mu - Q.T @ nu)
             return
         state["rejected"] += 1
