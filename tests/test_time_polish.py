@@ -390,3 +390,56 @@ def test_qp_without_unreachable_phase_rows_has_the_same_solution():
         np.testing.assert_allclose(part[0], full[0], atol=1e-6)
         # and the rows left out hold at the solution
         assert np.all(slack[~near] + Qs[~near] @ full[0] >= 0)
+
+
+def test_peak_vertex_is_exact_for_a_parabola_and_smooth_for_a_moving_peak():
+    # the refined peak of samples of a parabola is its vertex (closed form), and the
+    # refined peak of a cosine bump sampled as it moves is continuous where the sampled
+    # maximum has kinks: a step in the peak's position of a tenth of a sample changes the
+    # sampled maximum by a kink-sized jump in slope, the vertex by O(h^4)
+    from fracapprox.approx.time_polish import _peaks, _refine, _vertex
+
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        t0, c, k = rng.uniform(-0.5, 0.5), rng.uniform(0.5, 2.0), rng.uniform(0.1, 3.0)
+        sign = rng.choice([-1.0, 1.0])
+        vals = sign * (c - k * (np.array([-1.0, 0.0, 1.0]) - t0) ** 2)
+        P, W = _vertex(*vals)
+        assert P == pytest.approx(sign * c, rel=1e-12)
+        assert W.sum() == pytest.approx(1.0, rel=1e-12)  # a shift of all samples shifts P
+    h = 0.01
+    t = np.arange(-1.0, 1.0 + h / 2, h)
+    ends = np.array([0, t.size])
+    sampled, refined = [], []
+    for s0 in np.linspace(0.0, 3 * h, 61):  # the peak passes three samples
+        e = np.cos(3.0 * (t - s0)) * 1e-3
+        pk = _peaks(e, ends)
+        r, _ = _refine(e, pk)
+        sampled.append(np.max(np.abs(e)))
+        refined.append(np.max(np.abs(r)))
+    sampled, refined = np.array(sampled), np.array(refined)
+    # true peak height 1e-3: the vertex is within (3h)^4/... of it, the samples are not
+    assert np.max(np.abs(refined - 1e-3)) <= 1e-3 * (3 * h) ** 4
+    assert np.max(np.abs(sampled - 1e-3)) >= 1e-3 * (3 * h) ** 2 / 10
+
+
+def test_refined_jacobian_matches_differences_of_the_refined_errors():
+    # chain rule through the vertex against central differences of the refined peak
+    from fracapprox.approx.time_polish import _peaks, _refine, _refined_jacobian
+
+    t = np.linspace(0.0, 1.0, 101)
+    ends = np.array([0, t.size])
+
+    def errors(x):
+        return x[0] * np.exp(-((t - x[1]) ** 2) / 0.01)
+
+    x = np.array([1.3, 0.4321])
+    e = errors(x)
+    pk = _peaks(e, ends)
+    J = np.column_stack([(errors(x + d) - errors(x - d)) / 2e-6
+                         for d in (np.array([1e-6, 0.0]), np.array([0.0, 1e-6]))])
+    rows = np.ones(t.size, dtype=bool)
+    Jr = _refined_jacobian(J, rows, pk, _refine(e, pk)[1])
+    for j, d in enumerate((np.array([1e-6, 0.0]), np.array([0.0, 1e-6]))):
+        fd = (_refine(errors(x + d), pk)[0] - _refine(errors(x - d), pk)[0]) / 2e-6
+        np.testing.assert_allclose(Jr[pk, j], fd[pk], rtol=1e-5, atol=1e-9)

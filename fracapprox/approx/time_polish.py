@@ -71,6 +71,14 @@ rounding noise, and the iteration runs until the model predicts no further gain:
    ``iterations`` steps, or, with a target, once the sampled error is
    ``<= TARGET_MARGIN target``. ``record["stopped"]`` says which.
 
+Peaks between samples: each local maximum of ``|e|`` is replaced, in the objective, the
+QP rows and the acceptance test, by the vertex of the parabola through it and its two
+neighbours (its gradient by the chain rule; in the Hessian from the perturbed errors of
+the three samples, so that the peak's motion enters). The sampled maximum has a kink each
+time a peak passes a sample, which the QP's model does not see: there the trust region
+collapsed and the polish crept one sample a step (Example 2, y, 5 states, stalled at
+1.07e-3; with the vertices it converges to 7.35e-4 in 88 steps).
+
 A non-finite value anywhere (errors, Jacobian, scaling, QP data) never reaches the QP:
 its column is frozen or the step rejected; a numerical failure that remains (a singular
 decomposition, a QP the solver cannot finish) ends the polish with the best model so
