@@ -46,6 +46,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..exceptions import ImproperSystemError
+from ._blas import single_thread_blas
 from .convex import PoleBasis
 from .grid import ERROR_POINTS, log_grid
 from .loop_args import LOOP_NORMS, OUTPUTS, check_fit_args
@@ -209,9 +210,13 @@ def _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min, iterations, targ
     """Step 6: the polished model and its certified bound, or ``a`` if it did not help."""
     span = horizon if horizon is not None else POLISH_PERIODS * 2 * np.pi / ld.wc
     try:
-        b, rec = polish_in_time(a, C1, G, C2, outputs=outputs, horizon=span,
-                                u_t_min=u_t_min, wc=ld.wc, iterations=iterations,
-                                target=target)
+        # one BLAS thread: the polish's path amplifies any difference in the last digits,
+        # and a threaded product (its exact references, its Jacobians' time sums) rounds
+        # differently with another thread count (1 and 2 threads were 1 % apart)
+        with single_thread_blas():
+            b, rec = polish_in_time(a, C1, G, C2, outputs=outputs, horizon=span,
+                                    u_t_min=u_t_min, wc=ld.wc, iterations=iterations,
+                                    target=target)
     except ImproperSystemError as exc:  # the loop cannot be realised: frequency fit only
         a.info["polish"] = {"kept": False, "skipped": f"the loop cannot be simulated: {exc}"}
         return a, bound
