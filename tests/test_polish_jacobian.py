@@ -61,12 +61,18 @@ def _pc_responses(G, C2, model, t_grid, t_y, t_u):
     return np.concatenate([y, u])
 
 
-def test_modal_jacobian_matches_python_control_differences(case):
-    G, C2, a, prob = case
+def _jacobian(case):
+    """The case's parameters, its coarse rows and the modal Jacobian on them."""
+    _, _, a, prob = case
     params = Params(a, a.direct != 0.0)
     x = params.pack(a)
     rows, t_y, t_u = _coarse_rows(prob)
-    J = modal_jacobian(prob, params, x, rows)
+    return params, x, (rows, t_y, t_u), modal_jacobian(prob, params, x, rows)
+
+
+def test_modal_jacobian_matches_python_control_differences(case):
+    G, C2, a, prob = case
+    params, x, (rows, t_y, t_u), J = _jacobian(case)
     assert J is not None and J.shape == (int(rows.sum()), x.size)
     t_grid = prob.grids[0]  # the samples are grid points: interpolation is exact
 
@@ -86,11 +92,7 @@ def test_modal_jacobian_matches_python_control_differences(case):
 
 def test_modal_jacobian_can_fail(case):
     # the comparison above must be able to fail: a residue's column swapped with a pole's
-    G, C2, a, prob = case
-    params = Params(a, a.direct != 0.0)
-    x = params.pack(a)
-    rows, _, _ = _coarse_rows(prob)
-    J = modal_jacobian(prob, params, x, rows)
+    params, _, _, J = _jacobian(case)
     k_res = params.residue_slice().start
     assert np.max(np.abs(J[:, 0] - J[:, k_res])) > TOL * np.max(np.abs(J[:, 0]))
 

@@ -225,20 +225,10 @@ def modal_jacobian(problem, params, x: np.ndarray, rows: np.ndarray | None = Non
             return None
         mats = [np.imag(mat[1:]) / COMPLEX_STEP for mat in systems[j]]
         out[o] = (modal, modal.derivatives(*mats))
-    parts, k0 = [], 0
-    for t, sel in zip(problem.grids, problem.sel):
-        for o in ("y", "u"):
-            if o not in problem.outputs:
-                continue
-            keep = np.ones(t.size, dtype=bool) if o == "y" else sel.copy()
-            if rows is not None:
-                n = int(np.count_nonzero(keep))
-                keep[keep] = rows[k0:k0 + n]
-                k0 += n
-                if not np.any(keep):
-                    continue
-            modal, deriv = out[o]
-            parts.append(modal.response_jacobian(deriv, t[keep]))
+    parts = []
+    for o, t, keep, _ in problem.blocks(rows):
+        modal, deriv = out[o]
+        parts.append(modal.response_jacobian(deriv, t[keep]))
     J = np.vstack(parts) if parts else np.zeros((0, m))
     return J if np.all(np.isfinite(J)) else None
 

@@ -165,6 +165,30 @@ class Problem:
             self.ref.append((np.asarray(ex.y, dtype=float), np.asarray(ex.u, dtype=float)))
             self.sel.append(t >= u_t_min)
 
+    def blocks(self, rows: np.ndarray | None = None):
+        """The stacked samples block by block, in :meth:`errors`' order (y, then u after
+        the window, per grid): ``(output, t, keep, reference)`` with ``keep`` the mask of
+        ``t`` in the block (only the samples of the stacked mask ``rows`` if given; blocks
+        without rows are skipped) and ``reference`` the exact response on ``t``."""
+        k0 = 0
+        for t, ref, sel in zip(self.grids, self.ref, self.sel):
+            for o, r in zip(("y", "u"), ref):
+                if o not in self.outputs:
+                    continue
+                keep = np.ones(t.size, dtype=bool) if o == "y" else sel.copy()
+                if rows is not None:
+                    n = int(np.count_nonzero(keep))
+                    keep[keep] = rows[k0:k0 + n]
+                    k0 += n
+                    if not np.any(keep):
+                        continue
+                yield o, t, keep, r
+
+    def block_ends(self) -> np.ndarray:
+        """Boundaries of the stacked blocks of :meth:`errors` (each uniform in t)."""
+        return np.cumsum([0] + [int(np.count_nonzero(keep)) for _, _, keep, _ in
+                                self.blocks()])
+
     def errors(self, a: Approximation, rows: np.ndarray | None = None) -> np.ndarray | None:
         """Stacked sampled errors (y, then u after the window, per grid), or None if the
         model or its loop is unstable; ``rows`` (a boolean mask of the stacked samples):
@@ -186,23 +210,13 @@ class Problem:
             if not ok(form[0] if form is not None else np.linalg.eigvals(sys.A)):
                 return None
             systems[o] = (sys, form)
-        parts, k0 = [], 0
-        for t, ref, sel in zip(self.grids, self.ref, self.sel):
-            for o, r in zip(("y", "u"), ref):
-                if o not in self.outputs:
-                    continue
-                keep = np.ones(t.size, dtype=bool) if o == "y" else sel.copy()
-                if rows is not None:
-                    n = int(np.count_nonzero(keep))
-                    keep[keep] = rows[k0:k0 + n]
-                    k0 += n
-                    if not np.any(keep):
-                        continue
-                sys, form = systems[o]
-                y = modal_step(sys, t[keep], form) if form is not None else None
-                if y is None:  # ill-conditioned eigenvectors: python-control on the grid
-                    y = step_on_grid(sys, t)[keep]
-                parts.append(y - r[keep])
+        parts = []
+        for o, t, keep, r in self.blocks(rows):
+            sys, form = systems[o]
+            y = modal_step(sys, t[keep], form) if form is not None else None
+            if y is None:  # ill-conditioned eigenvectors: python-control on the grid
+                y = step_on_grid(sys, t)[keep]
+            parts.append(y - r[keep])
         e = np.concatenate(parts)
         return e if np.all(np.isfinite(e)) else None
 

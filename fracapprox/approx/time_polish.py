@@ -259,17 +259,6 @@ def _qp_cuts(H, Js, er, Qs, slack, eq, ub, lo, hi, start):
     return _qp(H, Js, er, Qs, slack, eq, ub, lo, hi)
 
 
-def _block_ends(prob) -> np.ndarray:
-    """Boundaries of the stacked sample blocks of :meth:`.polish_problem.Problem.errors`
-    (y, then u after the window, per grid): each block is uniform in t."""
-    sizes = []
-    for t, sel in zip(prob.grids, prob.sel):
-        for o in ("y", "u"):
-            if o in prob.outputs:
-                sizes.append(t.size if o == "y" else int(np.count_nonzero(sel)))
-    return np.cumsum([0] + sizes)
-
-
 def _peaks(e, ends):
     """Interior local maxima of ``|e|`` within each block, where the parabola through the
     sample and its two neighbours is concave towards ``|e|``: their indices."""
@@ -412,7 +401,7 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
     n_log = params.nr + 2 * params.nc
     log_range = (float(np.log(w[0])), float(np.log(w[-1])))
     start = params.model(x)
-    ends = _block_ends(prob)
+    ends = prob.block_ends()
     e = prob.errors(start)
     record["samples"] = int(sum(t.size for t in prob.grids))
     record["simulations"] = 1
