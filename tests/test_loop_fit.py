@@ -234,6 +234,18 @@ def test_step_error_bound_unstable_exact_loop_raises(ex1):
         fa.step_error_bound(G, fa.pid(50.0, kd=20.0), C1, a)
 
 
+def test_step_error_bound_refuses_a_bad_u_window(ex1):
+    # a negative, zero or non-finite u window gave a negative or NaN "bound"
+    G, C2, C1, _ = ex1
+    a = fa.approximate(C1, order=5, band=(1e-2, 1e3))
+    for bad in (-1.0, 0.0, np.nan, np.inf):
+        with pytest.raises(ValueError, match="u_t_min must be a positive time"):
+            fa.step_error_bound(G, C2, C1, a, u_t_min=bad)
+    with pytest.raises(TypeError, match="u_t_min"):
+        fa.step_error_bound(G, C2, C1, a, u_t_min="soon")
+    assert fa.step_error_bound(G, C2, C1, a, u_t_min=0.05).u >= 0
+
+
 def test_bound_of_a_biproper_approximated_loop():
     # README's loop: C1 ~ s^-3/4, C2 G ~ const, so T -> 0 but T_a -> k2 d / (1 + k2 d) != 0:
     # dT -> d_inf and the L1 integral diverges (the bound was inf for every order); the

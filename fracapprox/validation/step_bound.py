@@ -125,4 +125,14 @@ def step_error_bound(G, C2, C1, approx, *, u_t_min: float | None = None,
         horizon = float(horizon)
         if not (np.isfinite(horizon) and horizon > 0):
             raise ValueError(f"horizon must be a positive time in seconds, got {horizon!r}")
+    if u_t_min is not None:
+        try:
+            u_t_min = float(u_t_min)
+        except (TypeError, ValueError):
+            raise TypeError(f"u_t_min must be a time in seconds, got {u_t_min!r}") from None
+        if not (np.isfinite(u_t_min) and u_t_min > 0):
+            raise ValueError(
+                f"u_t_min must be a positive time in seconds (u is bounded over t >= u_t_min; "
+                f"the exact u of a loop with a fractional canceller can be unbounded at 0+), "
+                f"got {u_t_min!r}; leave it out for the loop's own window")
     return certify(G, C2, C1, approx, u_t_min=u_t_min, form=form, horizon=horizon)
