@@ -441,12 +441,8 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
             stopped = f"numerical failure ({type(exc).__name__}: {exc}); best model kept"
     e, f = state["e"], state["f"]
     per = {}
-    k0 = 0
-    for t, sel in zip(prob.grids, prob.sel):
-        for o in [o for o in ("y", "u") if o in outputs]:  # Problem.errors' stacking order
-            n = t.size if o == "y" else int(np.count_nonzero(sel))
-            per[o] = max(per.get(o, 0.0), float(np.max(np.abs(e[k0:k0 + n]))) if n else 0.0)
-            k0 += n
+    for (o, _, _, _), lo, hi in zip(prob.blocks(), ends[:-1], ends[1:]):
+        per[o] = max(per.get(o, 0.0), float(np.max(np.abs(e[lo:hi]))) if hi > lo else 0.0)
     record.update(start=f0, error=f, errors=per, stopped=stopped, history=history,
                   frozen=state["frozen"], rejected=state["rejected"],
                   time_s=time.perf_counter() - t0)
@@ -454,10 +450,11 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
 
 
 def _jacobian(prob, params, x, er, rows, unit, jw, c1, q, record):
-    """Central differences in the scaled variables (step 1): ``(J, Q, frozen)``; a column
-    whose perturbed models fail on both sides is zero and marked frozen. The modal
-    sensitivities (:func:`.polish_jacobian.modal_jacobian`, exact) are used wherever the
-    loop has a well-conditioned modal form; a non-finite column is frozen."""
+    """Jacobians of the errors and of the phase in the scaled variables (step 1):
+    ``(J, Q, frozen, modal)``. Exact (:func:`.polish_jacobian.modal_jacobian`, ``modal``
+    True) wherever the loop has a well-conditioned modal form, a non-finite column frozen;
+    else central differences, a column whose perturbed models fail on both sides zero and
+    frozen."""
     J = modal_jacobian(prob, params, x, rows)
     if J is not None:
         record["jacobians"]["modal"] += 1
