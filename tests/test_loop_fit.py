@@ -261,3 +261,30 @@ def test_bound_of_a_biproper_approximated_loop():
     assert np.isfinite(b.y) and c.max_abs_error["y"] <= b.y <= 4 * c.max_abs_error["y"]
     # d_inf is the jump of dy at t = 0+ (python-control's y_a(0) = D of T_a, y(0) = 0)
     assert b.y_parts["hf"] == pytest.approx(c.y_approx[0] - c.y_exact[0], rel=1e-6, abs=1e-12)
+
+
+def test_residue_socp_falls_back_when_clarabel_fails(ex1, monkeypatch):
+    # Clarabel's defaults fail on some well-posed residue SOCPs (a KKT system too
+    # ill-conditioned for its regularisation) that other settings solve: the fit must
+    # try them, not drop the candidate. A first entry that cannot converge (one
+    # interior-point iteration) stands in for such a failure.
+    from fracapprox.approx import loop_convex
+
+    G, C2, C1, _ = ex1
+    ref = fa.approximate(C1, order=4, loop=(G, C2), outputs=("y",), horizon=40.0,
+                         loop_polish=False)
+    monkeypatch.setattr(loop_convex, "SOLVER_SETTINGS",
+                        ({"max_iter": 1},) + loop_convex.SOLVER_SETTINGS[1:])
+    a = fa.approximate(C1, order=4, loop=(G, C2), outputs=("y",), horizon=40.0,
+                       loop_polish=False)
+    solved = [h for h in a.info["history"] if "objective" in h]
+    assert solved and all(h["solver_settings"] == 1 for h in solved)
+    # the second settings solve the same SOCPs: the same fit to the solver's accuracy
+    # (its gap tolerance 1e-8 of the objective, amplified by the iteration's few steps)
+    assert a.error.bound_y == pytest.approx(ref.error.bound_y, rel=1e-4)
+    assert a.is_stable and a.is_minimum_phase
+    # with no settings left the fit says which failed and how
+    monkeypatch.setattr(loop_convex, "SOLVER_SETTINGS", ({"max_iter": 1},))
+    with pytest.raises(ValueError, match="no stable minimum-phase iterate"):
+        fa.approximate(C1, order=4, loop=(G, C2), outputs=("y",), horizon=40.0,
+                       loop_polish=False)

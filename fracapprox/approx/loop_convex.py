@@ -52,6 +52,15 @@ SMALL_GAIN_ROWS = 1e-2
 MP_ANGLE_DEG = 5.0
 #: Leading coefficient floor: ``|q|`` at the top grid frequency at least this (asymptotically).
 LEAD_FLOOR = 1e-3
+#: Clarabel settings tried in turn until one solves to "optimal": its defaults, then a
+#: larger static regularisation of the KKT system (1e-7 for 1e-8) with tighter iterative
+#: refinement. On Example 2's loop (v = 5, 12 states) the defaults fail ("Solver
+#: 'CLARABEL' failed") on an SOCP whose optimum (3.46e-5) they reach on another BLAS
+#: kernel from poles 4.5e-6 apart; the second settings solve both to 3.4597e-5.
+SOLVER_SETTINGS = ({}, {"static_regularization_constant": 1e-7,
+                        "iterative_refinement_max_iter": 50,
+                        "iterative_refinement_reltol": 1e-14,
+                        "iterative_refinement_abstol": 1e-14})
 _CACHE: OrderedDict = OrderedDict()
 CACHE_SIZE = 16
 
@@ -126,13 +135,15 @@ def fit_loop_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wy: np.nd
     Returns
     -------
     x, info
-        ``info`` has ``status``, ``objective`` (in the units of the weights) and
-        ``solve_time_s``.
+        ``info`` has ``status``, ``objective`` (in the units of the weights),
+        ``solve_time_s`` and ``solver_settings`` (the index in :data:`SOLVER_SETTINGS` of
+        the settings that solved it).
 
     Raises
     ------
     ValueError
-        The SOCP is infeasible or the solver failed (too few poles for the constraints).
+        The SOCP is infeasible or the solver failed with every entry of
+        :data:`SOLVER_SETTINGS` (too few poles for the constraints).
     """
     import cvxpy as cp
 
@@ -170,17 +181,24 @@ def fit_loop_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wy: np.nd
         mom = moment_rows(basis, rel_degree - 1) / cs
         P["mom"].value = mom / np.maximum(np.max(np.abs(mom), axis=1, keepdims=True), 1e-300)
     t0 = time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-        try:
-            prob.solve(solver=cp.CLARABEL, warm_start=False)
-        except cp.error.SolverError as exc:
-            raise ValueError(f"the loop-weighted residue fit failed ({exc}); try another "
-                             f"order") from exc
-    if prob.status not in ("optimal", "optimal_inaccurate") or x.value is None:
-        raise ValueError(f"the loop-weighted residue fit is {prob.status} for these "
-                         f"{basis.n_states} poles (relative degree {rel_degree}); try "
-                         f"another order")
+    status, failures, used = None, [], 0
+    for k, opts in enumerate(SOLVER_SETTINGS):
+        used = k
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+            try:
+                prob.solve(solver=cp.CLARABEL, warm_start=False, **opts)
+            except cp.error.SolverError as exc:
+                failures.append(str(exc))
+                continue
+        status = prob.status
+        if status == "optimal" and x.value is not None:
+            break
+        failures.append(f"status {status}")
+    if status not in ("optimal", "optimal_inaccurate") or x.value is None:
+        raise ValueError(f"the loop-weighted residue fit failed for these {basis.n_states} "
+                         f"poles (relative degree {rel_degree}: {'; '.join(failures)}); "
+                         f"try another order")
     xs = np.asarray(x.value, dtype=float) / cs
     if rel_degree >= 1:
         # exact zeros (the solver meets equalities to ~1e-9): d = 0 and the vanishing
@@ -192,5 +210,6 @@ def fit_loop_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wy: np.nd
             y = xs[:-1] * cs[:-1]
             y -= M.T @ np.linalg.solve(M @ M.T, M @ y)
             xs[:-1] = y / cs[:-1]
-    return xs, {"status": prob.status, "objective": float(prob.value) * scale,
-                "solve_time_s": time.perf_counter() - t0, "solver": "cvxpy+CLARABEL"}
+    return xs, {"status": status, "objective": float(prob.value) * scale,
+                "solve_time_s": time.perf_counter() - t0, "solver": "cvxpy+CLARABEL",
+                "solver_settings": used}

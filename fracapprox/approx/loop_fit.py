@@ -173,7 +173,8 @@ def _try(candidates, it, best, history, ld, s_all, h_all, wy, wu, absT, k_inf, w
         history.append({"iteration": it, "relative_degree": r, "objective": obj,
                         "u_scale": u_scale,
                         "minimum_phase": a.is_minimum_phase,
-                        "solve_time_s": sinfo["solve_time_s"], "status": sinfo["status"]})
+                        "solve_time_s": sinfo["solve_time_s"], "status": sinfo["status"],
+                        "solver_settings": sinfo["solver_settings"]})
         if ok and (best is None or value < best[0]):
             best = (value, a, it, r, wy_a, wu_a, obj)
     return best
