@@ -222,3 +222,49 @@ def test_default_choose_order_is_scale_invariant(lk):
         assert abs(row0["err_y"] - rowk["err_y"]) <= REL  # max|y| of Example 1's step: ~1
         assert rowk["bound_y"] == pytest.approx(row0["bound_y"], rel=1e-3)
         assert rowk["bound_y"] >= rowk["err_y"]
+
+
+# ------------------------------------------------ integer-order loops: python-control's path
+@st.composite
+def integer_loops(draw):
+    """Random integer-order loop: ``G = K / ((tau s + 1)(s^2/w^2 + 2 z s/w + 1))`` or the
+    double integrator ``K / s^2``; ``C`` a PID with a filtered derivative (``u`` biproper,
+    with a direct part) or an ideal PD (``u`` improper: an impulse at 0, smooth after)."""
+    K = draw(st.floats(0.2, 3.0))
+    if draw(st.booleans()):
+        tau, w, z = draw(st.floats(0.1, 3.0)), draw(st.floats(0.5, 5.0)), draw(st.floats(0.05, 0.7))
+        G = fa.FracTF(K, [tau, 1.0]) * fa.FracTF(1.0, [1 / w**2, 2 * z / w, 1.0])
+    else:
+        G = fa.FracTF(K, [1.0, 0.0, 0.0])
+    kp, kd = draw(st.floats(0.2, 2.0)), draw(st.floats(0.5, 2.0))
+    if draw(st.booleans()):
+        C = fa.pid(kp, ki=draw(st.floats(0.0, 0.5)), kd=kd, tau=draw(st.floats(0.01, 0.2)))
+    else:
+        C = fa.pid(kp, kd=kd)
+    return G, C
+
+
+@settings(max_examples=10, deadline=None)
+@given(integer_loops(), log_k)
+def test_random_integer_order_loops_are_scale_invariant(loop, lk):
+    # python-control's path of an integer-order loop against the contour inversion of the
+    # unscaled loop (an independent method, exact to ~1e-13): y and u at every time scale.
+    # Before each system was put on its own time scale, G = 1/s^2 with a filtered PID at
+    # k = 1e-6 gave u = -4.7e20 for 0 with an estimate of 3e43
+    G, C = loop
+    k = 10.0**lk
+    L0 = fa.closed_loop(G, C)
+    assume(fa.stability(L0.T).stable and fa.stability(L0.T).margin > 1e-3)
+    t = np.geomspace(0.05, 30.0, 9)
+    ref = L0.step(t, method="contour")
+    rk = fa.closed_loop(scaled(G, k), scaled(C, k)).step(t / k)
+    assert rk.method == "python-control"
+    close(rk.y, ref.y, ref.y)
+    close(rk.u, ref.u, ref.u)
+    # the estimates bound the error against the reference (within its own estimate) and
+    # do not depend on the time unit beyond the realisation's rounding (a factor 10)
+    r1 = L0.step(t)
+    for est, got, want, e1, eref in ((rk.error_y, rk.y, ref.y, r1.error_y, ref.error_y),
+                                     (rk.error_u, rk.u, ref.u, r1.error_u, ref.error_u)):
+        assert np.all(np.abs(got - want) <= est + eref)
+        assert np.all((est / e1 > 0.1) & (est / e1 < 10)), est / e1

@@ -5,6 +5,15 @@ never inverted numerically: a uniform grid from 0 goes to python-control's
 ``step_response`` / ``impulse_response`` (zero-order hold by the matrix
 exponential, exact for these inputs); other time vectors use the same exact
 formulas on the state-space realisation, all times at once.
+
+Every system is first put on its own time scale: with ``sigma`` the power of two nearest
+the geometric mean of its nonzero pole magnitudes, ``H'(s') = H(sigma s')`` has poles of
+order one and ``y(t) = y'(sigma t)`` (step), ``h(t) = sigma h'(sigma t)`` (impulse). A power
+of two scales the coefficients without rounding, so ``H(s/k)`` gives the response of ``H``
+at ``k t`` to the last digit for ``k = 2^j``, and to rounding for any ``k``. Without it a
+loop on a time scale of 1e6 s (``G = 1/s^2``, a filtered PID, both at ``s/k``,
+``k = 1e-6``) had transfer coefficients spanning 1e30, python-control's realisation was
+ill-conditioned and its control signal came out as -4.7e20 for 0.
 """
 
 from __future__ import annotations
@@ -12,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["control_error", "control_response", "expm_times", "CONTROL_REL_ERROR",
-           "simulation_error"]
+           "simulation_error", "normalised"]
 
 #: Nominal relative error reported for python-control's exact simulation (round-off level).
 CONTROL_REL_ERROR = 1e3 * np.finfo(float).eps
@@ -30,11 +39,70 @@ def control_error(y: np.ndarray) -> np.ndarray:
     return (CONTROL_REL_ERROR + n * np.finfo(float).eps) * np.max(np.abs(y)) * np.ones(y.shape)
 
 
+def _time_unit(poles: np.ndarray) -> float:
+    """Power of two nearest the geometric mean of the nonzero, finite ``|poles|`` (1: none)."""
+    r = np.abs(np.asarray(poles, dtype=complex))
+    r = r[(r > 0) & np.isfinite(r)]
+    if r.size == 0:
+        return 1.0
+    return float(2.0 ** np.round(np.mean(np.log2(r))))
+
+
+def normalised(sys):
+    """``(H', sigma, g)`` with ``H'(s') = H(sigma s') / g`` on its own scales (module docstring).
+
+    ``sys`` is a SISO python-control ``TransferFunction`` (coefficients scaled by powers of
+    ``sigma``, the denominator made monic, the numerator's largest coefficient brought to
+    within a factor 2 of 1 by ``g``: python-control's realisation of a transfer whose
+    numerator is 1e6 times its denominator was balanced into eigenvectors of condition
+    1e4) or anything ``control.ss`` accepts (``A/sigma, B/sigma, C, D``, ``g = 1``).
+    ``sigma`` and ``g`` are powers of two, so no coefficient is rounded.
+    """
+    import control
+
+    if isinstance(sys, control.TransferFunction) and sys.ninputs == sys.noutputs == 1:
+        num = np.atleast_1d(np.asarray(sys.num[0][0], dtype=float))
+        den = np.atleast_1d(np.asarray(sys.den[0][0], dtype=float))
+        den_t = np.trim_zeros(den, "f")
+        if den_t.size == 0:
+            return sys, 1.0, 1.0
+        sig = _time_unit(np.roots(den_t) if den_t.size > 1 else np.zeros(0))
+        pn = sig ** np.arange(num.size - 1, -1, -1, dtype=float)  # s^j -> sigma^j s'^j
+        pd = sig ** np.arange(den.size - 1, -1, -1, dtype=float)
+        lead = den_t[0] * sig ** (den_t.size - 1)
+        num, den = num * pn / lead, den * pd / lead
+        top = float(np.max(np.abs(num)))
+        g = float(2.0 ** np.round(np.log2(top))) if top > 0 and np.isfinite(top) else 1.0
+        if sig == 1.0 and g == 1.0 and lead == 1.0:
+            return sys, 1.0, 1.0
+        return control.tf(num / g, den), sig, g
+    ss = control.ss(sys)
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (ss.A, ss.B, ss.C, ss.D))
+    if A.shape[0] == 0:
+        return ss, 1.0, 1.0
+    sig = _time_unit(np.linalg.eigvals(A))
+    if sig == 1.0:
+        return ss, 1.0, 1.0
+    return control.ss(A / sig, B / sig, C, D), sig, 1.0
+
+
 #: Time points sampled to size ``||e^(M t)||`` in :func:`simulation_error`.
 NORM_SAMPLES = 48
 
 
 def simulation_error(sys, t: np.ndarray, y: np.ndarray, kind: str) -> np.ndarray:
+    """Error estimate of :func:`control_response`, on the system's own time scale.
+
+    :func:`_simulation_error` of ``H'(s') = H(sigma s') / g`` (:func:`normalised`) at
+    ``sigma t``, times ``g`` (``g sigma`` for an impulse response); every term of the
+    estimate is then free of the time unit.
+    """
+    sysn, sig, g = normalised(sys)
+    f = g if kind == "step" else g * sig  # y = f y'
+    return f * _simulation_error(sysn, t * sig, y / f, kind)
+
+
+def _simulation_error(sys, t: np.ndarray, y: np.ndarray, kind: str) -> np.ndarray:
     """Error estimate of :func:`control_response` that grows with ``t`` and conditioning.
 
     ``control_error(y) + eps kappa(V) ||M||_1 t S`` with ``M = [[A, B], [0, 0]]`` (step)
@@ -141,6 +209,18 @@ def _blocked_recursion(A, B, C, D: float, t: np.ndarray, kind: str) -> np.ndarra
 
 
 def control_response(sys, t: np.ndarray, kind: str) -> np.ndarray:
+    """Exact simulation of an integer-order system at times ``t``, on its own time scale.
+
+    :func:`_control_response` of ``H'(s') = H(sigma s') / g`` (:func:`normalised`) at
+    ``sigma t``: ``y(t) = g y'(sigma t)`` for a step, ``g sigma h'(sigma t)`` for an
+    impulse.
+    """
+    sysn, sig, g = normalised(sys)
+    y = _control_response(sysn, np.asarray(t, dtype=float) * sig, kind)
+    return g * y if kind == "step" else (g * sig) * y
+
+
+def _control_response(sys, t: np.ndarray, kind: str) -> np.ndarray:
     """Exact simulation of an integer-order system at times ``t`` (from rest at 0).
 
     A uniform grid starting at 0 goes to ``control.step_response`` /
