@@ -38,6 +38,7 @@ from .timeresp import (
     _clear_negative,
     _poles,
     _raise_unstable,
+    check_real,
     check_times,
     invert_fractf,
     nodes_for,
@@ -59,6 +60,11 @@ _EPS = np.finfo(float).eps
 
 
 def _check_input(u, t: np.ndarray) -> np.ndarray:
+    if u is None:
+        raise TypeError("u: the input samples are required (one per time, or a number for a "
+                        "constant input), e.g. forced_response(sys, t, numpy.ones_like(t)); "
+                        "use fracapprox.step(sys, t) for a unit step")
+    check_real(u, "u")
     try:
         arr = np.asarray(u, dtype=float)
     except (TypeError, ValueError):
@@ -75,11 +81,18 @@ def _check_input(u, t: np.ndarray) -> np.ndarray:
     return arr
 
 
-def _is_uniform(t: np.ndarray) -> bool:
-    if t.size <= 2:
+def _is_uniform(tau: np.ndarray) -> bool:
+    """Whether the elapsed times ``tau = t - t[0]`` are equally spaced to ``16 eps`` of the span.
+
+    The tolerance is relative to the span ``tau[-1]``, not to ``|t|``: time stamps far from 0
+    (``t = 1.7e9 + linspace(0, 1e-3, 101)``) are spaced by ``dt`` only to ``eps |t|`` (here
+    4e-7, 4 % of ``dt``), which a tolerance relative to ``|t|`` accepted, and ``k dt`` was
+    then used in place of the true ``t_k - t_0`` (relative error 1.4e-3 reported as 1e-17).
+    """
+    if tau.size <= 2:
         return True
-    ref = np.linspace(t[0], t[-1], t.size)
-    return bool(np.max(np.abs(t - ref)) <= 16 * _EPS * max(abs(t[0]), abs(t[-1])))
+    ref = np.linspace(0.0, tau[-1], tau.size)
+    return bool(np.max(np.abs(tau - ref)) <= 16 * _EPS * tau[-1])
 
 
 class _Kernels:
@@ -160,8 +173,9 @@ def _convolve(c: np.ndarray, r: np.ndarray, n: int, nnz: int) -> tuple[np.ndarra
 
 def _uniform(K: _Kernels, t: np.ndarray, u: np.ndarray, c: np.ndarray, dc: np.ndarray,
              want_step: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Toeplitz superposition on a uniform grid; ``t`` is the elapsed time ``t - t[0]``."""
     n = t.size
-    dt = (t[-1] - t[0]) / (n - 1) if n > 1 else 0.0
+    dt = t[-1] / (n - 1) if n > 1 else 0.0
     tau = dt * np.arange(n)
     y = np.zeros(n)
     err = np.zeros(n)
@@ -198,7 +212,9 @@ def _nonuniform(K: _Kernels, t: np.ndarray, u: np.ndarray, c: np.ndarray, dc: np
         raise ValueError(
             f"t: a non-uniform grid needs the ramp response at every t_k - t_i ({pairs} "
             f"values, more than NONUNIFORM_MAX_PAIRS = {NONUNIFORM_MAX_PAIRS}); use equally "
-            f"spaced times (numpy.linspace) for long inputs (FFT convolution)"
+            f"spaced times (numpy.linspace) for long inputs (FFT convolution). Time stamps "
+            f"far from 0 are equally spaced only to eps*|t| in floating point: pass "
+            f"numpy.linspace(0, span, n) and add the start time to the result's t"
         )
     if pairs == 0:
         return y, err
@@ -342,7 +358,10 @@ def forced_with_poles(sys, t, u, *, method: str = "auto", allow_unstable: bool =
             f"jumps or impulses at every sample. Add a derivative filter (pid(..., tau=...)) "
             f"so that the relative degree exceeds -1"
         )
-    uniform = _is_uniform(t)
+    # elapsed times: exact (Sterbenz) for stamps of one magnitude, and what the hold model
+    # and the kernels need; the result reports the original stamps
+    tau = t - t[0]
+    uniform = _is_uniform(tau)
     if G.is_integer_order and method in ("auto", "python-control") and uniform and t.size > 1:
         if not G.is_proper:
             raise ImproperSystemError(
@@ -352,17 +371,20 @@ def forced_with_poles(sys, t, u, *, method: str = "auto", allow_unstable: bool =
         p = _poles(G.den)[0] if poles is None else np.asarray(poles, dtype=complex)
         _raise_unstable(p, "sys", allow_unstable, False)
         ctl = control.ss(sys if is_control else G.to_control())
-        sim = control.forced_response(ctl, T=t, U=u, return_x=True)
+        # python-control's own spacing test is relative to |t| (np.allclose): give it the
+        # elapsed times, which are uniform to 16 eps of the span
+        grid = np.linspace(0.0, tau[-1], tau.size)
+        sim = control.forced_response(ctl, T=grid, U=u, return_x=True)
         y = np.asarray(sim.outputs, dtype=float).reshape(-1)
-        err = _simulation_error(ctl, t, y, u, np.asarray(sim.states, dtype=float))
+        err = _simulation_error(ctl, tau, y, u, np.asarray(sim.states, dtype=float))
         return TimeResponse(t=t, y=y, error_estimate=err, method="python-control")
     K = _Kernels(G, method, allow_unstable, poles, cut)
-    c, dc = _slopes(t, u) if t.size > 1 else (np.zeros(0), np.zeros(0))
+    c, dc = _slopes(tau, u) if t.size > 1 else (np.zeros(0), np.zeros(0))
     want_step = u[0] != 0
     if uniform:
-        y, err = _uniform(K, t, u, c, dc, want_step)
+        y, err = _uniform(K, tau, u, c, dc, want_step)
     else:
-        y, err = _nonuniform(K, t, u, c, dc, want_step)
+        y, err = _nonuniform(K, tau, u, c, dc, want_step)
     return TimeResponse(t=t, y=y, error_estimate=err,
                         method="python-control" if K.integer else "contour")
 
