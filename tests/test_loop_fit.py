@@ -102,6 +102,38 @@ def test_default_u_window_matches_compare(ex1):
     assert a.info["u_t_min"] == default_u_t_min(G, C2, C1, T1)
 
 
+def test_default_u_window_without_a_gain_crossover_is_one_value():
+    # |L| < 1 at every frequency: there is no crossover, and the loop's bandwidth (|T| at
+    # half its peak) stands in for wc in the fits, the bounds and compare alike. Before,
+    # the fits and bounds started the u window at 48 s (the largest |T S| sat at the bottom
+    # of the scan range) and compare at 5e-4 t[-1] = 0.02 s. Reference: the peak of |T| is
+    # T(0) = 0.4/1.9 (L(0) = 0.4/1.5), checked on a dense grid of the test's own.
+    s = fa.s
+    G = (1 - s / 8) / ((s + 1) * (s + 1.5))
+    C2 = fa.pid(0.4, kd=0.04)
+    C1 = fa.partial_cancel(G, 2)[0]
+    L = fa.frac(C2) * C1 * G
+    w = np.geomspace(1e-9, 1e3, 20_000)
+    mag = np.abs(L(1j * w) / (1 + L(1j * w)))
+    assert np.max(np.abs(L(1j * w))) < 1  # no crossover indeed
+    t = np.linspace(0, 40, 2001)
+    u0 = default_u_t_min(G, C2, C1, t)
+    wb = 2.17e-3 / u0
+    Lb = complex(L(np.array([1j * wb]))[0])
+    assert np.max(mag) <= 0.4 / 1.9 * (1 + 1e-12)
+    assert abs(Lb / (1 + Lb)) == pytest.approx(0.5 * 0.4 / 1.9, rel=1e-9)
+    assert wb > w[np.argmax(mag)]
+    a = fa.approximate(C1, order=4, loop=(G, C2), outputs=("y",), loop_polish=False)
+    assert a.info["u_t_min"] == u0
+    b = fa.step_error_bound(G, C2, C1, a)
+    assert b.u_t_min == u0
+    # one window for a loop and the same loop at s/k (times / k)
+    k = 1e3
+    Gk, C2k, C1k = (fa.FracTF(fa.frac(H).num.scale_variable(1 / k),
+                              fa.frac(H).den.scale_variable(1 / k)) for H in (G, C2, C1))
+    assert default_u_t_min(Gk, C2k, C1k, t / k) == pytest.approx(u0 / k, rel=1e-9)
+
+
 #: (example, states, outputs, tol): the targets, each met by the default (polished) fit
 TARGETS = [(1, 4, ("y",), 1e-3), (1, 7, ("y",), 1e-4), (1, 7, ("y", "u"), 1e-3),
            (1, 10, ("y", "u"), 1e-4), (2, 5, ("y",), 1e-3), (2, 8, ("y",), 1e-4),

@@ -52,7 +52,7 @@ import numpy as np
 from ..exact.fractf import frac
 from .log_quadrature import LogIntegral, _whole_count, log_integral
 from .step_split import SPLIT_ORDER, split_bound, u_split
-from .u_window import highest_crossover, u_window_start
+from .u_window import highest_crossover, loop_frequency, u_window_start
 
 __all__ = ["LoopData", "LoopErrorBound", "loop_error_bound", "u_error_bound",
            "crossover_frequency", "DEFAULT_U_T_MIN"]
@@ -109,18 +109,14 @@ class LoopData:
     G, C2, C1 : FracTF
     wc : float
         Highest gain-crossover frequency of ``L = C2 C1 G`` (the loop's frequency
-        scale; if ``|L|`` never crosses 1, the frequency of the largest ``|T S|`` on the
-        scan range of :func:`fracapprox.margins`, set by the loop's own corner frequencies).
+        scale; if ``|L|`` never crosses 1, the closed loop's bandwidth:
+        :func:`fracapprox.approx.u_window.loop_frequency`, the rule ``compare`` uses too).
     """
 
     def __init__(self, G, C2, C1):
         self.G, self.C2, self.C1 = frac(G), frac(C2), frac(C1)
         self._C2G = self.C2 * self.G
-        wc = crossover_frequency(self._C2G * self.C1)
-        if wc is None:  # |L| never crosses 1: the scan range of margins, the loop's own
-            from ..exact.loop_margins import _default_range
-            w = np.geomspace(*_default_range(self._C2G * self.C1), 2000)
-            wc = float(w[np.argmax(np.abs(self.sensitivity_weights(w)[0]))])
+        wc = loop_frequency(self._C2G * self.C1)  # the bandwidth if |L| never crosses 1
         self.wc = float(wc)
         #: states of C2 G (the approximated loop has these plus the approximant's)
         self.states = int(np.ceil(float(max(self._C2G.den.degree, self._C2G.num.degree))))
