@@ -13,7 +13,10 @@ the file and the field (``ss.A`` in a ``.json`` file, the variable ``A`` in a
 * ``dt`` is 0 (continuous time) or a finite positive sample time;
 * complex poles come in conjugate pairs with conjugate residues; a real pole has
   a real residue (the rules of :func:`~fracapprox.approx.statespace.ss_from_pole_residue`);
-* ``band`` is ``[wb, wh]`` with ``0 < wb < wh``; ``order`` equals the number of poles;
+* ``band`` is ``[wb, wh]`` with ``0 < wb < wh``; ``order`` is a JSON integer (not
+  ``6.0``) equal to the number of poles; ``format_version`` an integer from 1 to the
+  version this fracapprox writes; a loop fit's ``error.bound_y``, ``error.bound_u`` are
+  numbers >= 0 (``+inf`` allowed) or ``null``;
 * copies agree: an approximation's stored realisation ``A, B, C, D`` must have
   the response of its poles and residues (pointwise relative difference at most
   :data:`RESPONSE_RTOL` on a log grid of its band), the ``.mat`` variables
@@ -35,7 +38,7 @@ from ..approx.grid import check_band
 from ..approx.statespace import _pair
 from ..exceptions import AccuracyWarning, FracApproxError
 
-__all__ = ["FileFields", "RESPONSE_RTOL", "ERROR_FIELDS"]
+__all__ = ["FileFields", "RESPONSE_RTOL", "ERROR_FIELDS", "LOOP_ERROR_FIELDS"]
 
 #: An approximation's stored ``A, B, C, D`` must reproduce its pole-residue form to this
 #: pointwise relative difference on 64 log-spaced points of its band (a balanced
@@ -45,6 +48,9 @@ __all__ = ["FileFields", "RESPONSE_RTOL", "ERROR_FIELDS"]
 RESPONSE_RTOL = 1e-6
 #: Fields of a saved ``ApproximationError`` (``omega`` is optional).
 ERROR_FIELDS = ("max_db", "w_db", "max_deg", "w_deg", "max_rel", "w_rel")
+#: Optional fields of a saved loop-weighted fit's ``LoopFitError`` (numbers >= 0, ``+inf``
+#: allowed, or ``null`` for a bound that was not computed, NaN in the object).
+LOOP_ERROR_FIELDS = ("bound_y", "bound_u")
 _NUMBER = (int, float)
 
 
@@ -225,15 +231,35 @@ class FileFields:
         if np.any(w <= 0):
             raise self.error(f"{field}.omega", "frequencies must be > 0 (rad/s)")
         out["omega"] = w
+        for k in LOOP_ERROR_FIELDS:
+            if k in value:
+                v = value[k]
+                out[k] = float("nan") if v is None else self.real(
+                    f"{field}.{k}", v, allow_inf=True, minimum=0.0)
         return out
 
     def order(self, field: str, value, n: int) -> None:
-        """``order`` is the number of poles."""
+        """``order`` is an integer (as :func:`~fracapprox.save` writes it), the number of poles."""
         if isinstance(value, np.ndarray) and value.size == 1:
             value = value.ravel()[0]
-        if not _is_number(value) or float(value) != n:
+        if not _is_integer(value):
+            raise self.error(field, f"got {_brief(value)}; expected an integer (the number "
+                                    f"of poles, {n}), not a float or a string")
+        if int(value) != n:
             raise self.error(field, f"got {_brief(value)}, but the file has {n} poles; "
                                     f"expected order = number of poles")
+
+    def format_version(self, field: str, value, newest: int) -> int:
+        """An integer from 1 to ``newest`` (the layout version this fracapprox writes)."""
+        if isinstance(value, np.ndarray) and value.size == 1:
+            value = value.ravel()[0]
+        if not _is_integer(value) or int(value) < 1:
+            raise self.error(field, f"got {_brief(value)}; expected an integer from 1 to "
+                                    f"{newest} (the file layout version save writes)")
+        if int(value) > newest:
+            raise self.error(field, f"{int(value)} is newer than this fracapprox reads "
+                                    f"({newest}); upgrade fracapprox")
+        return int(value)
 
     # ------------------------------------------------------------ consistency
     def same(self, field: str, stored: np.ndarray, copy: np.ndarray) -> None:
@@ -293,6 +319,11 @@ class FileFields:
                                     f"(relative, on the unit circle; allowed {SOS_RTOL:g}): one "
                                     f"of them was edited. Refused: save the edited model with "
                                     f"fracapprox.save")
+
+
+def _is_integer(x) -> bool:
+    """A JSON integer or a numpy integer (never a float such as ``6.0``, never a boolean)."""
+    return type(x) is int or (isinstance(x, np.generic) and x.dtype.kind in "iu")
 
 
 def _brief(value) -> str:

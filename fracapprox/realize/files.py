@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 from typing import NamedTuple
 
@@ -24,8 +25,8 @@ from ..approx.improper_factors import approximant_ss, check_finite_ss
 from ..exact.fractf import FracTF
 from ..exceptions import FracApproxError
 from .exact_files import read_fractf, save_fractf
-from .file_checks import FileFields
-from .matlab_files import is_plain_mat, read_matlab_ss
+from .file_checks import ERROR_FIELDS, LOOP_ERROR_FIELDS, FileFields
+from .matlab_files import is_plain_mat, read_mat, read_matlab_ss
 from .sections import to_sos
 
 __all__ = ["save", "load", "FORMAT_VERSION"]
@@ -44,21 +45,41 @@ def _uc(lst) -> np.ndarray:
     return np.array([complex(re, im) for re, im in lst], dtype=complex)
 
 
-def _error_dict(err):
+def _error_dict(err) -> dict | None:
+    """The fields of an ``ApproximationError`` (and of a ``LoopFitError``: ``bound_y``,
+    ``bound_u``; NaN, "not computed", as ``null``). A ``LoopFitError``'s ``bound`` object
+    (integrand, DC error, small-gain figure) is not stored."""
     if err is None:
         return None
-    names = ("max_db", "w_db", "max_deg", "w_deg", "max_rel", "w_rel")
-    out = {n: float(getattr(err, n)) for n in names if hasattr(err, n)}
+    out = {n: float(getattr(err, n)) for n in ERROR_FIELDS if hasattr(err, n)}
     if hasattr(err, "omega"):
         out["omega"] = [float(x) for x in np.asarray(err.omega)]
+    for n in LOOP_ERROR_FIELDS:
+        if hasattr(err, n):
+            v = float(getattr(err, n))
+            out[n] = None if np.isnan(v) else v
     return out
+
+
+def _realisation(obj) -> control.StateSpace:
+    """The realisation stored with an approximation: one state per pole, as :func:`load`
+    requires. The balanced one when it has full order; otherwise (AB09AD drops states whose
+    Hankel singular values are below ``n eps HSV_1``, e.g. Oustaloup fits of Example 1's
+    canceller: 29 states for 133 poles) the modal one, block diagonal, whose response
+    equals the pole-residue sum to a few eps."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="balanced realisation: ", category=UserWarning)
+        sys = approximant_ss(obj)
+    if sys.nstates != np.size(obj.poles):
+        sys = approximant_ss(obj, form="modal")
+    return sys
 
 
 def _payload(obj, target=None) -> dict:
     if all(hasattr(obj, a) for a in ("poles", "residues", "direct", "band", "method")):
         info = getattr(obj, "info", {}) or {}
         target = target or getattr(obj, "target", None) or info.get("target")
-        sys = approximant_ss(obj)
+        sys = _realisation(obj)
         return {
             "kind": "approximation",
             "target": None if target is None else str(target),
@@ -107,9 +128,12 @@ def save(obj, path, *, target: str | None = None) -> Path:
     ----------
     obj : Approximation, control.StateSpace or FracTF
         What to save (a FracTF: .json, exact exponents). Approximations keep
-        poles, residues, direct term, band,
-        method, order, error and info, plus their balanced realisation;
-        discrete models also get their second-order sections ``sos``.
+        poles, residues, direct term, band, method, order, error (a loop-weighted
+        fit's ``LoopFitError`` with ``bound_y``, ``bound_u``; its ``bound`` object is
+        not stored) and info, plus a realisation with one state per pole: the
+        balanced one, or the modal one when balancing would drop states (Hankel
+        singular values below ``n eps HSV_1``); discrete models also get their
+        second-order sections ``sos``. Whatever is saved loads back bit-exact.
     path : str or Path
         Destination; the suffix ``.json`` or ``.mat`` selects the format.
     target : str, optional
@@ -163,8 +187,10 @@ class _Layout(NamedTuple):
 
 
 def _unreadable(path: Path, exc: BaseException) -> FracApproxError:
-    return FracApproxError(f"path: {str(path)!r} is not a readable fracapprox file "
-                           f"({type(exc).__name__}: {exc})")
+    """A ``.json`` file that is not UTF-8 JSON (``.mat`` files: ``matlab_files.read_mat``)."""
+    return FileFields(path).error("(file)", f"not a readable fracapprox file "
+                                            f"({type(exc).__name__}: {exc}); expected a JSON "
+                                            f"file written by fracapprox.save")
 
 
 def _parse_json(text: str, fields: FileFields, field: str) -> dict:
@@ -196,10 +222,7 @@ def _read(path: Path, fields: FileFields) -> tuple[dict, _Layout]:
             if isinstance(exc, FracApproxError):
                 raise
             raise _unreadable(path, exc) from None
-    try:
-        m = scipy.io.loadmat(path, squeeze_me=False)
-    except (OSError, ValueError, TypeError, scipy.io.matlab.MatReadError) as exc:
-        raise _unreadable(path, exc) from None
+    m = read_mat(path)
     if "metadata" not in m:
         # a MATLAB-made file (A, B, C, D, dt only) would be one more branch here
         raise fields.error("metadata", "missing: not a file written by fracapprox.save")
@@ -245,7 +268,14 @@ def _load_approximation(data: dict, fields: FileFields, where: _Layout):
     info = dict(info)
     if target is not None:
         info.setdefault("target", target)  # so that save(load(f)) keeps it
-    error = None if err is None else ApproximationError(**err)
+    if err is None:
+        error = None
+    elif any(k in err for k in LOOP_ERROR_FIELDS):  # a loop-weighted fit's bounds
+        from ..approx.loop_fit import LoopFitError
+
+        error = LoopFitError(**err)  # (its ``bound`` object is not stored: None)
+    else:
+        error = ApproximationError(**err)
     return Approximation.from_pole_residue(p, r, d, band=band, method=method, error=error,
                                            info=info)
 
@@ -275,7 +305,10 @@ def load(path: str | Path):
     Every field is checked before it is used (see
     :mod:`fracapprox.realize.file_checks`): numbers finite and of the documented
     shapes (SISO), ``dt`` 0 or a positive sample time, conjugate pole pairs,
-    ``band`` ordered, numeric error fields. Copies must agree: in a ``.mat`` file
+    ``band`` ordered, numeric error fields, integer ``order`` and ``format_version``;
+    FracTF files: finite numeric coefficients, exponents ``"p/q"`` within
+    ``|p/q| <= 1000``, ``q <= 10000``; MATLAB-style files: real matrices, ``dt``
+    (never ``Ts`` alone). Copies must agree: in a ``.mat`` file
     the variables ``poles, residues, direct, band`` equal their copies in
     ``metadata`` bit for bit, and the stored ``A, B, C, D`` have the response of
     the poles and residues (a discrete model's ``sos`` the response of ``A, B,
@@ -286,7 +319,8 @@ def load(path: str | Path):
     Approximation, control.StateSpace or FracTF
         (A FracTF for exact files; a StateSpace for MATLAB's A, B, C, D, dt.)
         An ``Approximation`` (same poles, residues, direct term, band, method,
-        error, info; the saved ``target`` description is in ``info["target"]``,
+        error, a ``LoopFitError`` with ``bound_y``, ``bound_u`` for a loop fit, its
+        ``bound`` None; info; the saved ``target`` description is in ``info["target"]``,
         so saving it again keeps it) for approximation files, a ``StateSpace``
         otherwise (with ``dt`` for discrete models). Values are bit-exact copies
         of what :func:`save` wrote.
@@ -308,11 +342,9 @@ def load(path: str | Path):
     fields = FileFields(path)
     data, where = _read(path, fields)
     kind = fields.text(where.meta + "kind", fields.require(data, "kind", where.meta + "kind"))
-    version = data.get("format_version", FORMAT_VERSION)
-    if fields.real(where.meta + "format_version", version) > FORMAT_VERSION:
-        raise fields.error(where.meta + "format_version",
-                           f"{version} is newer than this fracapprox reads ({FORMAT_VERSION}); "
-                           f"upgrade fracapprox")
+    if "format_version" in data:  # files from before the field: the first layout
+        fields.format_version(where.meta + "format_version", data["format_version"],
+                              FORMAT_VERSION)
     if kind not in _LOADERS:
         raise fields.error(where.meta + "kind", f"unknown kind {kind!r}; expected one of "
                                                 f"{sorted(_LOADERS)}")
