@@ -27,7 +27,22 @@ import numpy as np
 
 from ._exponent import exponent
 
-__all__ = ["FracPoly"]
+__all__ = ["FracPoly", "MAX_EXPONENT"]
+
+#: Largest ``|a|`` of a term ``c s**a`` (also bounds the degree of products and powers).
+#: ``|s|**1000`` overflows float64 above ``|s| = 2.04`` and underflows below 0.49, so a
+#: larger exponent cannot be evaluated on any useful band; without the limit
+#: ``(s + 1)**10**6`` (a million-term product) and ``1/(s**10**9 + 1)`` (a Horner plan of
+#: 1e9 coefficients) ran for ever, and ``stability`` of ``s**(1000001/3)`` failed on NaN.
+MAX_EXPONENT = 1000
+
+
+def _too_large(what: str, value) -> ValueError:
+    return ValueError(
+        f"{what}: exponent {value} exceeds MAX_EXPONENT = {MAX_EXPONENT} in magnitude "
+        f"(fracapprox.exact.fracpoly.MAX_EXPONENT: |s|**{MAX_EXPONENT} already overflows "
+        f"float64 for |s| > 2); rescale the variable (s/w0) or lower the order"
+    )
 
 
 def _real_coefficient(c, name: str) -> float:
@@ -95,6 +110,9 @@ class FracPoly:
     def _set(self, acc: Mapping[Fraction, float]) -> None:
         # sorted by the exact ints n (L / d), L the common denominator (no Fraction compares)
         items = [(k, v) for k, v in acc.items() if v != 0.0]
+        for k, _ in items:
+            if abs(k) > MAX_EXPONENT:
+                raise _too_large("terms", k)
         if items:
             L = math.lcm(*(k.denominator for k, _ in items))
             items.sort(key=lambda kv: kv[0].numerator * (L // kv[0].denominator))
@@ -112,6 +130,9 @@ class FracPoly:
         """From ``{L * exponent: coefficient}`` with integer keys (exact, no Fraction keys)."""
         obj = cls.__new__(cls)
         keys = sorted(k for k, v in acc.items() if v != 0.0)
+        if keys and max(-keys[0], keys[-1]) > MAX_EXPONENT * L:
+            big = keys[-1] if keys[-1] >= -keys[0] else keys[0]
+            raise _too_large("result", Fraction(big, L))
         obj._exps = tuple(_fraction(k, L) for k in keys)
         obj._coefs = np.array([acc[k] for k in keys], dtype=float)
         obj._coefs.setflags(write=False)
@@ -326,6 +347,10 @@ class FracPoly:
     def __pow__(self, n: int) -> FracPoly:
         if not isinstance(n, numbers.Integral) or n < 0:
             raise ValueError(f"FracPoly power must be a non-negative integer, got {n!r}")
+        if not self.is_zero and n > 1:  # checked before the (quadratic) products
+            top = max(abs(self._exps[0]), abs(self._exps[-1]))
+            if top * n > MAX_EXPONENT:
+                raise _too_large(f"power {n} of {self.to_str()}", top * n)
         return _by_squaring(self, int(n), FracPoly.constant(1.0))
 
     def shift(self, a) -> FracPoly:
@@ -395,6 +420,7 @@ def _by_squaring(base, n: int, one):
     while n:
         if n & 1:
             result = result * base
-        base = base * base
         n >>= 1
+        if n:  # no square beyond the last bit (s**1000 built s**1024 and then dropped it)
+            base = base * base
     return result

@@ -29,9 +29,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..exact.fractf import FracTF
+from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError, UnstableSystemError
-from .timeresp import TimeResponse, check_times
+from .timeresp import TimeResponse, check_real, check_times
 
 __all__ = ["LoopResponse", "gang_of_four", "loop_response", "D_AT"]
 
@@ -73,8 +73,37 @@ class LoopResponse:
         return iter((self.t, self.y, self.u, self.e))
 
 
-def gang_of_four(G: FracTF, C: FracTF) -> tuple[FracTF, FracTF, FracTF, FracTF]:
-    """``(S, PS, CS, T)`` of the unity-feedback loop of ``G`` and ``C`` (exact, shared ``D``)."""
+def _system(x, name: str) -> FracTF:
+    """``x`` as a FracTF (as :func:`fracapprox.closed_loop` accepts it), or a TypeError naming
+    the argument."""
+    if isinstance(x, FracTF):
+        return x
+    try:
+        return frac(x)
+    except TypeError:
+        raise TypeError(f"{name}: expected a FracTF, a control.TransferFunction/StateSpace or "
+                        f"a number, got {type(x).__name__} {x!r:.60}") from None
+
+
+def gang_of_four(G, C) -> tuple[FracTF, FracTF, FracTF, FracTF]:
+    """``(S, PS, CS, T)`` of the unity-feedback loop of ``G`` and ``C`` (exact, shared ``D``).
+
+    Parameters
+    ----------
+    G, C : FracTF, control.TransferFunction, control.StateSpace or number
+        Plant and controller (converted as in :func:`fracapprox.closed_loop`).
+
+    Returns
+    -------
+    tuple of FracTF
+        ``S, PS, CS, T`` over the common ``D = D_C D_G + N_C N_G``.
+
+    Raises
+    ------
+    TypeError
+        ``G`` or ``C`` is not a system (named in the message).
+    """
+    G, C = _system(G, "G"), _system(C, "C")
     nc, dc, ng, dg = C.num, C.den, G.num, G.den
     D = dc * dg + nc * ng
     return FracTF(dc * dg, D), FracTF(dc * ng, D), FracTF(nc * dg, D), FracTF(nc * ng, D)
@@ -83,6 +112,7 @@ def gang_of_four(G: FracTF, C: FracTF) -> tuple[FracTF, FracTF, FracTF, FracTF]:
 def _signal(x, name: str, t: np.ndarray):
     if x is None:
         return None
+    check_real(x, name)
     try:
         arr = np.asarray(x, dtype=float)
     except (TypeError, ValueError):

@@ -52,11 +52,26 @@ __all__ = ["TimeResponse", "step", "impulse", "response", "METHODS", "nodes_for"
 METHODS = ("auto", "contour", "python-control", "dehoog", "talbot")
 
 
+def check_real(x, name: str) -> None:
+    """Refuse complex samples (numpy would drop the imaginary part with a ComplexWarning).
+
+    Raises
+    ------
+    TypeError
+        If ``x`` is, or contains, complex numbers (even with zero imaginary part).
+    """
+    if isinstance(x, (complex, np.complexfloating)) or (
+            isinstance(x, (list, tuple, np.ndarray)) and np.iscomplexobj(np.asarray(x))):
+        raise TypeError(f"{name}: expected real samples, got complex values; pass the real "
+                        f"part explicitly (numpy.real({name})) if the imaginary part is zero")
+
+
 def check_times(t) -> np.ndarray:
-    """Validate a time vector: 1-D, finite, ``>= 0``, strictly increasing."""
+    """Validate a time vector: 1-D, finite, ``>= 0``, strictly increasing, real."""
     if t is None or isinstance(t, (str, bytes)):
         raise TypeError(f"t: expected a 1-D array of times in s (e.g. np.linspace(0, 10, 201)), "
                         f"got {t!r}")
+    check_real(t, "t")
     try:
         arr = np.atleast_1d(np.asarray(t, dtype=float))
     except (TypeError, ValueError):
