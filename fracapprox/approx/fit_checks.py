@@ -27,6 +27,13 @@
   1 - 1e-9; at order 5, 43 dB with relative error 0.9967 on one BLAS kernel and
   87 dB with 1.00002 on another, warned on one only). The dB rule is the relative
   rule's +6 dB (``|A/H| = 2``) made symmetric (``|A/H| = 1/2``).
+* **Unstable target.** The fits are stable (every pole is kept in the left half-plane),
+  and a stable rational model cannot follow a target with a principal-sheet pole in
+  ``Re s > 0`` (``H(jw)`` is then not the Fourier transform of a causal, bounded
+  impulse response): ``1/(s^0.5 - 1)`` at order 5 was 47 to 49 dB off. An
+  :class:`~fracapprox.AccuracyWarning` names the pole and says so (before the dB
+  figure) when the fit is stable; a pole on the imaginary axis (an integrator) is not
+  warned.
 """
 
 from __future__ import annotations
@@ -41,7 +48,8 @@ from ..exact.fractf import FracTF
 from ..exceptions import AccuracyWarning, NonMinimumPhaseFitWarning
 from .result import Approximation, approximation_error
 
-__all__ = ["ACCURACY_WARN_REL", "ACCURACY_WARN_DB", "target_is_minimum_phase", "check_fit"]
+__all__ = ["ACCURACY_WARN_REL", "ACCURACY_WARN_DB", "target_is_minimum_phase",
+           "target_unstable_poles", "check_fit"]
 
 #: ``approximate`` warns (AccuracyWarning) when ``max |A(jw)/H(jw) - 1|`` on the band
 #: exceeds this: an error as large as the target itself (about +6 dB, or -inf dB, or a
@@ -73,6 +81,27 @@ def target_is_minimum_phase(H) -> bool | None:
         if np.any(roots.real >= 0):
             return False
     return True
+
+
+def target_unstable_poles(H) -> np.ndarray:
+    """Principal-sheet poles of the FracTF ``H`` with ``Re p > 0`` (empty for a callable).
+
+    Parameters
+    ----------
+    H : FracTF or callable
+        The target.
+
+    Returns
+    -------
+    numpy.ndarray
+        The poles (complex), from :func:`~fracapprox.stability` of ``1/den``.
+    """
+    if not isinstance(H, FracTF) or all(e == Fraction(0) for e in H.den.exponents):
+        return np.zeros(0, dtype=complex)
+    from ..exact.matignon import stability
+
+    p = np.asarray(stability(FracTF(1.0, H.den)).poles, dtype=complex)
+    return p[p.real > 0]
 
 
 def _rhp_zeros(approx: Approximation) -> np.ndarray:
@@ -123,6 +152,18 @@ def check_fit(approx: Approximation, H, h_err: np.ndarray, w_err: np.ndarray,
                 f"..{approx.band[1]:.3g} rad/s): its step response can undershoot. {tried}"
                 f"Try another order or band", NonMinimumPhaseFitWarning, stacklevel=3)
     e = approx.error
+    unstable = target_unstable_poles(H) if approx.is_stable else np.zeros(0)
+    if unstable.size:
+        p = unstable[np.argmax(unstable.real)]
+        db = f"{e.max_db:.3g} dB" if e is not None else "an unknown error"
+        warnings.warn(
+            f"the target has {unstable.size} unstable pole(s) (e.g. {p:.4g}, Re > 0 on the "
+            f"principal sheet): the stable {approx.method} fit of order {approx.order} cannot "
+            f"represent it ({db} off on the band). Fit a stable factor instead (e.g. "
+            f"the loop's S or T, or the target times a pole canceller, "
+            f"fracapprox.pole_canceller) and keep the unstable pole exact",
+            AccuracyWarning, stacklevel=3)
+        return approx
     if e is not None and not (e.max_rel <= ACCURACY_WARN_REL and e.max_db <= ACCURACY_WARN_DB):
         warnings.warn(
             f"{approx.method} fit of order {approx.order} is {e.max_db:.3g} dB / "
