@@ -236,11 +236,21 @@ class Approximation:
                 raise ValueError("poles: repeated poles have no simple pole/residue form; "
                                  "use .zpk()")
             r = np.empty(p.size, dtype=complex)
+            zs = z[np.argsort(np.abs(z))]
             for i, pi in enumerate(p):
                 others = np.delete(p, i)
-                # factored product accumulated in complex logs (no overflow for
-                # models of hundreds of states)
-                r[i] = k * np.exp(np.sum(np.log(pi - z)) - np.sum(np.log(pi - others)))
+                ps = others[np.argsort(np.abs(others))]
+                # ratios of zeros and poles paired by modulus (in range for hundreds of
+                # states, as in __call__): 2 n eps relative error; the sum of complex logs
+                # used before lost |log| eps per factor (1.6e-14 on oustaloup(0.5), whose
+                # pole-residue form then differed from the zpk form by 6.7e-12)
+                m = min(zs.size, ps.size)
+                v = complex(k) * np.prod((pi - zs[:m]) / (pi - ps[:m]))
+                for f in pi - zs[m:]:  # at most one left over (z.size <= p.size)
+                    v *= f
+                for f in pi - ps[m:]:  # one at a time: no overflow of their product
+                    v /= f
+                r[i] = v
             self._residues = r
             self._direct = float(k) if z.size == p.size else 0.0
         return self._residues, self._direct
