@@ -220,7 +220,9 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
         Minimum-phase target, fit with a right-half-plane zero (named in the message).
     AccuracyWarning
         ``.error.max_rel`` above ``fit_checks.ACCURACY_WARN_REL`` (= 1) or ``.error.max_db``
-        above ``fit_checks.ACCURACY_WARN_DB`` (= 6.02 dB, the model under half the target).
+        above ``fit_checks.ACCURACY_WARN_DB`` (= 6.02 dB, the model under half the target);
+        or a FracTF target with a principal-sheet pole in ``Re s > 0``, which the stable
+        fit cannot represent (the pole and the dB error are named).
 
     Raises
     ------
