@@ -320,3 +320,28 @@ def test_residue_socp_falls_back_when_clarabel_fails(ex1, monkeypatch):
     with pytest.raises(ValueError, match="no stable minimum-phase iterate"):
         fa.approximate(C1, order=4, loop=(G, C2), outputs=("y",), horizon=40.0,
                        loop_polish=False)
+
+
+@pytest.mark.slow
+def test_polish_never_loosens_a_certified_bound_and_covers_the_settling():
+    # An unstable, non-minimum-phase plant whose exact loop settles slowly (a fractional
+    # tail: 2 % at about 257 s): the polish sampled only [0, 4 pi / wc] = [0, 7.8 s] and
+    # returned a fit whose y error at t = 65 s was 10x the unpolished one (0.076 against
+    # 0.0077), kept because the larger of the two bounds (u: infinite) had not grown.
+    # References: the unpolished fit's certified bounds (the same frequency fit without the
+    # polish) and the settling time of fa.step_info on its own fine grid.
+    G = fa.plants.unstable_nmp()
+    C2 = fa.pid(-3.17, ki=-2.33, kd=-1.32, tau=0.02)
+    C1 = fa.partial_cancel(G, 2)[0]
+    ts = fa.step_info(fa.closed_loop(G, fa.frac(C2) * C1).T)["SettlingTime"]
+    kw = dict(order=5, loop=(G, C2), outputs=("y", "u"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        a0 = fa.approximate(C1, loop_polish=False, **kw)
+        a = fa.approximate(C1, polish_iterations=20, **kw)
+    rec = a.info["polish"]
+    assert rec["horizon"] >= 1.25 * ts * (1 - 1e-3)  # one coarse sample of 2000
+    assert "settling time" in rec["window"]
+    for o in ("y", "u"):
+        assert getattr(a.error, f"bound_{o}") <= getattr(a0.error, f"bound_{o}")
+    assert a.is_stable and a.is_minimum_phase

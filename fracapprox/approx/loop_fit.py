@@ -29,8 +29,11 @@ integrals over the chosen outputs:
 
 6. with an integer-order ``G`` and ``C2`` (``polish="auto"``), the chosen fit is polished in
    time (:mod:`.time_polish`: a minimax of the simulated step errors over poles, residues
-   and direct term, stable and minimum phase, by SQP) and its certified bound recomputed;
-   the polished model is kept only if that bound did not grow.
+   and direct term, stable and minimum phase, by SQP) over ``[0, horizon]``, or without a
+   horizon over ``POLISH_PERIODS`` periods of the crossover or ``SETTLE_COVER`` times the
+   exact loop's settling time, whichever is longer; its certified bounds are recomputed
+   and the polished model is kept only if no output's bound exceeds the largest finite
+   bound of the unpolished fit.
 
 The result's ``.error`` is a :class:`LoopFitError`: the band error plus the
 loop bound (:func:`.loop_weight.loop_error_bound`).
@@ -46,6 +49,8 @@ from fractions import Fraction
 import numpy as np
 
 from ..exceptions import ImproperSystemError
+from ..responses.loop import closed_loop
+from ..responses.step_grid import settling_time
 from ._blas import single_thread_blas
 from .convex import PoleBasis
 from .grid import ERROR_POINTS, log_grid
@@ -207,9 +212,40 @@ def _pipeline(poles, u_scale, norm, iterations, degrees, history, consts, rnd, v
     return best
 
 
+#: Without a horizon the polish window covers the exact loop's 2 % settling time this many
+#: times over (and at least ``POLISH_PERIODS`` periods of the crossover).
+SETTLE_COVER = 1.25
+
+
+def _polish_span(ld, horizon):
+    """The polish window (s) and how it was chosen."""
+    if horizon is not None:
+        return float(horizon), "the horizon"
+    span = POLISH_PERIODS * 2 * np.pi / ld.wc
+    try:
+        ts = settling_time(closed_loop(ld.G, ld.C2 * ld.C1).T)
+    except (ValueError, ArithmeticError) as exc:
+        return span, (f"{POLISH_PERIODS:g} periods of the crossover (the exact loop's "
+                      f"settling time is unknown: {exc})")
+    if SETTLE_COVER * ts > span:
+        return SETTLE_COVER * ts, (f"{SETTLE_COVER:g} x the exact loop's 2 % settling "
+                                   f"time {ts:.4g} s")
+    return span, (f"{POLISH_PERIODS:g} periods of the crossover (covers {SETTLE_COVER:g} x "
+                  f"the exact loop's settling time {ts:.4g} s)")
+
+
+def _report_start(rec):
+    """A polish not kept: ``errors`` are the returned (unpolished) model's, the polished
+    candidate's move to ``rejected_errors``."""
+    if "start_errors" in rec:
+        if "errors" in rec:
+            rec["rejected_errors"] = rec["errors"]
+        rec["errors"] = rec["start_errors"]
+
+
 def _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min, iterations, target):
     """Step 6: the polished model and its certified bound, or ``a`` if it did not help."""
-    span = horizon if horizon is not None else POLISH_PERIODS * 2 * np.pi / ld.wc
+    span, why = _polish_span(ld, horizon)
     try:
         # one BLAS thread: the polish's path amplifies any difference in the last digits,
         # and a threaded product (its exact references, its Jacobians' time sums) rounds
@@ -221,20 +257,29 @@ def _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min, iterations, targ
     except ImproperSystemError as exc:  # the loop cannot be realised: frequency fit only
         a.info["polish"] = {"kept": False, "skipped": f"the loop cannot be simulated: {exc}"}
         return a, bound
+    rec["window"] = why
     rec["bound_y_unpolished"], rec["bound_u_unpolished"] = bound.y, bound.u
     if b is a or not rec["error"] < rec["start"]:
         rec["kept"] = False
+        _report_start(rec)
         a.info["polish"] = rec
         return a, bound
     nb = loop_error_bound(ld, b, u_t_min=u_t_min, horizon=horizon, with_u="u" in outputs)
     # the polish judges samples of [0, span]; the certificate covers every t (or the
-    # horizon): a polished model whose certified bound grew is not kept
-    old = max(bound.y if o == "y" else bound.u for o in outputs)
-    new = max(nb.y if o == "y" else nb.u for o in outputs)
-    if not new <= old:
+    # horizon): a polished model is kept only if no output's certified bound exceeds the
+    # largest finite bound of the unpolished fit (or its own, if that is larger): the
+    # minimax may trade the outputs below that level, but comparing only the largest
+    # bounds let y's grow tenfold under an infinite u bound
+    old = {o: getattr(bound, o) for o in outputs}
+    finite = [v for v in old.values() if np.isfinite(v)]
+    top = max(finite) if finite else np.inf
+    grew = [f"{o}: {getattr(nb, o):.3g} > {max(old[o], top):.3g}" for o in outputs
+            if not getattr(nb, o) <= max(old[o], top)]
+    if grew:
         rec["kept"] = False
-        rec["not_kept"] = (f"the polished model's certified bound {new:.3g} exceeds the "
-                           f"unpolished {old:.3g}")
+        rec["not_kept"] = (f"the polished model's certified bound exceeds the unpolished "
+                           f"fit's ({'; '.join(grew)})")
+        _report_start(rec)
         a.info["polish"] = rec
         return a, bound
     rec["kept"] = True
@@ -283,11 +328,14 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
         (:func:`fracapprox.choose_order` passes its ``tol``); default: all rounds.
     polish : {"auto", True, False}
         Step 6: polish the chosen fit in time (:mod:`.time_polish`, a minimax of the
-        simulated step errors over ``[0, horizon]``, or ``[0, POLISH_PERIODS 2 pi / wc]``
-        without a horizon); ``"auto"`` (default) when ``G`` and ``C2`` are integer-order
-        (the loop can be simulated). The polished model is kept if its simulated error is
-        smaller and its recomputed certified bound (the larger over ``outputs``) is no
-        larger than the unpolished fit's; ``info["polish"]["not_kept"]`` says when not.
+        simulated step errors over ``[0, horizon]``, or without a horizon over the longer of
+        ``[0, POLISH_PERIODS 2 pi / wc]`` and ``SETTLE_COVER`` times the exact loop's 2 %
+        settling time, ``info["polish"]["window"]`` says which); ``"auto"`` (default) when
+        ``G`` and ``C2`` are integer-order (the loop can be simulated). The polished model
+        is kept if its simulated error is smaller and no output's recomputed certified
+        bound exceeds the largest finite bound of the unpolished fit (or that output's
+        own, if larger); ``info["polish"]["not_kept"]`` says when not, and then
+        ``errors`` are the unpolished model's (the candidate's: ``rejected_errors``).
     polish_iterations : int
         Most SQP steps of the polish (it usually stops earlier, when its model predicts
         no further gain; ``info["polish"]["stopped"]`` says why).

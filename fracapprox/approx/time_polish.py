@@ -366,8 +366,9 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
     (Approximation, dict)
         The polished model (``a`` itself if no step was accepted) and a record:
         ``start`` and ``error`` (largest sampled error before and after), ``errors``
-        (per output), ``iterations``, ``stopped`` (why the polish ended), ``frozen``
-        (parameters held fixed for a step, non-finite or unstable perturbations),
+        and ``start_errors`` (per output, after and before), ``iterations``,
+        ``stopped`` (why the polish ended), ``frozen`` (parameters held fixed for a
+        step, non-finite or unstable perturbations),
         ``rejected`` (steps refused), ``history`` (sampled error and trust radius after
         each step), ``simulations``, ``samples``, ``method``, ``time_s``.
     """
@@ -411,6 +412,7 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
                       time_s=time.perf_counter() - t0)
         return a, record
     raw, e = e, _refine(e, _peaks(e, ends))[0]  # state["e"]: the errors, peaks refined
+    e0 = e
     f = f0 = float(np.max(np.abs(e)))
     q = _phase(start, jw, c1)
     marg = min(PHASE_MARGIN, 0.5 * float(np.min(q)))
@@ -440,13 +442,19 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
         except (np.linalg.LinAlgError, ValueError, ArithmeticError) as exc:
             stopped = f"numerical failure ({type(exc).__name__}: {exc}); best model kept"
     e, f = state["e"], state["f"]
-    per = {}
-    for (o, _, _, _), lo, hi in zip(prob.blocks(), ends[:-1], ends[1:]):
-        per[o] = max(per.get(o, 0.0), float(np.max(np.abs(e[lo:hi]))) if hi > lo else 0.0)
-    record.update(start=f0, error=f, errors=per, stopped=stopped, history=history,
+    record.update(start=f0, error=f, errors=_per_output(prob, ends, e),
+                  start_errors=_per_output(prob, ends, e0), stopped=stopped, history=history,
                   frozen=state["frozen"], rejected=state["rejected"],
                   time_s=time.perf_counter() - t0)
     return state["best"], record
+
+
+def _per_output(prob, ends, e):
+    """Largest ``|e|`` of each output (its blocks of the stacked errors)."""
+    per = {}
+    for (o, _, _, _), lo, hi in zip(prob.blocks(), ends[:-1], ends[1:]):
+        per[o] = max(per.get(o, 0.0), float(np.max(np.abs(e[lo:hi]))) if hi > lo else 0.0)
+    return per
 
 
 def _jacobian(prob, params, x, er, rows, unit, jw, c1, q, record):

@@ -31,7 +31,8 @@ from ..exact.loop_margins import _default_range
 from ._interpolated import fraction_keys
 from .timeresp import _clear_negative, _poles, step
 
-__all__ = ["as_system", "fine_step", "dc_gain", "GRID_FRACTION", "MAX_POINTS"]
+__all__ = ["as_system", "fine_step", "dc_gain", "settling_time", "GRID_FRACTION",
+           "MAX_POINTS"]
 
 #: Grid step as a fraction of the rise time (0.05 % quantisation of each crossing time).
 GRID_FRACTION = 5e-4
@@ -97,6 +98,46 @@ def _settled_at_end(y: np.ndarray, gain: float, settling: float) -> bool:
     return bool(np.all(np.abs(tail - gain) <= settling * abs(gain)))
 
 
+def _window(T: FracTF, gain: float, settling: float):
+    """Step 1 of the module docstring: ``(t_end, coarse response on [0, t_end])``."""
+    poles, _ = _poles(T.den)
+    poles = poles[poles != 0]
+    t_end = 8.0 / float(np.min(-poles.real)) if poles.size and np.all(
+        poles.real < 0) else 20.0 / _bandwidth(T, gain)
+    for _ in range(MAX_DOUBLINGS):
+        coarse = step(T, np.linspace(0.0, t_end, COARSE_POINTS))
+        if _settled_at_end(coarse.y, gain, settling):
+            return t_end, coarse
+        t_end *= 2.0
+    raise ValueError(
+        f"resp: the step response has not settled within {t_end:g} s; pass t_end=... "
+        f"or a response with final_value=..."
+    )
+
+
+def settling_time(T, settling: float = 0.02) -> float:
+    """Settling time (s) of the exact step response of ``T``, from the coarse window.
+
+    The last time the response sampled at ``COARSE_POINTS`` points on the window of the
+    module docstring (step 1) is outside ``settling |T(0)|`` of ``T(0)``: within one
+    coarse sample (``t_end / 2000``) of the true settling time.
+
+    Raises
+    ------
+    ValueError
+        The DC gain is zero or not finite, or the response has not settled within
+        ``MAX_DOUBLINGS`` doublings of the window.
+    """
+    T = _clear_negative(frac(T))
+    gain = dc_gain(T)
+    if not np.isfinite(gain) or gain == 0:
+        raise ValueError(f"the system's DC gain is {gain:g}: no settling time")
+    _, coarse = _window(T, gain, settling)
+    keys = fraction_keys(coarse.t, np.where(np.isfinite(coarse.y), coarse.y, 0.0), gain,
+                         settling)
+    return float(keys["settling_time"])
+
+
 def fine_step(T, *, settling: float = 0.02, t_end: float | None = None):
     """Exact step response of ``T`` on a grid fine enough for its step characteristics.
 
@@ -122,20 +163,7 @@ def fine_step(T, *, settling: float = 0.02, t_end: float | None = None):
             f"non-zero final value; pass a response and final_value=... instead"
         )
     if t_end is None:
-        poles, _ = _poles(T.den)
-        poles = poles[poles != 0]
-        t_end = 8.0 / float(np.min(-poles.real)) if poles.size and np.all(
-            poles.real < 0) else 20.0 / _bandwidth(T, gain)
-        for _ in range(MAX_DOUBLINGS):
-            coarse = step(T, np.linspace(0.0, t_end, COARSE_POINTS))
-            if _settled_at_end(coarse.y, gain, settling):
-                break
-            t_end *= 2.0
-        else:
-            raise ValueError(
-                f"resp: the step response has not settled within {t_end:g} s; pass t_end=... "
-                f"or a response with final_value=..."
-            )
+        t_end, coarse = _window(T, gain, settling)
     else:
         t_end = float(t_end)
         if not (np.isfinite(t_end) and t_end > 0):
