@@ -51,6 +51,26 @@ def test_exponents_beyond_the_limit_raise_quickly(build):
     assert time.perf_counter() - t0 < 1.0
 
 
+@pytest.mark.parametrize("T", [1 / (s ** 500 + s + 1), 1 / (s ** Fraction(2999, 3) + s + 1)],
+                         ids=["s500", "s2999_3"])
+def test_stability_refuses_degrees_it_cannot_certify(T):
+    # both were reported stable with no pole (the winding number lost every zero near
+    # degree 500 in s); numpy's companion roots of s^500 + s + 1 put 250 in the RHP
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match="MAX_S_DEGREE"):
+        fa.stability(T)
+    assert time.perf_counter() - t0 < 1.0
+
+
+@pytest.mark.parametrize("n", [120, 300])
+def test_stability_at_high_integer_degree_counts_every_pole(n):
+    # reference: numpy's companion-matrix roots of s^n + s + 1 (well separated zeros)
+    st = fa.stability(1 / (s ** n + s + 1))
+    ref = np.roots(np.r_[1.0, np.zeros(n - 2), 1.0, 1.0])
+    assert st.poles.size == n
+    assert int(np.sum(st.poles.real > 0)) == int(np.sum(ref.real > 0)) and not st.stable
+
+
 def test_exponent_at_the_limit_is_kept():
     p = (s + 1) ** 10  # well inside: unchanged
     assert p.num.degree == 10

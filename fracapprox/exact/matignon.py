@@ -57,6 +57,11 @@ MAX_DEGREE = 400
 #: symmetrically, so one of the pair stays on or right of the axis: (s^2 + 1)^2 gives
 #: Re p = +2.6e-12); only damping ratios below 1e-10 are affected (conservatively).
 AXIS_TOL = 1e-10
+#: Largest degree in ``s`` (largest exponent of the characteristic pseudo-polynomial) the
+#: test accepts: the argument principle's winding number is right up to about 450 (checked
+#: against numpy's roots for ``s^n + s + 1``, n = 100 .. 450) and lost every zero near 500
+#: (``s^500 + s + 1`` was reported stable, with no pole).
+MAX_S_DEGREE = 400
 
 
 @dataclass(frozen=True)
@@ -159,6 +164,12 @@ def stability(T, *, max_degree: int = MAX_DEGREE, method: str = "auto") -> Stabi
         raise ValueError(f"max_degree must be a positive integer, got {max_degree!r}")
     H = frac(T)
     D0, origin = _split_origin(H.den, H.num)
+    if float(D0.degree) > MAX_S_DEGREE:
+        raise ValueError(
+            f"stability: the characteristic pseudo-polynomial has degree {D0.degree} in s; "
+            f"the exact test is validated up to degree {MAX_S_DEGREE} (MAX_S_DEGREE: the "
+            f"argument principle loses zeros beyond about 450); reduce the model's order"
+        )
     N = math.lcm(*(e.denominator for e in D0.exponents))
     q = Fraction(1, N)
     degree = int(D0.degree * N)
