@@ -22,10 +22,12 @@ import pytest
 from hypothesis import settings
 
 #: Modules whose every test is ``numeric``, marked here rather than in the module: the loop
-#: fits and their polish, the realisations, the bounds' scale defaults and the fit warnings.
+#: fits and their polish (and its Jacobian), the realisations, the bounds' scale defaults, the
+#: fit warnings, the pole-residue form of zpk models and forced responses on offset grids.
 NUMERIC_MODULES = frozenset({
     "test_loop_fit.py", "test_time_polish.py", "test_realize.py", "test_scale_defaults.py",
-    "test_input_limits.py",
+    "test_input_limits.py", "test_polish_jacobian.py", "test_fit_accuracy_warning.py",
+    "test_pole_residue_accuracy.py", "test_offset_grid.py",
 })
 
 #: Modules by their CPU time, largest first (seconds on one core, measured on the 2-core
