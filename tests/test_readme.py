@@ -49,8 +49,9 @@ def test_readme_is_a_short_guide_without_issue_numbers_or_outside_paths():
 def test_user_docs_speak_of_the_package_not_of_its_work_items():
     # docs/ pages and the benchmarks' guide are user docs too: no work items, no paths
     # outside the repository
-    pages = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "benchmarks" / "README.md"]
-    assert len(pages) > 5
+    pages = (sorted((ROOT / "docs").glob("*.md")) + [ROOT / "benchmarks" / "README.md"]
+             + sorted((ROOT / "notebooks").glob("*.ipynb")))  # notebooks are user docs too
+    assert len(pages) > 9
     for page in pages:
         text = page.read_text(encoding="utf-8")
         assert not re.search(r"\bissues?\b", text, re.I), page.name
