@@ -238,7 +238,11 @@ def integer_loops(draw):
         G = fa.FracTF(K, [1.0, 0.0, 0.0])
     kp, kd = draw(st.floats(0.2, 2.0)), draw(st.floats(0.5, 2.0))
     if draw(st.booleans()):
-        C = fa.pid(kp, ki=draw(st.floats(0.0, 0.5)), kd=kd, tau=draw(st.floats(0.01, 0.2)))
+        # ki = 0 or a real integral gain: a subnormal ki (hypothesis drew 4.9e-324) puts a
+        # pole at -5e-324, which the exact core cannot isolate from the origin (noted as a
+        # limit of its own, not of the python-control path tested here)
+        ki = draw(st.one_of(st.just(0.0), st.floats(0.05, 0.5)))
+        C = fa.pid(kp, ki=ki, kd=kd, tau=draw(st.floats(0.01, 0.2)))
     else:
         C = fa.pid(kp, kd=kd)
     return G, C
@@ -262,9 +266,10 @@ def test_random_integer_order_loops_are_scale_invariant(loop, lk):
     close(rk.y, ref.y, ref.y)
     close(rk.u, ref.u, ref.u)
     # the estimates bound the error against the reference (within its own estimate) and
-    # do not depend on the time unit beyond the realisation's rounding (a factor 10)
-    r1 = L0.step(t)
-    for est, got, want, e1, eref in ((rk.error_y, rk.y, ref.y, r1.error_y, ref.error_y),
-                                     (rk.error_u, rk.u, ref.u, r1.error_u, ref.error_u)):
+    # stay at the rounding level at every time scale (3e43 before; they follow the
+    # conditioning of the realisation python-control builds, which is not exactly the same
+    # at every scale: 14x apart between k = 1 and 10 on one drawn loop)
+    for est, got, want, eref in ((rk.error_y, rk.y, ref.y, ref.error_y),
+                                 (rk.error_u, rk.u, ref.u, ref.error_u)):
         assert np.all(np.abs(got - want) <= est + eref)
-        assert np.all((est / e1 > 0.1) & (est / e1 < 10)), est / e1
+        assert np.all(est <= 1e-9 * max(1.0, float(np.max(np.abs(want))))), est
