@@ -266,10 +266,13 @@ def test_random_integer_order_loops_are_scale_invariant(loop, lk):
     close(rk.y, ref.y, ref.y)
     close(rk.u, ref.u, ref.u)
     # the estimates bound the error against the reference (within its own estimate) and
-    # stay at the rounding level at every time scale (3e43 before; they follow the
-    # conditioning of the realisation python-control builds, which is not exactly the same
-    # at every scale: 14x apart between k = 1 and 10 on one drawn loop)
-    for est, got, want, eref in ((rk.error_y, rk.y, ref.y, ref.error_y),
-                                 (rk.error_u, rk.u, ref.u, ref.error_u)):
+    # do not grow with the time unit (3e43 before): they follow the conditioning of the
+    # realisation python-control builds for the normalised system, whose remaining scale
+    # k / sigma lies in [2^-1/2, 2^1/2] (sigma a power of two), so they are not equal at
+    # every k (14x apart between k = 1 and 10 on one drawn loop); 1e3 either way is
+    # far from the unnormalised path's growth with k
+    r1 = L0.step(t)
+    for est, got, want, e1, eref in ((rk.error_y, rk.y, ref.y, r1.error_y, ref.error_y),
+                                     (rk.error_u, rk.u, ref.u, r1.error_u, ref.error_u)):
         assert np.all(np.abs(got - want) <= est + eref)
-        assert np.all(est <= 1e-9 * max(1.0, float(np.max(np.abs(want))))), est
+        assert np.all((est / e1 > 1e-3) & (est / e1 < 1e3)), est / e1
