@@ -37,7 +37,7 @@ from .responses.timeresp import TimeResponse, impulse, response, step
 from .responses.characteristics import peak_effort, step_info
 from .responses.loop import ClosedLoop, ClosedLoopResponse, closed_loop
 # approx/
-from .approx import Approximation, ApproximationError, approximate, oustaloup, refined_oustaloup
+from .approx import Approximation, ApproximationError, oustaloup, refined_oustaloup
 from .approx.statespace import ss_from_pole_residue
 # realize/
 from .realize.reduction import ReducedModel, reduce
@@ -66,8 +66,8 @@ from .responses.forced import forced_response
 from .responses.loop_inputs import LoopResponse, gang_of_four
 from .exact.pole_cancellation import pole_canceller
 from .exact.cancellation import rhp_poles
-from .approx.loop_weight import LoopErrorBound
-from .approx.loop_fit import LoopFitError
+from .approx.result import LoopFitError
+from .loopfit import FitProgress, LoopErrorBound, LoopFit, approximate, fit_in_loop
 from .validation.step_bound import step_error_bound
 from .exact.frequency_data import frd
 from .validation.plots import bode_plot

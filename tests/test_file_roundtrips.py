@@ -22,9 +22,9 @@ import pytest
 import scipy.io
 
 import fracapprox as fa
-from fracapprox.approx.loop_fit import LoopFitError
 from fracapprox.cli import main
 from fracapprox.exceptions import FracApproxError
+from fracapprox.loopfit.loop_fit import LoopFitError
 
 
 def _refused(path, field):

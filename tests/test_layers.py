@@ -15,8 +15,8 @@ import fracapprox as fa
 
 PKG = Path(fa.__file__).parent
 #: Bottom to top. A module may import from its own layer or any layer below it.
-LAYERS = ["exceptions", "_version", "exact", "responses", "approx", "realize", "validation",
-          "tuning", "cli"]
+LAYERS = ["exceptions", "_version", "exact", "responses", "approx", "realize", "loopfit",
+          "validation", "tuning", "cli"]
 #: Modules are split by concept, never to meet a line count (a 400-line limit split the
 #: polish from its problem and kept trimming the loop weight): a module over this many lines
 #: is flagged as a likely sign of two concepts in one file.
@@ -250,3 +250,19 @@ def test_old_module_names_are_aliases_of_the_new_modules():
     with pytest.warns(DeprecationWarning, match="responses.contours"):
         old = fa.invlap
     assert old.talbot is contours.talbot and old.principal_parts is pole_subtraction.principal_parts
+
+
+def test_band_fits_do_not_import_responses():
+    # approx/ is the band-fit core; the approximated loop (which simulates) is loopfit/
+    bad = [(name, m) for name, path in _modules().items()
+           if name.startswith("fracapprox.approx") for m in _imports(name, path)
+           if m.startswith("fracapprox.responses") or m.startswith("fracapprox.loopfit")]
+    assert bad == []
+
+
+def test_layers_above_use_the_loop_layer_through_its_public_names():
+    # validation/, tuning/ and cli/ import fracapprox.loopfit itself, never its modules
+    bad = [(name, m) for name, path in _modules().items()
+           if name.split(".")[1:2] in (["validation"], ["tuning"], ["cli"])
+           for m in _imports(name, path) if m.startswith("fracapprox.loopfit.")]
+    assert bad == []

@@ -21,8 +21,6 @@ from .grid import (
     fit_grid,
     log_grid,
 )
-from .loop_fit import loop_weighted_fit
-from .loop_weight import DEFAULT_U_T_MIN
 from .relocate import initial_poles, relocate_poles
 from .result import Approximation, approximation_error
 from .termwise import termwise_oustaloup
@@ -118,12 +116,13 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
                 widen: float = DEFAULT_WIDEN, design_band: tuple[float, float] | None = None,
                 dc_gain: bool | float = False, minimum_phase: bool = False,
                 hf_bound: float | None = None, vf_iterations: int = 10,
-                lawson_iterations: int = 40, loop=None, outputs=("y", "u"),
-                u_t_min: float | None = DEFAULT_U_T_MIN, loop_norm: str = "auto",
-                loop_target: float | None = None, loop_polish="auto",
-                horizon: float | None = None,
-                polish_iterations: int | None = None) -> Approximation:
+                lawson_iterations: int = 40) -> Approximation:
     """Integer-order approximation of ``H`` over a frequency band, with its error.
+
+    The band fits and the term-wise Oustaloup models. Loop-weighted fits of a canceller
+    (the closed loop's step errors minimised, not the band error) are
+    :func:`fracapprox.fit_in_loop`; ``fracapprox.approximate(..., loop=(G, C2))`` still
+    reaches them for one release (deprecated).
 
     Parameters
     ----------
@@ -172,38 +171,6 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
     vf_iterations, lawson_iterations : int
         Relocation iterations of ``"optimal"`` (see
         :func:`~fracapprox.approx.relocate.relocate_poles`).
-    loop : (G, C2), optional
-        Loop-weighted fit of the canceller ``H = C1`` for the loop ``r -> C2 -> C1 -> G``
-        (:mod:`fracapprox.approx.loop_fit`): minimises the closed-loop step-error bound of
-        ``outputs`` instead of the band error; stable and minimum phase by construction;
-        ``.error`` is a :class:`~fracapprox.approx.loop_fit.LoopFitError` (band error plus
-        ``bound_y`` / ``bound_u``). Only with ``method="optimal"`` (its pole relocation)
-        and without ``omega``, ``weight``, ``dc_gain``, ``minimum_phase``, ``hf_bound``.
-    outputs : tuple of {"y", "u"}
-        Loop fits: outputs whose errors are minimised (``("y",)`` for the output alone).
-    u_t_min : float, optional
-        Loop fits: ``u`` is judged for ``t >= u_t_min`` (s); default the loop's own
-        ``U_T_MIN_CROSSOVER / wc``, as in :func:`fracapprox.compare`.
-    loop_norm : {"auto", "minimax", "l1"}
-        Loop fits: weighted minimax or weighted L1 (the bound itself) of the relative
-        error; ``"auto"`` (default) fits both and keeps the one with the smaller certified
-        bound (neither wins on every loop and order).
-    loop_target : float, optional
-        Loop fits: stop trying rounds (norms, y/u balances) once the certified bound is
-        ``<= loop_target`` (:func:`fracapprox.choose_order` passes ``tol``).
-    loop_polish : {"auto", True, False}
-        Loop fits: polish the fit in time, a minimax of the simulated step errors of the
-        loop (:mod:`fracapprox.approx.time_polish`; 2-70 s per fit on the paper's loops,
-        median 13 s, ``benchmarks/bench_reproducibility.py``); ``"auto"`` (default)
-        whenever ``G`` and ``C2`` are integer-order, ``False`` for the frequency-domain
-        fit alone. ``.info["polish"]`` records it.
-    polish_iterations : int, optional
-        Loop fits: most steps of the polish (default 300; it usually stops earlier, when
-        its model predicts no further gain; ``.info["polish"]["stopped"]`` says why).
-    horizon : float, optional
-        Loop fits: judge the errors over ``0 <= t <= horizon`` (s) only; default all t
-        (the polish then samples ``[0, 4 pi / wc]``, ``wc`` the loop's crossover).
-
     Returns
     -------
     Approximation
@@ -235,41 +202,6 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-    if loop is not None:
-        used = {"omega": omega is not None, "weight": weight is not None,
-                "dc_gain": not (dc_gain is None or (isinstance(dc_gain, (bool, np.bool_))
-                                                    and not dc_gain)),
-                "minimum_phase": bool(minimum_phase), "hf_bound": hf_bound is not None,
-                "design_band": design_band is not None}
-        bad = [k for k, v in used.items() if v]
-        polish_kw = ({} if polish_iterations is None else
-                     {"polish_iterations": check_order(polish_iterations,
-                                                       "polish_iterations", 1)})
-        if method != "optimal" or bad:
-            raise ValueError(
-                f"loop=(G, C2): loop-weighted fits use method='optimal' and set their own "
-                f"grid, weight and constraints (always minimum phase); got method={method!r}"
-                + (f" and {', '.join(bad)}" if bad else "") + "; drop them or drop loop=")
-        H = _as_target(H)
-        if order is None:
-            order = 11
-        _check_size(order, False)
-        return loop_weighted_fit(H, order, loop, outputs=outputs, u_t_min=u_t_min,
-                                 norm=loop_norm, horizon=horizon, target=loop_target,
-                                 polish=loop_polish, **polish_kw,
-                                 band=None if band is None else
-                                 check_band(band), widen=_real_option(widen, "widen", 1.0),
-                                 vf_iterations=check_order(vf_iterations, "vf_iterations", 0),
-                                 lawson_iterations=check_order(lawson_iterations,
-                                                               "lawson_iterations", 0))
-    loop_only = {"horizon": horizon is not None, "loop_target": loop_target is not None,
-                 "loop_norm": loop_norm != "auto", "polish_iterations":
-                 polish_iterations is not None,
-                 "loop_polish": not (isinstance(loop_polish, str) and loop_polish == "auto")}
-    bad_loop = [k for k, used in loop_only.items() if used]
-    if bad_loop:
-        raise ValueError(f"{', '.join(bad_loop)}: options of loop-weighted fits; pass "
-                         f"loop=(G, C2) or drop them")
     H = _as_target(H)
     band = default_band(H) if band is None else check_band(band)
     if not callable(H):

@@ -11,7 +11,7 @@ remainder vanishes and the fold is exact (:func:`times_polynomial`). Also here:
 the plant's state-space realisation (:func:`plant_ss`, factored into real
 sections) and the approximant's (:func:`approximant_ss`). The controller built
 from them is in :mod:`fracapprox.realize.controller`; the approximated loop in
-:mod:`fracapprox.approx.loop_sim`.
+:mod:`fracapprox.loopfit.loop_sim`.
 """
 
 from __future__ import annotations

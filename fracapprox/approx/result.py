@@ -25,7 +25,7 @@ from .grid import ERROR_POINTS, check_frequencies, log_grid
 if TYPE_CHECKING:  # pragma: no cover
     import control
 
-__all__ = ["Approximation", "ApproximationError", "ZPK", "approximation_error"]
+__all__ = ["Approximation", "ApproximationError", "LoopFitError", "ZPK", "approximation_error"]
 
 
 class ZPK(NamedTuple):
@@ -57,6 +57,26 @@ class ApproximationError:
 
     def __iter__(self):
         return iter((self.max_db, self.max_deg, self.max_rel))
+
+
+@dataclass(frozen=True)
+class LoopFitError(ApproximationError):
+    """:class:`~fracapprox.ApproximationError` on the band plus the closed-loop bounds.
+
+    Attributes
+    ----------
+    bound_y, bound_u : float
+        Certified bound on ``sup_t |y_a - y|`` and the bound on ``sup_{t >= u_t_min}
+        |u_a - u|`` (:func:`fracapprox.step_error_bound`).
+    bound : fracapprox.LoopErrorBound
+        The full bound (integrand, DC error, small-gain figure). The loop-fit layer
+        (:mod:`fracapprox.loopfit`) builds it; it is defined here, with the other fit
+        errors, so that files of every layer can hold it.
+    """
+
+    bound_y: float = float("nan")
+    bound_u: float = float("nan")
+    bound: object | None = field(default=None, repr=False)  # a LoopErrorBound
 
 
 def approximation_error(approx_values: np.ndarray, exact_values: np.ndarray,

@@ -1,7 +1,7 @@
 """``fracapprox demo``: the main job on the paper's Example 1, end to end.
 
 Fit the canceller C1 (v = 20) at several orders -- loop-weighted fits of y and u, polished
-in time, by default (``approximate(C1, loop=(G, C2))``), the 0.1 band fits over the
+in time, by default (``fit_in_loop(C1, G, C2, n)``), the 0.1 band fits over the
 automatic band
 with ``--band-fit`` -- compare the approximated loop with the exact one
 (C2 = 0.1 + 0.5 s), export
@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..approx import approximate
+from ..loopfit import fit_in_loop
 from ..realize.ccode import export_c
 from ..realize.files import load, save
 from ..realize.sampling import discretize
@@ -98,7 +99,7 @@ def run(args) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)
             a = (approximate(C1, order=n, band=band) if band_fit else
-                 approximate(C1, order=n, loop=(G, C2), horizon=float(t[-1])))
+                 fit_in_loop(C1, G, C2, n, horizon=float(t[-1])).approximation)
         c = compare(G, C2, C1, a, t, exact=exact)
         info = c.step_info["approx"]
         rows.append({"order": a.order, "max_db": a.error.max_db, "max_deg": a.error.max_deg,
@@ -132,7 +133,7 @@ def run(args) -> int:
         "Example 1 (paper eq. 7), v = 20, C2 = 0.1 + 0.5 s; t in [0, 40] s, dt = 0.01 s",
         (f"automatic fit band: [{band[0]:.3g}, {band[1]:.3g}] rad/s; method 'optimal'; "
          if band_fit else "loop-weighted fits of y and u, polished in time "
-         "(approximate(C1, loop=(G, C2))); ")
+         "(fit_in_loop(C1, G, C2, n)); ")
         + f"du over t >= {cmp_.u_t_min:g} s",
         _table(rows, exact_info, band_fit),
         f"exported order {chosen.order} (smallest with max|dy| <= {DEMO_TOL:g}): "

@@ -271,7 +271,7 @@ def _load_approximation(data: dict, fields: FileFields, where: _Layout):
     if err is None:
         error = None
     elif any(k in err for k in LOOP_ERROR_FIELDS):  # a loop-weighted fit's bounds
-        from ..approx.loop_fit import LoopFitError
+        from ..approx.result import LoopFitError
 
         error = LoopFitError(**err)  # (its ``bound`` object is not stored: None)
     else:

@@ -29,22 +29,23 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..approx.improper_factors import approximant_ss
-from ..approx.loop_sim import ApproximatedLoop, approximated_loop
-from ..approx.loop_sim import step_on_grid as _step
-from ..approx.u_window import (
+from ..exact.fractf import frac
+from ..exceptions import UnstableFitWarning
+from ..loopfit import (
     U_T_MIN_CROSSOVER,
     U_T_MIN_FRACTION,
+    ApproximatedLoop,
+    approximated_loop,
     default_u_t_min,
     highest_crossover,
 )
-from ..exact.fractf import frac
-from ..exceptions import UnstableFitWarning
+from ..loopfit import step_on_grid as _step
 
 __all__ = ["Comparison", "compare", "approximated_loop", "ApproximatedLoop", "U_T_MIN",
            "U_T_MIN_CROSSOVER", "U_T_MIN_FRACTION", "default_u_t_min", "highest_crossover"]
 
 #: Release 0.1.0's fixed start (s) of the u window; kept for reference (the default is now
-#: derived from the loop, :func:`default_u_t_min` of :mod:`fracapprox.approx.u_window`).
+#: derived from the loop, :func:`default_u_t_min` of :mod:`fracapprox.loopfit.u_window`).
 U_T_MIN = 0.01
 
 

@@ -31,9 +31,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..approx.loop_weight import crossover_frequency
 from ..exact.fractf import frac
 from ..exceptions import AccuracyWarning, UnstableFitWarning
+from ..loopfit import crossover_frequency
 from .comparison import Comparison, compare, default_u_t_min
 from .reporting import Reporter
 
@@ -240,15 +240,27 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
 def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, outputs,
                      fit_options) -> OrderChoice:
     """``objective="bound"`` of :func:`choose_order`: fits and bounds, one simulation."""
-    from ..approx import approximate
-    from ..approx.loop_weight import LoopData
+    from ..loopfit import LoopData, fit_in_loop
     from .step_bound import certify
+
+    # the options of approximate(..., loop=...) under fit_in_loop's names
+    names = {"loop_target": "target", "loop_polish": "polish", "loop_norm": "norm",
+             "widen": "widen", "vf_iterations": "vf_iterations",
+             "lawson_iterations": "lawson_iterations",
+             "polish_iterations": "polish_iterations", "target": "target",
+             "polish": "polish", "norm": "norm"}
+    bad = [k for k in fit_options if k not in names]
+    if bad:
+        raise ValueError(f"{', '.join(bad)}: not options of the loop-weighted fits of "
+                         f"objective='bound' (fracapprox.fit_in_loop); drop them or pass "
+                         f"objective='simulation'")
+    opts = {names[k]: v for k, v in fit_options.items()}
 
     rep = Reporter(progress, len(orders) + 1, "choose_order")
     loop = LoopData(G, C2, C1)
     # a polished fit is judged by its certified bound, which sits above the simulated error
     # the polish minimises: no early stop at tol (it would stop before the bound meets it)
-    target = None if fit_options.get("loop_polish") is True else tol
+    target = None if opts.get("polish") is True else tol
     rep.update(1, stage="exact loop")
     table: list = []
     best = None
@@ -257,10 +269,9 @@ def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, o
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)
-                a = approximate(C1, order=n, band=band, loop=(G, C2), outputs=outputs,
+                a = fit_in_loop(C1, G, C2, n, band=band, outputs=outputs,
                                 u_t_min=u_t_min, horizon=float(t[-1]),
-                                **{"loop_target": target, "loop_polish": False,
-                                   **fit_options})
+                                **{"target": target, "polish": False, **opts}).approximation
         except ValueError as exc:  # no stable minimum-phase fit at this order
             row = {"order": n, "bound_y": float("inf"), "bound_u": float("inf"),
                    "err_y": float("nan"), "err_u": float("nan"), "max_db": float("nan"),

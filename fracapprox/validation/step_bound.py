@@ -1,7 +1,7 @@
 """Certified bound on the closed-loop step error of an approximated canceller.
 
 :func:`step_error_bound` checks the assumptions of the frequency-domain bound of
-:mod:`fracapprox.approx.loop_weight` and evaluates it:
+:mod:`fracapprox.loopfit.loop_weight` and evaluates it:
 
 1. the exact loop ``G, C2 * C1`` is stable (Matignon / argument principle,
    :func:`fracapprox.stability`), else :class:`~fracapprox.UnstableSystemError`;
@@ -20,11 +20,9 @@ import warnings
 
 import numpy as np
 
-from ..approx.log_quadrature import LogIntegral
-from ..approx.loop_weight import LoopData, LoopErrorBound, loop_error_bound
-from ..approx.u_window import u_window_start
 from ..exact.fractf import frac
 from ..exceptions import UnstableFitWarning, UnstableSystemError
+from ..loopfit import LogIntegral, LoopData, LoopErrorBound, loop_error_bound, u_window_start
 from .comparison import approximated_loop
 
 __all__ = ["step_error_bound", "certify"]
@@ -54,7 +52,7 @@ def certify(G, C2, C1, approx, *, u_t_min: float | None = None, form: str = "bal
     if not callable(approx):
         raise TypeError(f"approx must be an Approximation (callable of s), got "
                         f"{type(approx).__name__}")
-    if u_t_min is None:  # the loop's own window (fracapprox.approx.u_window), as compare's
+    if u_t_min is None:  # the loop's own window (fracapprox.loopfit.u_window), as compare's
         loop = loop or LoopData(G, C2, C1)
         u_t_min = u_window_start(loop.wc)
     if hasattr(approx, "is_stable") and not approx.is_stable:
@@ -84,7 +82,7 @@ def step_error_bound(G, C2, C1, approx, *, u_t_min: float | None = None,
     u_t_min : float, optional
         ``u`` is bounded over ``t >= u_t_min`` (s). Default the loop's own
         ``U_T_MIN_CROSSOVER / wc`` (``wc`` the highest gain crossover of ``C2 C1 G``;
-        :mod:`fracapprox.approx.u_window`), the default of :func:`fracapprox.compare`:
+        :mod:`fracapprox.loopfit.u_window`), the default of :func:`fracapprox.compare`:
         0.00998 s on Example 1, and ``u_t_min / k`` for the loop ``L(s/k)``.
     form : str
         Realisation used for the stability check of the approximated loop.
@@ -112,7 +110,7 @@ def step_error_bound(G, C2, C1, approx, *, u_t_min: float | None = None,
 
     Notes
     -----
-    Method (see :mod:`fracapprox.approx.loop_weight` and :mod:`fracapprox.approx.step_split`):
+    Method (see :mod:`fracapprox.loopfit.loop_weight` and :mod:`fracapprox.loopfit.step_split`):
     ``dy`` is the inverse Fourier transform of ``dT(jw)/(jw)`` with ``dT = T S_a eps``;
     ``dT = R + D`` with ``R`` a stable rational fit whose step response's supremum is
     certified by sampling with a second-derivative bound, and

@@ -40,8 +40,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .convex import PoleBasis
-from .relocate import initial_poles, relocate_poles
+from ..approx.convex import PoleBasis
+from ..approx.relocate import initial_poles, relocate_poles
 
 __all__ = ["rational_part", "step_sup", "split_bound", "SPLIT_ORDER", "impulse_sup", "u_split"]
 

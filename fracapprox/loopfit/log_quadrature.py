@@ -1,6 +1,6 @@
 """Adaptive Gauss-Kronrod quadrature in ``ln w`` of non-negative frequency integrands, with tails.
 
-The step-error bounds of :mod:`fracapprox.approx.loop_weight` are integrals
+The step-error bounds of :mod:`fracapprox.loopfit.loop_weight` are integrals
 ``int_0^inf f(w) d(ln w)`` of non-negative functions that decay like a power of
 ``w`` at both ends. :func:`log_integral` computes them as
 

@@ -17,11 +17,11 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from ..approx._blas import single_thread_blas
+from ..approx.improper_factors import approximant_ss, plant_ss, split_c2, times_polynomial
+from ..approx.statespace import pole_residue_step
 from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError, NotIntegerOrderError
-from ._blas import single_thread_blas
-from .improper_factors import approximant_ss, plant_ss, split_c2, times_polynomial
-from .statespace import pole_residue_step
 
 __all__ = ["ApproximatedLoop", "approximated_loop", "step_on_grid", "modal_form", "modal_step"]
 

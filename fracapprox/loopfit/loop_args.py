@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..approx.grid import check_order
 from ..exact.fractf import FracTF, frac
-from .grid import check_order
 
 __all__ = ["OUTPUTS", "LOOP_NORMS", "POLISH", "check_loop", "check_fit_args"]
 

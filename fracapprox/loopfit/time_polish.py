@@ -112,10 +112,10 @@ import clarabel
 import numpy as np
 import scipy.sparse as sp
 
+from ..approx.result import Approximation
 from ..exact.fractf import FracTF
 from .polish_jacobian import c1_derivatives, modal_jacobian
 from .polish_problem import COARSE_POINTS, FINE_DIVISIONS, Params, Problem, polish_grid
-from .result import Approximation
 
 __all__ = ["polish_in_time", "polish_grid", "COARSE_POINTS", "FINE_DIVISIONS", "POLISH_PERIODS"]
 
@@ -338,7 +338,7 @@ class _Stop(Exception):
 
 def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
                    horizon: float, u_t_min: float, wc: float, iterations: int = 300,
-                   target: float | None = None) -> tuple[Approximation, dict]:
+                   target: float | None = None, progress=None) -> tuple[Approximation, dict]:
     """Minimax of the sampled closed-loop step errors from the loop fit ``a`` (module doc).
 
     Parameters
@@ -360,6 +360,9 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
         earlier).
     target : float, optional
         Stop once the sampled error is ``<= TARGET_MARGIN target``.
+    progress : callable, optional
+        Called after each step as ``progress(step, iterations, error)`` (the sampled
+        error after the step).
 
     Returns
     -------
@@ -435,6 +438,8 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
                 _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign,
                          fixed_lead, log_range)
                 record["iterations"] = it + 1
+                if progress is not None:
+                    progress(it + 1, iterations, state["f"])
                 trace.append(state["f"])
                 history.append((state["f"], state["delta"]))
         except _Stop as why:

@@ -43,28 +43,27 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from fractions import Fraction
 
 import numpy as np
 
+from ..approx._blas import single_thread_blas
+from ..approx.convex import PoleBasis
+from ..approx.grid import ERROR_POINTS, log_grid
+from ..approx.relocate import initial_poles, relocate_poles
+from ..approx.result import Approximation, LoopFitError, approximation_error
 from ..exceptions import ImproperSystemError
 from ..responses.loop import closed_loop
 from ..responses.step_grid import settling_time
-from ._blas import single_thread_blas
-from .convex import PoleBasis
-from .grid import ERROR_POINTS, log_grid
 from .loop_args import LOOP_NORMS, OUTPUTS, check_fit_args
 from .loop_convex import LEAD_FLOOR, fit_loop_residues, mp_margin_deg
 from .loop_weight import (
     DEFAULT_U_T_MIN,
     LoopData,
-    LoopErrorBound,
     loop_error_bound,
     u_error_bound,
 )
-from .relocate import initial_poles, relocate_poles
-from .result import Approximation, ApproximationError, approximation_error
 from .time_polish import POLISH_PERIODS, polish_in_time
 from .u_window import u_window_start
 
@@ -83,24 +82,6 @@ VF_FLOOR = 1e-3
 #: objectives, at most ``BALANCE_STEP`` times per round); the round with the smallest
 #: larger bound wins.
 BALANCE_ROUNDS, BALANCE_STEP = 3, 10.0
-
-
-@dataclass(frozen=True)
-class LoopFitError(ApproximationError):
-    """:class:`~fracapprox.ApproximationError` on the band plus the closed-loop bounds.
-
-    Attributes
-    ----------
-    bound_y, bound_u : float
-        Certified bound on ``sup_t |y_a - y|`` and the bound on ``sup_{t >= u_t_min}
-        |u_a - u|`` (:func:`fracapprox.step_error_bound`).
-    bound : LoopErrorBound
-        The full bound (integrand, DC error, small-gain figure).
-    """
-
-    bound_y: float = float("nan")
-    bound_u: float = float("nan")
-    bound: LoopErrorBound | None = field(default=None, repr=False)
 
 
 def _grid(wc: float, u_t_min: float, with_u: bool):
@@ -243,7 +224,8 @@ def _report_start(rec):
         rec["errors"] = rec["start_errors"]
 
 
-def _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min, iterations, target):
+def _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min, iterations, target,
+            progress=None):
     """Step 6: the polished model and its certified bound, or ``a`` if it did not help."""
     span, why = _polish_span(ld, horizon)
     try:
@@ -253,7 +235,7 @@ def _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min, iterations, targ
         with single_thread_blas():
             b, rec = polish_in_time(a, C1, G, C2, outputs=outputs, horizon=span,
                                     u_t_min=u_t_min, wc=ld.wc, iterations=iterations,
-                                    target=target)
+                                    target=target, progress=progress)
     except ImproperSystemError as exc:  # the loop cannot be realised: frequency fit only
         a.info["polish"] = {"kept": False, "skipped": f"the loop cannot be simulated: {exc}"}
         return a, bound
@@ -293,7 +275,8 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
                       norm: str = "auto", band=None, iterations: int = 2, widen: float = 3.0,
                       vf_iterations: int = 10, lawson_iterations: int = 20,
                       horizon: float | None = None, target: float | None = None,
-                      polish="auto", polish_iterations: int = 300) -> Approximation:
+                      polish="auto", polish_iterations: int = 300,
+                      progress=None) -> Approximation:
     """Loop-weighted, stable, minimum-phase approximation of the canceller ``C1`` (module doc).
 
     Parameters
@@ -308,7 +291,7 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
         Outputs whose errors are minimised (the largest of their certified bounds).
     u_t_min : float, optional
         Start (s) of the window after which ``u`` is judged; default the loop's own
-        ``U_T_MIN_CROSSOVER / wc`` (:mod:`fracapprox.approx.u_window`).
+        ``U_T_MIN_CROSSOVER / wc`` (:mod:`fracapprox.loopfit.u_window`).
     norm : {"auto", "l1", "minimax"}
         Weighted L1 of ``eps`` (the bound itself) or weighted minimax; ``"auto"``
         (default): both, the one with the smaller certified bound kept (step 5).
@@ -336,6 +319,10 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
         bound exceeds the largest finite bound of the unpolished fit (or that output's
         own, if larger); ``info["polish"]["not_kept"]`` says when not, and then
         ``errors`` are the unpolished model's (the candidate's: ``rejected_errors``).
+    progress : callable, optional
+        Called as ``progress(stage, done, total, detail)``: ``stage`` is
+        ``"frequency fit"`` (after each round, ``detail`` its certified bound) or
+        ``"polish"`` (after each step, ``detail`` the sampled error).
     polish_iterations : int
         Most SQP steps of the polish (it usually stops earlier, when its model predicts
         no further gain; ``info["polish"]["stopped"]`` says why).
@@ -409,6 +396,8 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
         score = max(bound.y if o == "y" else bound.u for o in outputs)
         history.append({"round": k, "norm": kind, "u_scale": u_scale, "bound_y": bound.y,
                         "bound_u": bound.u, "score": score})
+        if progress is not None:
+            progress("frequency fit", k + 1, len(rounds), score)
         if chosen is None or score < chosen[0]:
             chosen = (score, best, bound, k, u_scale)
         if target is not None and score <= target:
@@ -429,8 +418,10 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
     a = best[1]
     a.info["relative_degree"] = best[3]
     if polish is True or (polish == "auto" and G.is_integer_order and C2.is_integer_order):
+        hook = None if progress is None else (
+            lambda k, n_, f: progress("polish", k, n_, f))
         a, bound = _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min,
-                           polish_iterations, target)
+                           polish_iterations, target, hook)
     elif polish == "auto":
         a.info["polish"] = {"kept": False, "skipped": "fractional G or C2: python-control "
                             "cannot simulate the loop (frequency-domain fit only)"}

@@ -38,7 +38,7 @@ from collections import OrderedDict
 
 import numpy as np
 
-from .convex import PoleBasis
+from ..approx.convex import PoleBasis
 
 __all__ = ["fit_loop_residues", "SMALL_GAIN", "MP_ANGLE_DEG"]
 

@@ -15,12 +15,12 @@ from types import SimpleNamespace
 import control
 import numpy as np
 
+from ..approx.improper_factors import plant_ss, split_c2, times_polynomial
+from ..approx.result import Approximation
+from ..approx.statespace import _modal
 from ..exact.fractf import FracTF, frac
 from ..responses.loop import closed_loop
-from .improper_factors import plant_ss, split_c2, times_polynomial
 from .loop_sim import approximated_loop, modal_form, modal_step, step_on_grid
-from .result import Approximation
-from .statespace import _modal
 
 __all__ = ["Params", "Problem", "FastLoop", "polish_grid", "COARSE_POINTS", "FINE_DIVISIONS"]
 

@@ -20,7 +20,7 @@ sin(wt)/w dw = dT(0) + (2/pi) int Im dT(jw) cos(wt)/w dw``). The bound is the
 smallest of the three. If ``dT(0) = dc != 0`` (a loop without integrator), the
 part ``dc w0/(s + w0)`` (step response between 0 and ``dc``) is split off and
 ``|dc|`` is added. The integrals are evaluated by
-:func:`~fracapprox.approx.log_quadrature.log_integral` and the bound includes
+:func:`~fracapprox.loopfit.log_quadrature.log_integral` and the bound includes
 its quadrature error and tails.
 
 For ``u`` after a window ``t >= t_u`` the same representation with
@@ -58,7 +58,7 @@ __all__ = ["LoopData", "LoopErrorBound", "loop_error_bound", "u_error_bound",
            "crossover_frequency", "DEFAULT_U_T_MIN"]
 
 #: Start of the window after which ``u`` is judged: ``None`` means the loop's own
-#: ``U_T_MIN_CROSSOVER / wc`` (:mod:`fracapprox.approx.u_window`, the rule of
+#: ``U_T_MIN_CROSSOVER / wc`` (:mod:`fracapprox.loopfit.u_window`, the rule of
 #: :func:`fracapprox.compare`), so that a fit and its comparison use the same window by default.
 DEFAULT_U_T_MIN = None
 #: Quadrature range of the bound: decades either side of the crossover frequency, widened
@@ -110,7 +110,7 @@ class LoopData:
     wc : float
         Highest gain-crossover frequency of ``L = C2 C1 G`` (the loop's frequency
         scale; if ``|L|`` never crosses 1, the closed loop's bandwidth:
-        :func:`fracapprox.approx.u_window.loop_frequency`, the rule ``compare`` uses too).
+        :func:`fracapprox.loopfit.u_window.loop_frequency`, the rule ``compare`` uses too).
     """
 
     def __init__(self, G, C2, C1):
@@ -343,7 +343,7 @@ def loop_error_bound(loop: LoopData, approx, *, u_t_min: float | None = DEFAULT_
         The approximant ``C1a(s)`` (an :class:`~fracapprox.Approximation`).
     u_t_min : float, optional
         Start (s) of the window over which ``u`` is bounded. Default
-        ``U_T_MIN_CROSSOVER / loop.wc`` (:func:`fracapprox.approx.u_window.u_window_start`:
+        ``U_T_MIN_CROSSOVER / loop.wc`` (:func:`fracapprox.loopfit.u_window.u_window_start`:
         0.00998 s on Example 1; ``L(s/k)`` gets ``u_t_min / k``).
     rtol : float
         Relative accuracy of the quadrature (its error estimate is added to the bound).

@@ -19,7 +19,7 @@ bottom of the scan range (a u window from 48 s for ``G = (1 - s/8)/((s + 1)(s + 
 ``C2 = 0.4 + 0.04 s``, v = 2), while :func:`fracapprox.compare` took ``5e-4 t_end``
 (0.02 s): one default with two values. The rule is scale-free: the loop ``L(s/k)``
 (times ``t/k``) gets ``u_t_min / k``. This module is the one place of the rule:
-:mod:`fracapprox.approx.loop_weight` (bounds), :mod:`fracapprox.approx.loop_fit`,
+:mod:`fracapprox.loopfit.loop_weight` (bounds), :mod:`fracapprox.loopfit.loop_fit`,
 :func:`fracapprox.compare`, :func:`fracapprox.choose_order` and
 :func:`fracapprox.step_error_bound` use it.
 """
