@@ -27,6 +27,10 @@ from .loop_weight import DEFAULT_U_T_MIN, LoopErrorBound
 
 __all__ = ["LoopFit", "FitProgress", "fit_in_loop", "approximate"]
 
+#: ``progress=True``: each frequency-domain round is printed, polish steps at most this
+#: often (s).
+PRINT_EVERY_S = 2.0
+
 
 @dataclass(frozen=True)
 class FitProgress:
@@ -100,7 +104,14 @@ def _reporter(progress) -> Callable | None:
         return None
     t0 = time.perf_counter()
     if progress is True:
+        last = {"stage": None, "at": -math.inf}
+
         def show(p: FitProgress) -> None:
+            # every round; polish steps at most once per PRINT_EVERY_S seconds
+            if (p.stage == "polish" and last["stage"] == "polish"
+                    and p.elapsed_s - last["at"] < PRINT_EVERY_S):
+                return
+            last.update(stage=p.stage, at=p.elapsed_s)
             what = "bound" if p.stage == "frequency fit" else "sampled error"
             print(f"fit_in_loop: {p.stage} {p.done}/{p.total}, {what} {p.value:.3g} "
                   f"({p.elapsed_s:.1f} s)", file=sys.stderr, flush=True)
@@ -152,8 +163,9 @@ def fit_in_loop(C1, G, C2, order: int, *, outputs=("y", "u"), horizon: float | N
     polish : {"auto", True, False}
         Polish in time (``"auto"``: when ``G`` and ``C2`` are integer-order).
     progress : None, bool or callable
-        ``True`` prints each round and polish step to stderr; a callable receives a
-        :class:`FitProgress` after each.
+        ``True`` prints to stderr each frequency-domain round and a polish step every
+        ``PRINT_EVERY_S`` seconds; a callable receives a :class:`FitProgress` after each
+        round and each step.
     polish_iterations : int
         Most steps of the polish (default 300; it usually stops earlier).
     band, vf_iterations, lawson_iterations, widen
