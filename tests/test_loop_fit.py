@@ -199,7 +199,7 @@ def _check_random_loops(count, seed):
         if not cl.stability.stable:
             continue
         a = fa.approximate(C1, method="lsq", order=int(rng.integers(3, 9)))
-        wc = fa.approx.loop_weight.LoopData(G, C2, C1).wc
+        wc = fa.loopfit.LoopData(G, C2, C1).wc
         t = np.linspace(0, 60 / wc, 3001)
         u_t_min = default_u_t_min(G, C2, C1, t)
         with warnings.catch_warnings():

@@ -132,7 +132,7 @@ def test_polished_bound_not_below_simulation_random_loops():
         G, C2, C1 = _random_loop(rng)
         if not fa.closed_loop(G, fa.frac(C2) * C1).stability.stable:
             continue
-        wc = fa.approx.loop_weight.LoopData(G, C2, C1).wc
+        wc = fa.loopfit.LoopData(G, C2, C1).wc
         t = np.linspace(0, 40 / wc, 8001)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)
