@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from fractions import Fraction
 
 import numpy as np
@@ -61,6 +61,7 @@ from .loop_convex import LEAD_FLOOR, fit_loop_residues, mp_margin_deg
 from .loop_weight import (
     DEFAULT_U_T_MIN,
     LoopData,
+    LoopErrorBound,
     loop_error_bound,
     u_error_bound,
 )
@@ -136,60 +137,102 @@ def _clip_poles(p: np.ndarray, lo: float, hi: float) -> np.ndarray:
     return p * k
 
 
-def _try(candidates, it, best, history, ld, s_all, h_all, wy, wu, absT, k_inf, w_top, rho,
-         norm, outputs, w_all, fit, dlnw, u_t_min, band, horizon, u_scale):
+@dataclass(frozen=True)
+class _Problem:
+    """The fit's fixed data: the exact loop, its grid, ``C1`` there, and the options."""
+
+    ld: LoopData
+    s_all: np.ndarray  # j w on the whole grid (w = 0, constraint-only decades, fit band)
+    h_all: np.ndarray  # C1 there
+    absT: np.ndarray  # |T| of the exact loop there (small-gain constraint)
+    k_inf: float  # C1 ~ k_inf s^-rho at infinity
+    w_top: float
+    rho: Fraction  # relative degree of C1
+    outputs: tuple[str, ...]
+    w_all: np.ndarray
+    fit: np.ndarray  # mask of the weighted band in w_all
+    dlnw: float
+    u_t_min: float
+    band: tuple[float, float]
+    horizon: float | None
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    """A stable, minimum-phase iterate: its weighted objective and what it was made of."""
+
+    value: float  # the larger weighted objective over the outputs
+    approx: Approximation
+    iteration: tuple[int, int]  # (round, iteration)
+    degree: int  # relative degree imposed
+    wy: np.ndarray  # the weights with its S_a (the next iterate's)
+    wu: np.ndarray
+    objective: dict  # per output
+
+
+@dataclass(frozen=True)
+class _Round:
+    """The best candidate of a round and its certified bound."""
+
+    score: float  # the larger certified bound over the outputs
+    candidate: _Candidate
+    bound: LoopErrorBound
+    index: int
+    u_scale: float
+
+
+def _try(candidates, it, best, history, pb: _Problem, wy, wu, norm, u_scale):
     """Residue SOCPs for (poles, relative degree) candidates; the best stable MP one wins."""
     for poles, r in candidates:
         try:
             x, sinfo = fit_loop_residues(
-                poles, s_all, h_all, wy, wu, absT, rel_degree=r,
-                lead_sign=float(np.sign(k_inf)),
-                lead_floor=LEAD_FLOOR * abs(k_inf) * w_top ** float(r - rho),
-                mp_margin_deg=mp_margin_deg(float(rho), r), kind=norm)
+                poles, pb.s_all, pb.h_all, wy, wu, pb.absT, rel_degree=r,
+                lead_sign=float(np.sign(pb.k_inf)),
+                lead_floor=LEAD_FLOOR * abs(pb.k_inf) * pb.w_top ** float(r - pb.rho),
+                mp_margin_deg=mp_margin_deg(float(pb.rho), r), kind=norm)
         except ValueError as exc:
             history.append({"iteration": it, "relative_degree": r, "failed": str(exc)})
             continue
         p, res, d = PoleBasis(poles).unpack(x)
-        a = Approximation.from_pole_residue(p, res, d, band=band, method="loop", warn=False)
-        wy_a, wu_a = _weights(ld, w_all, fit, dlnw, outputs, u_t_min, a, horizon, u_scale)
-        eps = np.abs(a(s_all) / h_all - 1.0)
+        a = Approximation.from_pole_residue(p, res, d, band=pb.band, method="loop",
+                                            warn=False)
+        wy_a, wu_a = _weights(pb.ld, pb.w_all, pb.fit, pb.dlnw, pb.outputs, pb.u_t_min, a,
+                              pb.horizon, u_scale)
+        eps = np.abs(a(pb.s_all) / pb.h_all - 1.0)
         obj = {"y": float(wy_a @ eps), "u": float(wu_a @ eps)}
-        value = max(obj[o] for o in outputs)
+        value = max(obj[o] for o in pb.outputs)
         ok = a.is_stable and a.is_minimum_phase
         history.append({"iteration": it, "relative_degree": r, "objective": obj,
                         "u_scale": u_scale,
                         "minimum_phase": a.is_minimum_phase,
                         "solve_time_s": sinfo["solve_time_s"], "status": sinfo["status"],
                         "solver_settings": sinfo["solver_settings"]})
-        if ok and (best is None or value < best[0]):
-            best = (value, a, it, r, wy_a, wu_a, obj)
+        if ok and (best is None or value < best.value):
+            best = _Candidate(value, a, it, r, wy_a, wu_a, obj)
     return best
 
 
-def _pipeline(poles, u_scale, norm, iterations, degrees, history, consts, rnd, vf_iterations,
-              lawson_iterations, pole_range):
+def _pipeline(poles, u_scale, norm, iterations, degrees, history, pb: _Problem, rnd,
+              vf_iterations, lawson_iterations, pole_range) -> _Candidate | None:
     """Steps 2-4 of the module docstring from ``poles``: the best stable MP iterate or None."""
-    (ld, s_all, h_all, absT, k_inf, w_top, rho, outputs, w_all, fit, dlnw, u_t_min,
-     band, horizon) = consts
-    wy, wu = _weights(ld, w_all, fit, dlnw, outputs, u_t_min, None, horizon, u_scale)
-    w_fit, h_fit = w_all[fit], h_all[fit]
+    wy, wu = _weights(pb.ld, pb.w_all, pb.fit, pb.dlnw, pb.outputs, pb.u_t_min, None,
+                      pb.horizon, u_scale)
+    w_fit, h_fit = pb.w_all[pb.fit], pb.h_all[pb.fit]
     best = None
     for it in range(iterations):
-        comb = (wy + wu)[fit]
+        comb = (wy + wu)[pb.fit]
         # first iterate: also with a floor that keeps some poles where the weight is small
         # (the phase constraint needs the model to follow C1 everywhere within 85 deg)
         floors = (0.0, VF_FLOOR) if best is None else (0.0,)
         for f in floors:
             start = _clip_poles(_relocate(poles, w_fit, h_fit, comb, f, vf_iterations,
                                           lawson_iterations), *pole_range)
-            candidates = [(start, r_) for r_ in (degrees if best is None else [best[3]])]
-            best = _try(candidates, (rnd, it), best, history, ld, s_all, h_all, wy, wu, absT,
-                        k_inf, w_top, rho, norm, outputs, w_all, fit, dlnw, u_t_min, band,
-                        horizon, u_scale)
+            candidates = [(start, r_) for r_ in (degrees if best is None else [best.degree])]
+            best = _try(candidates, (rnd, it), best, history, pb, wy, wu, norm, u_scale)
         if best is None:
             continue
         # next iterate: S_a of the best fit so far, its poles as the start
-        poles, wy, wu = best[1].poles, best[4], best[5]
+        poles, wy, wu = best.approx.poles, best.wy, best.wu
     return best
 
 
@@ -374,8 +417,9 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
     w_fit = w_all[fit]
     p_lo, p_hi = w_fit[0] / 10, w_fit[-1] * 10
     history: list = []
-    consts = (ld, s_all, h_all, absT, k_inf, w_top, rho, outputs, w_all, fit, dlnw,
-              u_t_min, band, horizon)
+    pb = _Problem(ld=ld, s_all=s_all, h_all=h_all, absT=absT, k_inf=float(k_inf),
+                  w_top=w_top, rho=rho, outputs=outputs, w_all=w_all, fit=fit, dlnw=dlnw,
+                  u_t_min=u_t_min, band=band, horizon=horizon)
     p0 = initial_poles(band, n, widen)
     main = "minimax" if norm == "auto" else norm
     # y and u: the weights of the two outputs are balanced against their certified bounds
@@ -385,38 +429,39 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
     u_scale, chosen, poles = 1.0, None, p0
     for k, kind in enumerate(rounds):
         if kind != main:  # the other norm: from the best round's weights and poles
-            u_scale = chosen[4] if chosen is not None else 1.0
-            poles = chosen[1][1].poles if (chosen is not None and len(outputs) > 1) else p0
-        best = _pipeline(poles, u_scale, kind, iterations, degrees, history, consts, k,
+            u_scale = chosen.u_scale if chosen is not None else 1.0
+            poles = (chosen.candidate.approx.poles if (chosen is not None and len(outputs) > 1)
+                     else p0)
+        best = _pipeline(poles, u_scale, kind, iterations, degrees, history, pb, k,
                          vf_iterations, lawson_iterations, (p_lo, p_hi))
         if best is None:
             continue
-        bound = loop_error_bound(ld, best[1], u_t_min=u_t_min, horizon=horizon,
+        bound = loop_error_bound(ld, best.approx, u_t_min=u_t_min, horizon=horizon,
                                  with_u="u" in outputs)
         score = max(bound.y if o == "y" else bound.u for o in outputs)
         history.append({"round": k, "norm": kind, "u_scale": u_scale, "bound_y": bound.y,
                         "bound_u": bound.u, "score": score})
         if progress is not None:
             progress("frequency fit", k + 1, len(rounds), score)
-        if chosen is None or score < chosen[0]:
-            chosen = (score, best, bound, k, u_scale)
+        if chosen is None or score < chosen.score:
+            chosen = _Round(score, best, bound, k, u_scale)
         if target is not None and score <= target:
             break
         if k + 1 < len(rounds) and rounds[k + 1] == main:
-            obj = best[6]
+            obj = best.objective
             if not (np.isfinite(bound.u) and bound.u > 0 and bound.y > 0 and obj["u"] > 0
                     and obj["y"] > 0):
                 continue
             # scale wu so that the ratio of the two objectives is that of the two bounds
             f = (bound.u / bound.y) * (obj["y"] / obj["u"])
             u_scale *= float(np.clip(f, 1 / BALANCE_STEP, BALANCE_STEP))
-            poles = best[1].poles
+            poles = best.approx.poles
     if chosen is None:
         raise ValueError(f"loop-weighted fit of order {n}: no stable minimum-phase iterate "
                          f"({history[-1] if history else 'no iterations'}); try another order")
-    _, best, bound, best_round, _ = chosen
-    a = best[1]
-    a.info["relative_degree"] = best[3]
+    best, bound, best_round = chosen.candidate, chosen.bound, chosen.index
+    a = best.approx
+    a.info["relative_degree"] = best.degree
     if polish is True or (polish == "auto" and G.is_integer_order and C2.is_integer_order):
         hook = None if progress is None else (
             lambda k, n_, f: progress("polish", k, n_, f))
@@ -442,6 +487,6 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
                    "loop_wc": ld.wc,
                    "grid_points": int(w_all.size),
                    "fit_range": (float(w_fit[0]), float(w_fit[-1])), "history": history,
-                   "best_iteration": best[2], "best_round": best_round,
+                   "best_iteration": best.iteration, "best_round": best_round,
                    "fit_time_s": time.perf_counter() - t_start})
     return a

@@ -107,6 +107,8 @@ class LoopData:
     Attributes
     ----------
     G, C2, C1 : FracTF
+    C2G : FracTF
+        ``C2 G``, the loop without the canceller.
     wc : float
         Highest gain-crossover frequency of ``L = C2 C1 G`` (the loop's frequency
         scale; if ``|L|`` never crosses 1, the closed loop's bandwidth:
@@ -115,17 +117,17 @@ class LoopData:
 
     def __init__(self, G, C2, C1):
         self.G, self.C2, self.C1 = frac(G), frac(C2), frac(C1)
-        self._C2G = self.C2 * self.G
-        wc = loop_frequency(self._C2G * self.C1)  # the bandwidth if |L| never crosses 1
+        self.C2G = self.C2 * self.G
+        wc = loop_frequency(self.C2G * self.C1)  # the bandwidth if |L| never crosses 1
         self.wc = float(wc)
         #: states of C2 G (the approximated loop has these plus the approximant's)
-        self.states = int(np.ceil(float(max(self._C2G.den.degree, self._C2G.num.degree))))
+        self.states = int(np.ceil(float(max(self.C2G.den.degree, self.C2G.num.degree))))
 
     def exact(self, w: np.ndarray) -> dict:
         """``C1``, ``C2 G``, ``T``, ``U``, ``S`` of the exact loop at ``s = jw``."""
         s = 1j * np.asarray(w, dtype=float)
         c1 = np.asarray(self.C1(s), dtype=complex)
-        c2g = np.asarray(self._C2G(s), dtype=complex)
+        c2g = np.asarray(self.C2G(s), dtype=complex)
         c2 = np.asarray(self.C2(s), dtype=complex)
         L = c2g * c1
         with np.errstate(all="ignore"):
@@ -157,7 +159,7 @@ class LoopData:
     def dc_error(self, approx) -> float:
         """``dT(0) = T_a(0) - T(0)``: 0 when the loop has an integrator (``|L(0)| = inf``)."""
         with np.errstate(all="ignore"):
-            c2g0 = complex(np.asarray(self._C2G(np.array([0j])))[0])
+            c2g0 = complex(np.asarray(self.C2G(np.array([0j])))[0])
             c10 = complex(np.asarray(self.C1(np.array([0j])))[0])
             a0 = complex(np.asarray(approx(np.array([0j])))[0])
         if not np.isfinite(c2g0):
@@ -226,7 +228,7 @@ def _hf_limit(loop: LoopData, approx) -> float:
     s^-rho``, ``C1a -> d``: ``L_a(inf) = k2 d`` if ``r2 = 0`` (else 0), ``L(inf) = k2 k1`` if
     ``r2 + rho = 0`` (0 above, ``T -> 1`` below); ``T = L / (1 + L)``."""
     d = getattr(approx, "direct", None)
-    c2g = loop._C2G
+    c2g = loop.C2G
     r2 = float(c2g.relative_degree)
     if d is None or r2 < 0:
         return 0.0
