@@ -9,7 +9,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from fracapprox.approx._blas import single_thread_blas
+from fracapprox._shared.blas import single_thread_blas
 from fracapprox.approx.convex import PoleBasis, fit_residues
 from fracapprox.approx.relocate import initial_poles
 

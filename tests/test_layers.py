@@ -15,7 +15,7 @@ import fracapprox as fa
 
 PKG = Path(fa.__file__).parent
 #: Bottom to top. A module may import from its own layer or any layer below it.
-LAYERS = ["exceptions", "_version", "exact", "responses", "approx", "realize", "loopfit",
+LAYERS = ["exceptions", "_version", "_shared", "exact", "responses", "approx", "realize", "loopfit",
           "validation", "tuning", "cli"]
 #: Modules are split by concept, never to meet a line count (a 400-line limit split the
 #: polish from its problem and kept trimming the loop weight): a module over this many lines

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import fracapprox as fa
-from fracapprox.validation.reporting import Reporter
+from fracapprox._shared.progress import Reporter
 
 
 def _square(x):

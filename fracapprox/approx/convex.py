@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._blas import single_thread_blas
+from .._shared.blas import single_thread_blas
 
 __all__ = ["PoleBasis", "fit_residues", "FitResult"]
 
@@ -279,7 +279,7 @@ def fit_residues(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarray
     basis = PoleBasis(poles)
     if residue_sign is not None and basis.upper.size:
         raise ValueError("residue sign constraints need real poles only")
-    with single_thread_blas():  # small products: threads only wait (fracapprox.approx._blas)
+    with single_thread_blas():  # small products: threads only wait (fracapprox._shared.blas)
         return _fit(basis, s, h, wt, kind, dc_gain, residue_sign, gain_sign, hf_bound)
 
 

@@ -35,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from ._blas import single_thread_blas
+from .._shared.blas import single_thread_blas
 from .convex import PoleBasis, _times
 
 __all__ = ["vf_step", "relocate_poles", "initial_poles"]
@@ -142,7 +142,7 @@ def relocate_poles(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarr
         The stable poles with the smallest max weighted error found, and a
         record (``history`` of max errors, ``best_iteration``).
     """
-    with single_thread_blas():  # small products: threads only wait (fracapprox.approx._blas)
+    with single_thread_blas():  # small products: threads only wait (fracapprox._shared.blas)
         return _relocate(np.asarray(poles, dtype=complex), s, h, wt, vf_iterations,
                          lawson_iterations, real_only)
 

@@ -34,7 +34,7 @@ def pyplot():
 
 def progress(total: int, desc: str, quiet: bool):
     """Progress of a command: a bar on a terminal, plain lines in a log, nothing with --quiet."""
-    from ..validation.reporting import Reporter
+    from .._shared.progress import Reporter
 
     return Reporter(not quiet, total, desc)
 

@@ -48,7 +48,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..approx._blas import single_thread_blas
+from .._shared.blas import single_thread_blas
 from ..approx.convex import PoleBasis
 from ..approx.grid import ERROR_POINTS, log_grid
 from ..approx.relocate import initial_poles, relocate_poles

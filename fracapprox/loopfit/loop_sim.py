@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ..approx._blas import single_thread_blas
+from .._shared.blas import single_thread_blas
 from ..approx.improper_factors import approximant_ss, plant_ss, split_c2, times_polynomial
 from ..approx.statespace import pole_residue_step
 from ..exact.fractf import FracTF, frac
@@ -122,7 +122,7 @@ def step_on_grid(sys: control.StateSpace, t: np.ndarray) -> np.ndarray:
             "spaced times, e.g. numpy.linspace(0, 40, 4001)"
         )
     x0 = 0.0
-    # forced_response steps through t with small products: one BLAS thread (approx/_blas.py)
+    # forced_response steps through t with small products: one BLAS thread (_shared/blas.py)
     with single_thread_blas():
         if t[0] > 0:
             # state at t[0] after a unit step applied at 0 (exact: constant input, expm)

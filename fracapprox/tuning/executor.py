@@ -19,7 +19,7 @@ returning futures with ``.result()``):
 executors (module-level functions, FracTF values are). Results come back in
 the order of ``items``. ``progress`` reports each result as it arrives
 (``True``: a bar on a terminal, plain lines in a log; a callable: called with
-``{"desc", "done", "total"}``; see :mod:`fracapprox.validation.reporting`).
+``{"desc", "done", "total"}``; see :mod:`fracapprox._shared.progress`).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from typing import Any
 
-from ..validation.reporting import Reporter, check_progress
+from .._shared.progress import Reporter, check_progress
 
 __all__ = ["sweep"]
 

@@ -96,7 +96,7 @@ def robustness(design, G_perturbations: Mapping | None = None, *,
         Evaluate the cases in parallel (:func:`fracapprox.sweep`; a Dask
         client's ``get_executor()`` works the same way).
     progress : bool or callable
-        Progress over the cases (:mod:`fracapprox.validation.reporting`:
+        Progress over the cases (:mod:`fracapprox._shared.progress`:
         ``True`` a bar on a terminal, plain lines in a log; a callable gets
         ``{"desc", "done", "total"}``).
 

@@ -71,7 +71,7 @@ Method
   rounded to 12 significant digits)`` (per grid); cancellers ``C1`` are cached by
   ``v`` and shared by both grids; each exact response is evaluated for all its
   times at once (vectorised contour sums). The search runs with one BLAS thread
-  (:mod:`fracapprox.approx._blas`: its products are small, and spinning threads
+  (:mod:`fracapprox._shared.blas`: its products are small, and spinning threads
   slowed them on a loaded machine).
 
 Reference: F. Merrikh-Bayat and F. Bayat, partial cancellation of NMP zeros
@@ -87,10 +87,10 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..approx._blas import single_thread_blas
+from .._shared.blas import single_thread_blas
+from .._shared.progress import Reporter, check_progress
 from ..exact.cancellation import _check_v
 from ..exact.matignon import warm_roots
-from ..validation.reporting import Reporter, check_progress
 from .candidates import (
     DEFAULT_V_VALUES,
     FINE_POLISH_MAXFEV,
@@ -162,7 +162,7 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
         Runs the screening of ``v_values`` in parallel (:func:`fracapprox.sweep`).
     progress : bool, callable or None
         Progress of the whole run in objective evaluations (start, screening,
-        dissimilar search, polish, fine stage; :mod:`fracapprox.validation.reporting`):
+        dissimilar search, polish, fine stage; :mod:`fracapprox._shared.progress`):
         ``True`` a bar on a terminal, plain lines in a log; a callable gets
         ``{"desc", "done", "total", "stage"}``; ``False`` nothing. Default (``None``):
         shown when ``sys.stderr`` is a terminal.
@@ -207,7 +207,7 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     v0 = vfix or ((paper[0],) * len(zeros) if paper else (vals[len(vals) // 2],) * len(zeros))
 
     ev = _Evaluator(H, zeros, controller, objective, cons, hz, max_degree, None)
-    # small dense algebra throughout (fracapprox.approx._blas); each candidate's Matignon roots
+    # small dense algebra throughout (fracapprox._shared.blas); each candidate's Matignon roots
     # start the next one's (certified Aberth iteration, else the companion matrix)
     with single_thread_blas(), warm_roots():
         c0 = ev.evaluate(v0, st)

@@ -31,11 +31,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._shared.progress import Reporter
 from ..exact.fractf import frac
 from ..exceptions import AccuracyWarning, UnstableFitWarning
 from ..loopfit import crossover_frequency
 from .comparison import Comparison, compare, default_u_t_min
-from .reporting import Reporter
 
 __all__ = ["OrderChoice", "choose_order", "loop_band", "crossover_frequency"]
 
@@ -135,7 +135,7 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     form : str
         Realisation form used in the loop.
     progress : bool or callable, optional
-        Progress over the orders (:mod:`fracapprox.validation.reporting`):
+        Progress over the orders (:mod:`fracapprox._shared.progress`):
         ``True`` a bar on a terminal, plain lines in a log; a callable is
         called with each table row as it is computed (plus ``desc``, ``done``,
         ``total``).
