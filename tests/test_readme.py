@@ -106,3 +106,14 @@ def test_every_code_block_runs(tmp_path, monkeypatch, capsys):
     assert "loop: plant (" in out  # compare --plant printed its loop
     for name in ("c1.json", "c1.mat", "c1.h", "c1_exact.json", "bode.png", "design.json"):
         assert (tmp_path / name).stat().st_size > 0, name
+
+
+def test_readme_names_the_function_export_c_writes():
+    # the README said c1_step(&state, x); export_c writes <name>_step, name="canceller"
+    import inspect
+
+    import fracapprox as fa
+
+    name = inspect.signature(fa.export_c).parameters["name"].default
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert f"{name}_step(" in text and "c1_step(" not in text
