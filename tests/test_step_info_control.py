@@ -35,7 +35,9 @@ def test_same_samples_equal_control_step_info(kind):
     arg = {"pair": ((t, y),), "positional": (t, y), "fa": (fa.step(G, t),),
            "control": (r,)}[kind]
     got = fa.step_info(*arg)
-    ref = ct.step_info(y, timepts=t)
+    # samples: python-control's last-sample final value; fracapprox's own step response
+    # carries its exact final value, G(0) = 1 / 1.5, and step_info uses it
+    ref = ct.step_info(y, timepts=t, **({"final_output": 1 / 1.5} if kind == "fa" else {}))
     for k in KEYS:
         assert got[k] == pytest.approx(ref[k], rel=1e-9, abs=1e-12), k
 

@@ -51,7 +51,10 @@ def test_peak_effort_window_and_errors():
 def test_accepts_closed_loop_response():
     G = control.tf([1.0], [1.0, 1.0, 0.0])
     r = fa.closed_loop(G, control.tf([2.0, 1.0], [0.1, 1.0])).step(np.linspace(0, 15, 1501))
-    assert fa.step_info(r) == fa.step_info(r.t, r.y)
+    # the response carries its exact final value T(0) = 1 (integrator in G): the same as
+    # the samples with final_value=1
+    assert r.final_value == 1.0
+    assert fa.step_info(r) == fa.step_info(r.t, r.y, final_value=1.0)
     assert fa.peak_effort(r) == fa.peak_effort(r.t, r.u)
 
 
@@ -72,3 +75,24 @@ def test_nan_in_a_response_is_an_error_not_a_silent_zero():
         fa.peak_effort(t, np.array([np.inf, np.nan, 1, 1, 1.0]))
     # an infinite initial value (u(0+) of an ideal PD with the canceller) is still ignored
     assert fa.peak_effort(t, np.array([np.inf, 2, 1, 1, 1.0]), t_min=0.0)[0] == 2.0
+
+
+def test_step_info_of_an_exact_step_response_uses_its_exact_final_value():
+    # Example 1's loop on [0, 40] s has not settled to its final value 1 at t = 40 s (its
+    # fractional tail): the last sample gave an overshoot of 5.76 % and a settling time of
+    # 25.7 s. The response now carries T(0) = 1 (the loop's integral action) and step_info
+    # uses it: python-control's own step_info with final_output=1 is the reference.
+    import control
+
+    G = fa.plants.example1()
+    L = fa.closed_loop(G, fa.pid(0.1, kd=0.5) * fa.partial_cancel(G, 20)[0])
+    t = np.linspace(0.0, 40.0, 4001)
+    r = L.step(t)
+    assert r.final_value == 1.0 and fa.step(L.T, t).final_value == 1.0
+    got = fa.step_info(r)
+    ref = control.step_info(r.y, timepts=r.t, final_output=1.0)
+    for key in ("Overshoot", "SettlingTime", "RiseTime", "Undershoot", "SteadyStateValue"):
+        assert got[key] == pytest.approx(ref[key], rel=1e-12), key
+    assert got["Overshoot"] > 6.8 and got["SettlingTime"] > 30.0
+    # samples alone (no final value known) keep python-control's last-sample rule
+    assert fa.step_info(r.t, r.y)["SteadyStateValue"] == r.y[-1]

@@ -111,9 +111,12 @@ def step_info(resp, y=None, *, final_value: float | None = None,
     y : array_like, optional
         Values when ``resp`` is the time vector.
     final_value : float, optional
-        Steady-state value ``y_f``. Default: the DC gain for a system, the
-        last sample for a response (pass ``T(0)``, e.g. 1 for a loop with
-        integral action, when the window is too short to settle).
+        Steady-state value ``y_f``. Default: the DC gain for a system; for a step
+        response of fracapprox (``fa.step``, ``closed_loop(...).step``) its exact
+        ``final_value = T(0)``; for other responses the last sample (as
+        ``control.step_info(y, T)``: pass ``T(0)`` when the window is too short to
+        settle). On Example 1's loop at t = 40 s the last sample gave an overshoot of
+        5.76 % and a settling time of 25.7 s for the exact 6.90 % and 30.4 s.
     settling : float
         Settling band as a fraction of ``|y_f|`` (default 0.02, the 2% band;
         python-control's ``SettlingTimeThreshold``).
@@ -160,6 +163,10 @@ def step_info(resp, y=None, *, final_value: float | None = None,
     t, yy = t[ok], yy[ok]
     if t.size < 2:
         raise ValueError("resp: fewer than two finite samples")
+    if final_value is None and system is None and y is None:
+        exact = getattr(resp, "final_value", None)  # a fracapprox step response knows T(0)
+        if exact is not None and np.isfinite(exact) and exact != 0:
+            final_value = float(exact)
     yf = float(yy[-1]) if final_value is None else float(final_value)
     if not np.isfinite(yf) or yf == 0:
         raise ValueError(f"final_value must be finite and non-zero, got {yf!r}")

@@ -131,6 +131,9 @@ class ClosedLoop:
         else:  # the same zeros of D, already computed (and cached) by .stability
             poles, cut = np.asarray(self.stability.poles, dtype=complex), True
         _raise_unstable(poles, "the closed loop", allow_unstable, True)
+        from .step_grid import dc_gain
+
+        yf = dc_gain(self.T)  # exact: the lowest-order terms of T
         integer = self.is_integer_order
         if method == "python-control" and not integer:
             raise ValueError("method='python-control' needs an integer-order loop")
@@ -139,14 +142,15 @@ class ClosedLoop:
             y = control_response(Tc, t, "step")
             u = control_response(FUc, t, "impulse")
             ey, eu = simulation_error(Tc, t, y, "step"), simulation_error(FUc, t, u, "impulse")
-            return ClosedLoopResponse(t, y, u, k, ey, eu, "python-control")
+            return ClosedLoopResponse(t, y, u, k, ey, eu, "python-control", final_value=yf)
         m = "contour" if method == "auto" else method
         if m == "contour":  # y and u from one decomposition (module docstring)
             (y, ey), (u, eu) = _invert_pair(FY, FU, t, poles, cut)
-            return ClosedLoopResponse(t, y, u, k, ey, eu, m)
+            return ClosedLoopResponse(t, y, u, k, ey, eu, m, final_value=yf)
         ry = invert_fractf(FY, t, method=m, poles=poles, cut=cut)
         ru = invert_fractf(FU, t, method=m, poles=poles, cut=cut)
-        return ClosedLoopResponse(t, ry.y, ru.y, k, ry.error_estimate, ru.error_estimate, m)
+        return ClosedLoopResponse(t, ry.y, ru.y, k, ry.error_estimate, ru.error_estimate, m,
+                                  final_value=yf)
 
     @cached_property
     def _step_transforms(self) -> tuple[FracTF, FracTF]:

@@ -55,6 +55,9 @@ class TimeResponse(_SisoOutput, TimeResponseData):
         ``"dehoog"`` or ``"talbot"``.
     title : str, optional
         Title of ``.plot()``.
+    final_value : float, optional
+        The exact final value (a step response's ``T(0)``; NaN where not known), what
+        :func:`fracapprox.step_info` takes as the steady state.
 
     Notes
     -----
@@ -64,7 +67,8 @@ class TimeResponse(_SisoOutput, TimeResponseData):
     module docstring).
     """
 
-    def __init__(self, t, y, error_estimate, method: str, *, title: str | None = None):
+    def __init__(self, t, y, error_estimate, method: str, *, title: str | None = None,
+                 final_value: float = float("nan")):
         y = np.asarray(y, dtype=float)
         super().__init__(np.asarray(t, dtype=float), y, issiso=True,
                          output_labels=["y"], title=title or "Exact time response")
@@ -72,6 +76,7 @@ class TimeResponse(_SisoOutput, TimeResponseData):
         self._ready = True
         self.error_estimate = np.asarray(error_estimate, dtype=float)
         self.method = str(method)
+        self.final_value = float(final_value)
 
     @property
     def outputs(self):
@@ -138,6 +143,9 @@ class ClosedLoopResponse(_SisoOutput, TimeResponseData):
     ----------
     error_estimate : ndarray
         ``(2, n)``: the rows ``error_y`` and ``error_u`` (same order as the outputs).
+    final_value : float
+        The exact final value of ``y``, ``T(0)`` (NaN where not known): what
+        :func:`fracapprox.step_info` takes as the steady state.
 
     Notes
     -----
@@ -148,7 +156,7 @@ class ClosedLoopResponse(_SisoOutput, TimeResponseData):
     """
 
     def __init__(self, t, y, u, impulse_u, error_y, error_u, method: str, *,
-                 title: str | None = None):
+                 title: str | None = None, final_value: float = float("nan")):
         t = np.asarray(t, dtype=float)
         out = np.vstack([np.asarray(y, dtype=float), np.asarray(u, dtype=float)])
         self._r = np.ones(t.shape)
@@ -160,6 +168,7 @@ class ClosedLoopResponse(_SisoOutput, TimeResponseData):
         self.error_y = np.asarray(error_y, dtype=float)
         self.error_u = np.asarray(error_u, dtype=float)
         self.method = str(method)
+        self.final_value = float(final_value)
 
     @property
     def u(self) -> np.ndarray:

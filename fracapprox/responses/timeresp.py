@@ -273,6 +273,7 @@ def step(T, t, *, method: str = "auto", allow_unstable: bool = False) -> TimeRes
     Returns
     -------
     TimeResponse
+        With ``.final_value = T(0)``, exact.
 
     Raises
     ------
@@ -284,8 +285,12 @@ def step(T, t, *, method: str = "auto", allow_unstable: bool = False) -> TimeRes
     T = _clear_negative(frac(T))
     t = check_times(t)
     F = FracTF(T.num, T.den.shift(1))
-    return _route(F, t, method, "step", T.to_control if T.is_integer_order else None,
-                  "T", T, True, allow_unstable)
+    r = _route(F, t, method, "step", T.to_control if T.is_integer_order else None,
+               "T", T, True, allow_unstable)
+    from .step_grid import dc_gain
+
+    r.final_value = dc_gain(T)  # exact: the lowest-order terms of T (step_info's y_f)
+    return r
 
 
 def impulse(T, t, *, method: str = "auto", allow_unstable: bool = False) -> TimeResponse:
