@@ -28,6 +28,7 @@ import numpy as np
 from ..exact.fracpoly import FracPoly
 from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError
+from ._dc import dc_gain
 from .common_den import invert_over_den
 from .integer_order import control_response, simulation_error
 from .response_data import ClosedLoopResponse
@@ -131,8 +132,6 @@ class ClosedLoop:
         else:  # the same zeros of D, already computed (and cached) by .stability
             poles, cut = np.asarray(self.stability.poles, dtype=complex), True
         _raise_unstable(poles, "the closed loop", allow_unstable, True)
-        from .step_grid import dc_gain
-
         yf = dc_gain(self.T)  # exact: the lowest-order terms of T
         integer = self.is_integer_order
         if method == "python-control" and not integer:

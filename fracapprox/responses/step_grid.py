@@ -28,6 +28,7 @@ import numpy as np
 
 from ..exact.fractf import FracTF, frac
 from ..exact.loop_margins import _default_range
+from ._dc import dc_gain
 from ._interpolated import fraction_keys
 from .timeresp import _clear_negative, _poles, step
 
@@ -66,18 +67,6 @@ def as_system(obj) -> FracTF | None:
                              f"dt={obj.dt}")
         return frac(obj)
     return None
-
-
-def dc_gain(T: FracTF) -> float:
-    """``lim_{s -> 0} T(s)`` from the lowest-order terms (exact; ``inf`` with an integrator)."""
-    if T.num.is_zero:
-        return 0.0
-    nl, dl = T.num.lowest, T.den.lowest
-    if nl > dl:
-        return 0.0
-    if nl < dl:
-        return float("inf")
-    return float(T.num.as_dict()[nl] / T.den.as_dict()[dl])
 
 
 def _bandwidth(T: FracTF, gain: float) -> float:

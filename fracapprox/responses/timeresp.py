@@ -42,6 +42,7 @@ from ..exact.fracpoly import FracPoly
 from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError, UnstableSystemError
 from . import contours, pole_subtraction
+from ._dc import dc_gain
 from .common_den import invert_over_den
 from .integer_order import control_response, simulation_error
 from .response_data import TimeResponse
@@ -287,8 +288,6 @@ def step(T, t, *, method: str = "auto", allow_unstable: bool = False) -> TimeRes
     F = FracTF(T.num, T.den.shift(1))
     r = _route(F, t, method, "step", T.to_control if T.is_integer_order else None,
                "T", T, True, allow_unstable)
-    from .step_grid import dc_gain
-
     r.final_value = dc_gain(T)  # exact: the lowest-order terms of T (step_info's y_f)
     return r
 
