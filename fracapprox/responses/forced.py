@@ -32,7 +32,7 @@ import numpy as np
 
 from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError
-from .integer_order import NORM_SAMPLES, control_response, expm_times, simulation_error
+from .integer_order import NORM_SAMPLES, expm_times, simulate, simulation_error
 from .timeresp import (
     TimeResponse,
     _clear_negative,
@@ -115,8 +115,7 @@ class _Kernels:
             return y, e
         if self.integer:  # exact matrix exponential (impulse response of G/s or G/s**2)
             sysF = F.to_control()
-            yy = np.asarray(control_response(sysF, taus, "impulse"), dtype=float)
-            return yy, simulation_error(sysF, taus, yy, "impulse")
+            return simulate(sysF, taus, "impulse")
         n = nodes_for(F)
         for i in range(0, taus.size, _CHUNK):  # bounded memory: _CHUNK contours at a time
             sl = slice(i, i + _CHUNK)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["control_error", "control_response", "expm_times", "CONTROL_REL_ERROR",
-           "simulation_error", "normalised"]
+           "simulation_error", "normalised", "simulate"]
 
 #: Nominal relative error reported for python-control's exact simulation (round-off level).
 CONTROL_REL_ERROR = 1e3 * np.finfo(float).eps
@@ -218,6 +218,19 @@ def control_response(sys, t: np.ndarray, kind: str) -> np.ndarray:
     sysn, sig, g = normalised(sys)
     y = _control_response(sysn, np.asarray(t, dtype=float) * sig, kind)
     return g * y if kind == "step" else (g * sig) * y
+
+
+def simulate(sys, t: np.ndarray, kind: str) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`control_response` and its :func:`simulation_error`, normalising ``sys`` once.
+
+    The same values as calling the two in turn; the time and gain scales (a polynomial's
+    roots and python-control's realisation of the normalised system) are found once.
+    """
+    sysn, sig, g = normalised(sys)
+    f = g if kind == "step" else g * sig  # y = f y'
+    ts = np.asarray(t, dtype=float) * sig
+    y = f * _control_response(sysn, ts, kind)
+    return y, f * _simulation_error(sysn, ts, y / f, kind)
 
 
 def _control_response(sys, t: np.ndarray, kind: str) -> np.ndarray:

@@ -30,7 +30,7 @@ from ..exact.fractf import FracTF, frac
 from ..exceptions import ImproperSystemError
 from ._dc import dc_gain
 from .common_den import invert_over_den
-from .integer_order import control_response, simulation_error
+from .integer_order import simulate
 from .response_data import ClosedLoopResponse
 from .timeresp import (
     _check_method,
@@ -138,9 +138,8 @@ class ClosedLoop:
             raise ValueError("method='python-control' needs an integer-order loop")
         if integer and method in ("auto", "python-control"):
             Tc, FUc = self.T.to_control(), FU.to_control()
-            y = control_response(Tc, t, "step")
-            u = control_response(FUc, t, "impulse")
-            ey, eu = simulation_error(Tc, t, y, "step"), simulation_error(FUc, t, u, "impulse")
+            y, ey = simulate(Tc, t, "step")
+            u, eu = simulate(FUc, t, "impulse")
             return ClosedLoopResponse(t, y, u, k, ey, eu, "python-control", final_value=yf)
         m = "contour" if method == "auto" else method
         if m == "contour":  # y and u from one decomposition (module docstring)

@@ -44,7 +44,7 @@ from ..exceptions import ImproperSystemError, UnstableSystemError
 from . import contours, pole_subtraction
 from ._dc import dc_gain
 from .common_den import invert_over_den
-from .integer_order import control_response, simulation_error
+from .integer_order import simulate
 from .response_data import TimeResponse
 
 __all__ = ["TimeResponse", "step", "impulse", "response", "METHODS", "nodes_for"]
@@ -246,8 +246,7 @@ def _route(F: FracTF, t: np.ndarray, method: str, kind: str, sys_for_control, wh
     _raise_unstable(poles, what, allow_unstable, strict)
     if integer and method in ("auto", "python-control"):
         sys = sys_for_control()
-        y = control_response(sys, t, kind)
-        err = simulation_error(sys, t, y, kind)
+        y, err = simulate(sys, t, kind)
         return TimeResponse(t=t, y=y, error_estimate=err, method="python-control")
     m = "contour" if method == "auto" else method
     # the nonzero poles of F are those of pole_source (F = T/s, T or F itself)
