@@ -18,7 +18,14 @@ the names below.
 * :mod:`.loop_args`: the checked arguments.
 """
 
-from .entry import FitProgress, LoopFit, approximate, fit_in_loop
+from .entry import (
+    LOOP_OPTION_NAMES,
+    FitProgress,
+    LoopFit,
+    approximate,
+    fit_in_loop,
+    fit_in_loop_options,
+)
 from .log_quadrature import LogIntegral
 from .loop_sim import ApproximatedLoop, approximated_loop, step_on_grid
 from .loop_weight import (
@@ -37,7 +44,8 @@ from .u_window import (
     u_window_start,
 )
 
-__all__ = ["fit_in_loop", "LoopFit", "FitProgress", "approximate", "LogIntegral",
+__all__ = ["fit_in_loop", "LoopFit", "FitProgress", "approximate", "LOOP_OPTION_NAMES",
+           "fit_in_loop_options", "LogIntegral",
            "ApproximatedLoop",
            "approximated_loop", "step_on_grid", "DEFAULT_U_T_MIN", "LoopData",
            "LoopErrorBound", "crossover_frequency", "loop_error_bound", "U_T_MIN_CROSSOVER",

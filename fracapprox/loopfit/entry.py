@@ -25,7 +25,8 @@ from ..approx.result import Approximation, LoopFitError
 from .loop_fit import loop_weighted_fit
 from .loop_weight import DEFAULT_U_T_MIN, LoopErrorBound
 
-__all__ = ["LoopFit", "FitProgress", "fit_in_loop", "approximate"]
+__all__ = ["LoopFit", "FitProgress", "fit_in_loop", "approximate", "LOOP_OPTION_NAMES",
+           "fit_in_loop_options"]
 
 #: ``progress=True``: each frequency-domain round is printed, polish steps at most this
 #: often (s).
@@ -238,6 +239,15 @@ def fit_in_loop(C1, G, C2, order: int, *, outputs=("y", "u"), horizon: float | N
 _LOOP_OPTIONS = {"outputs": ("y", "u"), "u_t_min": DEFAULT_U_T_MIN, "loop_norm": "auto",
                  "loop_target": None, "loop_polish": "auto", "horizon": None,
                  "polish_iterations": None}
+#: The deprecated path's names of :func:`fit_in_loop`'s options.
+LOOP_OPTION_NAMES = {"loop_norm": "norm", "loop_target": "target", "loop_polish": "polish"}
+
+
+def fit_in_loop_options(options: dict) -> dict:
+    """``options`` under :func:`fit_in_loop`'s names (``loop_norm`` -> ``norm``, ...); a
+    ``polish_iterations`` of None (the deprecated path's "default") is left out."""
+    return {LOOP_OPTION_NAMES.get(k, k): v for k, v in options.items()
+            if not (k == "polish_iterations" and v is None)}
 
 
 def approximate(H, method: str = "optimal", order: int | None = None, band=None, *,
@@ -299,12 +309,6 @@ def approximate(H, method: str = "optimal", order: int | None = None, band=None,
     except (TypeError, ValueError):
         raise TypeError(f"loop must be a pair (G, C2) of plant and controller, got "
                         f"{loop!r}") from None
-    kw = {"outputs": loop_opts.get("outputs", ("y", "u")),
-          "u_t_min": loop_opts.get("u_t_min", DEFAULT_U_T_MIN),
-          "horizon": loop_opts.get("horizon"), "norm": loop_opts.get("loop_norm", "auto"),
-          "target": loop_opts.get("loop_target"), "polish": loop_opts.get("loop_polish",
-                                                                           "auto"),
-          "band": band, **options}
-    if loop_opts.get("polish_iterations") is not None:
-        kw["polish_iterations"] = loop_opts["polish_iterations"]
-    return fit_in_loop(H, G, C2, 11 if order is None else order, **kw).approximation
+    kw = fit_in_loop_options({**loop_opts, **options})  # missing: fit_in_loop's defaults
+    return fit_in_loop(H, G, C2, 11 if order is None else order, band=band,
+                       **kw).approximation

@@ -237,24 +237,25 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     return OrderChoice(best[0].order, best[0], best[1], table, tuple(band), False, float(tol))
 
 
+#: fit_in_loop's options that choose_order(objective="bound") passes on (it sets the others).
+_BOUND_FIT_OPTIONS = ("target", "polish", "norm", "widen", "vf_iterations",
+                      "lawson_iterations", "polish_iterations")
+
+
 def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, outputs,
                      fit_options) -> OrderChoice:
     """``objective="bound"`` of :func:`choose_order`: fits and bounds, one simulation."""
-    from ..loopfit import LoopData, fit_in_loop
+    from ..loopfit import LoopData, fit_in_loop, fit_in_loop_options
     from .step_bound import certify
 
-    # the options of approximate(..., loop=...) under fit_in_loop's names
-    names = {"loop_target": "target", "loop_polish": "polish", "loop_norm": "norm",
-             "widen": "widen", "vf_iterations": "vf_iterations",
-             "lawson_iterations": "lawson_iterations",
-             "polish_iterations": "polish_iterations", "target": "target",
-             "polish": "polish", "norm": "norm"}
-    bad = [k for k in fit_options if k not in names]
+    # the options of approximate(..., loop=...) (or fit_in_loop's own names) that
+    # choose_order does not set itself
+    opts = fit_in_loop_options(fit_options)
+    bad = [k for k in opts if k not in _BOUND_FIT_OPTIONS]
     if bad:
         raise ValueError(f"{', '.join(bad)}: not options of the loop-weighted fits of "
                          f"objective='bound' (fracapprox.fit_in_loop); drop them or pass "
                          f"objective='simulation'")
-    opts = {names[k]: v for k, v in fit_options.items()}
 
     rep = Reporter(progress, len(orders) + 1, "choose_order")
     loop = LoopData(G, C2, C1)
