@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import pickle
 import re
-import time
 import warnings
 from fractions import Fraction
 
@@ -319,16 +318,31 @@ def fractf_file(tmp_path):
     (1, "1e100000000", "p/q"), (1, 0.5, "p/q"), (1, "1/0", "p/q"), (1, "x", "p/q"),
 ], ids=["nan", "inf", "string", "true", "null", "1e1000", "huge denominator", "2001/2",
         "1e100000000", "float exponent", "1/0", "x"])
-def test_bad_fractf_terms_are_refused_quickly(fractf_file, tmp_path, index, value, what):
+def test_bad_fractf_terms_are_refused_quickly(fractf_file, tmp_path, monkeypatch, index,
+                                              value, what):
     raw = json.loads(fractf_file.read_text())
     assert raw["den"][1][1] == "1/2"  # terms sorted by exponent: [1, "0/1"], [1, "1/2"]
     raw["den"][1][index] = value
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps(raw))
-    t0 = time.perf_counter()
-    with _refused(bad, "den[1]") as e:  # 1e1000 loaded, then T(1j) ran for > 20 s
+    # refused before the costly work: no system is built from the file (1e1000 loaded, then
+    # T(1j) ran for > 20 s), and Fraction never parses an unchecked exponent
+    # (Fraction("1e100000000") computes 10**100000000)
+    from fracapprox.realize import exact_files
+
+    def no_system(*_args, **_kw):
+        raise AssertionError("a FracTF was built from a file that must be refused")
+
+    def checked_fraction(value, *rest):
+        if isinstance(value, str):  # short p/q or decimal text only (the file format's)
+            assert re.fullmatch(r"\s*[+-]?(\d{1,20}(/\d{1,20})?|\d{0,20}\.\d{1,20})\s*",
+                                value), value
+        return Fraction(value, *rest)
+
+    monkeypatch.setattr(exact_files, "FracTF", no_system)
+    monkeypatch.setattr(exact_files, "Fraction", checked_fraction)
+    with _refused(bad, "den[1]") as e:
         fa.load(bad)
-    assert time.perf_counter() - t0 < 1.0
     assert what in str(e.value)
 
 

@@ -3,7 +3,6 @@ argument, within a second (never a hang, a bare AttributeError or numpy's Comple
 
 from __future__ import annotations
 
-import time
 import warnings
 from fractions import Fraction
 
@@ -37,29 +36,43 @@ def test_gang_of_four_accepts_control_tf_like_closed_loop():
             [(x + 1) * (x + 2) / D, (x + 2) / D, (x + 1) / D, 1 / D], rtol=1e-14)
 
 
+_AT_THE_LIMIT = s ** MAX_EXPONENT  # built before no_heavy_work forbids squaring
+
+
+@pytest.fixture
+def no_heavy_work(monkeypatch):
+    """Fail if a refusal comes only after the costly work: repeated squaring of a
+    pseudo-polynomial, or either root finder of the stability test."""
+    from fracapprox.exact import fracpoly, matignon
+
+    def started(*_args, **_kw):
+        raise AssertionError("the costly work started before the argument was refused")
+
+    monkeypatch.setattr(fracpoly, "_by_squaring", started)
+    monkeypatch.setattr(matignon, "_matignon", started)
+    monkeypatch.setattr(matignon, "principal_zeros_argument_principle", started)
+
+
 @pytest.mark.parametrize("build", [
     lambda: (s + 1) ** 10 ** 6,
     lambda: 1 / (s ** 10 ** 9 + 1),
     lambda: fa.stability(1 / (s ** Fraction(1000001, 3) + s + 1)),
-    lambda: s ** MAX_EXPONENT * s,
+    lambda: _AT_THE_LIMIT * s,
     lambda: fa.FracTF({2 * MAX_EXPONENT: 1.0}, 1.0),
 ], ids=["power_1e6", "evaluate_s_1e9", "stability_1000001_3", "product", "mapping"])
-def test_exponents_beyond_the_limit_raise_quickly(build):
-    t0 = time.perf_counter()
+def test_exponents_beyond_the_limit_raise_quickly(build, no_heavy_work):
+    # refused before any power is multiplied out or any root is sought (they ran for ever)
     with pytest.raises(ValueError, match="MAX_EXPONENT"):
         build()
-    assert time.perf_counter() - t0 < 1.0
 
 
 @pytest.mark.parametrize("T", [1 / (s ** 500 + s + 1), 1 / (s ** Fraction(2999, 3) + s + 1)],
                          ids=["s500", "s2999_3"])
-def test_stability_refuses_degrees_it_cannot_certify(T):
+def test_stability_refuses_degrees_it_cannot_certify(T, no_heavy_work):
     # both were reported stable with no pole (the winding number lost every zero near
     # degree 500 in s); numpy's companion roots of s^500 + s + 1 put 250 in the RHP
-    t0 = time.perf_counter()
     with pytest.raises(ValueError, match="MAX_S_DEGREE"):
         fa.stability(T)
-    assert time.perf_counter() - t0 < 1.0
 
 
 @pytest.mark.parametrize("n", [120, 300])
