@@ -79,6 +79,21 @@ class LoopFitError(ApproximationError):
     bound: object | None = field(default=None, repr=False)  # a LoopErrorBound
 
 
+def _paired_product(s: np.ndarray, zs: np.ndarray, ps: np.ndarray, k) -> np.ndarray:
+    """``k prod (s - z) / prod (s - p)`` with zeros and poles sorted by modulus and paired:
+    a product of ratios stays in range even for hundreds of states (a product of all zeros
+    would overflow)."""
+    out = np.full(s.shape, k, dtype=complex)
+    m = min(zs.size, ps.size)
+    for zi, pi in zip(zs[:m], ps[:m]):
+        out = out * ((s - zi) / (s - pi))
+    for zi in zs[m:]:
+        out = out * (s - zi)
+    for pi in ps[m:]:
+        out = out / (s - pi)
+    return out
+
+
 def approximation_error(approx_values: np.ndarray, exact_values: np.ndarray,
                         omega: np.ndarray) -> ApproximationError:
     """Build an :class:`ApproximationError` from both responses on ``omega``."""
@@ -259,18 +274,13 @@ class Approximation:
             zs = z[np.argsort(np.abs(z))]
             for i, pi in enumerate(p):
                 others = np.delete(p, i)
-                ps = others[np.argsort(np.abs(others))]
                 # ratios of zeros and poles paired by modulus (in range for hundreds of
-                # states, as in __call__): 2 n eps relative error; the sum of complex logs
-                # used before lost |log| eps per factor (1.6e-14 on oustaloup(0.5), whose
-                # pole-residue form then differed from the zpk form by 6.7e-12)
-                m = min(zs.size, ps.size)
-                v = complex(k) * np.prod((pi - zs[:m]) / (pi - ps[:m]))
-                for f in pi - zs[m:]:  # at most one left over (z.size <= p.size)
-                    v *= f
-                for f in pi - ps[m:]:  # one at a time: no overflow of their product
-                    v /= f
-                r[i] = v
+                # states, as __call__ evaluates): 2 n eps relative error; the sum of
+                # complex logs used before lost |log| eps per factor (1.6e-14 on
+                # oustaloup(0.5), whose pole-residue form then differed from the zpk form
+                # by 6.7e-12)
+                r[i] = complex(_paired_product(np.asarray(pi, dtype=complex), zs,
+                                               others[np.argsort(np.abs(others))], k))
             self._residues = r
             self._direct = float(k) if z.size == p.size else 0.0
         return self._residues, self._direct
@@ -305,19 +315,7 @@ class Approximation:
             return self._response(s)
         if self._native == "zpk":
             z, p, k = self._zpk
-            # pair zeros and poles by modulus: a product of ratios stays in range even
-            # for hundreds of states (a product of all zeros would overflow)
-            zs = z[np.argsort(np.abs(z))]
-            ps = p[np.argsort(np.abs(p))]
-            out = np.full(s.shape, k, dtype=complex)
-            m = min(zs.size, ps.size)
-            for zi, pi in zip(zs[:m], ps[:m]):
-                out = out * ((s - zi) / (s - pi))
-            for zi in zs[m:]:
-                out = out * (s - zi)
-            for pi in ps[m:]:
-                out = out / (s - pi)
-            return out
+            return _paired_product(s, z[np.argsort(np.abs(z))], p[np.argsort(np.abs(p))], k)
         r, d = self._residues, self._direct
         return d + np.sum(r[:, None] / (s.ravel()[None, :] - self._poles[:, None]),
                           axis=0).reshape(s.shape)
