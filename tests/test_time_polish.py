@@ -316,8 +316,8 @@ def test_polish_does_not_follow_rounding(g3_loop, g3_start):
     rng = np.random.default_rng(11)
     jig = Approximation.from_pole_residue(
         a.poles * (1 + 1e-13 * rng.standard_normal()), a.residues * (1 + 1e-13),
-        a.direct, band=a.band, method="loop", warn=False)
-    jig.info["relative_degree"] = a.info["relative_degree"]
+        a.direct, band=a.band, method="loop", warn=False,
+        info={"relative_degree": a.info["relative_degree"]})
     # 40 steps: the budget stops both mid-way, where a polish that follows rounding drifts
     _, r0 = polish_in_time(a, C1, G, C2, iterations=40, **kw)
     _, r1 = polish_in_time(jig, C1, G, C2, iterations=40, **kw)

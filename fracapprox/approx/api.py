@@ -233,7 +233,7 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
         dband = band if design_band is None else check_band(design_band, "design_band")
         approx = termwise_oustaloup(H, dband, N, refined=(method == "refined-oustaloup"),
                                     warn=False)
-        approx.band = band
+        approx = approx.replace(band=band)
     else:
         n = check_order(11 if order is None else order)
         widen = _real_option(widen, "widen", 1.0)
@@ -271,8 +271,8 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
         approx = Approximation.from_pole_residue(fit.poles, fit.residues, fit.direct,
                                                  band=band, method=method, info=info,
                                                  warn=False)
-    approx.error = approximation_error(approx(1j * w_err), h_err, w_err)
-    approx.info["fit_time_s"] = time.perf_counter() - t0
+    approx = approx.replace(error=approximation_error(approx(1j * w_err), h_err, w_err),
+                            info={**approx.info, "fit_time_s": time.perf_counter() - t0})
     if not approx.is_stable:
         import warnings
 

@@ -136,11 +136,12 @@ def check_fit(approx: Approximation, H, h_err: np.ndarray, w_err: np.ndarray,
         if bad.size and refit is not None:
             other = refit()
             if not _rhp_zeros(other).size and other.is_stable:
-                other.error = approximation_error(other(1j * w_err), h_err, w_err)
-                other.info["minimum_phase_refit"] = {
-                    "replaced_zeros": [complex(z) for z in bad],
-                    "replaced_max_db": approx.error.max_db,
-                    "replaced_max_deg": approx.error.max_deg}
+                other = other.replace(
+                    error=approximation_error(other(1j * w_err), h_err, w_err),
+                    info={**other.info, "minimum_phase_refit": {
+                        "replaced_zeros": [complex(z) for z in bad],
+                        "replaced_max_db": approx.error.max_db,
+                        "replaced_max_deg": approx.error.max_deg}})
                 approx, bad = other, bad[:0]
         if bad.size:
             z = bad[np.argmin(np.abs(bad))]

@@ -33,10 +33,11 @@ def oustaloup_zpk(alpha: float, band: tuple[float, float], N: int):
     return -wz.astype(complex), -wp.astype(complex), wh**alpha
 
 
-def _power_error(approx: Approximation, alpha: float) -> None:
+def _power_error(approx: Approximation, alpha: float) -> Approximation:
+    """``approx`` with its error against ``s^alpha`` over its band."""
     w = log_grid(approx.band, ERROR_POINTS)
     exact = w**alpha * np.exp(1j * np.pi / 2 * alpha)
-    approx.error = approximation_error(approx(1j * w), exact, w)
+    return approx.replace(error=approximation_error(approx(1j * w), exact, w))
 
 
 def _split(alpha: float) -> tuple[int, float]:
@@ -99,8 +100,7 @@ def oustaloup(alpha: float, band: tuple[float, float] = (1e-3, 1e3),
         p = np.concatenate([p, np.zeros(-n, dtype=complex)])
     info = {"alpha": a, "N": N, "integer_part": n, "reference": "Oustaloup et al. 2000"}
     approx = Approximation.from_zpk(z, p, k, band=band, method="oustaloup", info=info)
-    _power_error(approx, a)
-    return approx
+    return _power_error(approx, a)
 
 
 def refined_oustaloup_zpk(alpha: float, band: tuple[float, float], N: int,
@@ -178,5 +178,4 @@ def refined_oustaloup(alpha: float, band: tuple[float, float] = (1e-3, 1e3), ord
     z, p, k = refined_oustaloup_zpk(a, band, N, b, d)
     info = {"alpha": a, "N": N, "b": b, "d": d, "reference": "Xue, Zhao, Chen 2006"}
     approx = Approximation.from_zpk(z, p, k, band=band, method="refined-oustaloup", info=info)
-    _power_error(approx, a)
-    return approx
+    return _power_error(approx, a)

@@ -10,6 +10,7 @@ Vandermonde systems?", Asymptotic and Computational Analysis, 1990).
 
 from __future__ import annotations
 
+import types
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -208,18 +209,44 @@ class Approximation:
     method : str
         How it was obtained.
     error : ApproximationError or None
-        Max dB / deg / relative error against the exact target over ``band``.
-    info : dict
-        Method details (parameters, iterations, solver, grid size, notes).
+        Max dB / deg / relative error against the exact target over ``band``
+        (:class:`LoopFitError`, with the certified closed-loop bounds, for a loop fit).
+    info : mapping (read-only)
+        The method's record, copied when the approximation is built. Keys by method:
+
+        - band fits of :func:`~fracapprox.approximate` (``"lsq"``, ``"minimax"``,
+          ``"optimal"``): ``grid_points``, ``widen``, ``kind``, ``unknowns``,
+          ``weighted_objective``, the convex solver's ``solver``, ``status`` and
+          ``solve_time_s``, ``fit_time_s``; ``"optimal"`` also ``relocation`` (vector
+          fitting's iterations and errors); ``minimum_phase_refit`` when the fit was
+          replaced by its minimum-phase re-fit (the replaced zeros and errors);
+        - :func:`~fracapprox.oustaloup` and :func:`~fracapprox.refined_oustaloup`:
+          ``alpha``, ``N`` (and ``b``, ``d``), ``integer_part``, ``reference``;
+        - term-wise Oustaloup (``approximate(..., method="oustaloup")``): ``N``,
+          ``design_band``, ``terms_replaced``, ``evaluation``, ``fit_time_s``;
+        - a loaded file: the saved record plus ``target``;
+        - loop fits (:func:`~fracapprox.fit_in_loop`): ``outputs``, ``norm``,
+          ``horizon``, ``u_t_min``, ``relative_degree``, ``loop_wc``, ``grid_points``,
+          ``fit_range``, ``history`` (one entry per frequency-domain iterate, with its
+          bounds), ``best_iteration``, ``best_round``, ``fit_time_s`` and ``polish``
+          (the time-domain polish's record, or why it was skipped; ``kept`` says
+          whether its model is the one returned).
+
+    Notes
+    -----
+    An approximation is immutable: its attributes cannot be set and ``info`` cannot be
+    changed (``TypeError``); :meth:`replace` returns a copy with a new ``band``,
+    ``method``, ``error`` or ``info`` (the role of :func:`dataclasses.replace`).
     """
 
     def __init__(self, *, band, method: str, poles, residues=None, direct=None, zpk=None,
                  error: ApproximationError | None = None, info: dict | None = None,
                  response: Callable | None = None, warn: bool = True):
-        self.band = (float(band[0]), float(band[1]))
-        self.method = method
-        self.error = error
-        self.info = dict(info or {})
+        set_ = object.__setattr__  # the instance is frozen (__setattr__); built here
+        set_(self, "band", (float(band[0]), float(band[1])))
+        set_(self, "method", method)
+        set_(self, "error", error)
+        set_(self, "info", types.MappingProxyType(dict(info or {})))
         self._poles = np.asarray(poles, dtype=complex).ravel()
         self._residues = None if residues is None else np.asarray(residues, dtype=complex).ravel()
         self._direct = None if direct is None else float(np.real(direct))
@@ -232,6 +259,59 @@ class Approximation:
             warnings.warn(
                 f"{method} approximation is not stable: {bad.size} pole(s) in the closed "
                 f"right half-plane, e.g. {bad[0]:.4g}", UnstableFitWarning, stacklevel=3)
+
+    #: Private caches and forms, set while building or on first use (never public state).
+    _PRIVATE = frozenset({"_poles", "_residues", "_direct", "_zpk", "_response", "_native"})
+
+    def __setattr__(self, name, value):
+        if name in self._PRIVATE:
+            object.__setattr__(self, name, value)
+            return
+        raise AttributeError(f"Approximation is immutable: cannot set {name!r}; use "
+                             f"a.replace({name}=...) for a copy with a new {name}")
+
+    def __delattr__(self, name):
+        raise AttributeError(f"Approximation is immutable: cannot delete {name!r}")
+
+    def replace(self, **changes) -> Approximation:
+        """A copy with new ``band``, ``method``, ``error`` or ``info`` (the same model).
+
+        The role of :func:`dataclasses.replace` for this immutable class: the poles,
+        residues, zeros and gain are shared with ``self`` (they are never changed), no
+        warning is issued again.
+
+        Parameters
+        ----------
+        **changes
+            ``band`` (wb, wh), ``method`` (str), ``error`` (ApproximationError or None),
+            ``info`` (mapping; pass ``{**a.info, "key": value}`` to add a key).
+
+        Returns
+        -------
+        Approximation
+
+        Examples
+        --------
+        >>> import fracapprox as fa
+        >>> a = fa.oustaloup(0.5, (1e-2, 1e2), 3)
+        >>> b = a.replace(info={**a.info, "note": "for the lab rig"})
+        >>> b.info["note"], "note" in a.info, b.order == a.order
+        ('for the lab rig', False, True)
+        """
+        bad = sorted(set(changes) - {"band", "method", "error", "info"})
+        if bad:
+            raise TypeError(f"replace: {', '.join(bad)} cannot be replaced (band, method, "
+                            f"error and info can; the model itself is fixed)")
+        new = object.__new__(type(self))
+        for name in self._PRIVATE:
+            object.__setattr__(new, name, getattr(self, name))
+        band = changes.get("band", self.band)
+        object.__setattr__(new, "band", (float(band[0]), float(band[1])))
+        object.__setattr__(new, "method", changes.get("method", self.method))
+        object.__setattr__(new, "error", changes.get("error", self.error))
+        object.__setattr__(new, "info", types.MappingProxyType(dict(changes.get("info",
+                                                                                self.info))))
+        return new
 
     # --------------------------------------------------------------- builders
     @classmethod

@@ -280,15 +280,14 @@ def _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min, iterations, targ
                                     u_t_min=u_t_min, wc=ld.wc, iterations=iterations,
                                     target=target, progress=progress)
     except ImproperSystemError as exc:  # the loop cannot be realised: frequency fit only
-        a.info["polish"] = {"kept": False, "skipped": f"the loop cannot be simulated: {exc}"}
-        return a, bound
+        return a.replace(info={**a.info, "polish": {
+            "kept": False, "skipped": f"the loop cannot be simulated: {exc}"}}), bound
     rec["window"] = why
     rec["bound_y_unpolished"], rec["bound_u_unpolished"] = bound.y, bound.u
     if b is a or not rec["error"] < rec["start"]:
         rec["kept"] = False
         _report_start(rec)
-        a.info["polish"] = rec
-        return a, bound
+        return a.replace(info={**a.info, "polish": rec}), bound
     nb = loop_error_bound(ld, b, u_t_min=u_t_min, horizon=horizon, with_u="u" in outputs)
     # the polish judges samples of [0, span]; the certificate covers every t (or the
     # horizon): a polished model is kept only if no output's certified bound exceeds the
@@ -305,12 +304,9 @@ def _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min, iterations, targ
         rec["not_kept"] = (f"the polished model's certified bound exceeds the unpolished "
                            f"fit's ({'; '.join(grew)})")
         _report_start(rec)
-        a.info["polish"] = rec
-        return a, bound
+        return a.replace(info={**a.info, "polish": rec}), bound
     rec["kept"] = True
-    b.info.update(a.info)
-    b.info["polish"] = rec
-    return b, nb
+    return b.replace(info={**b.info, **a.info, "polish": rec}), nb
 
 
 def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
@@ -460,16 +456,16 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
         raise ValueError(f"loop-weighted fit of order {n}: no stable minimum-phase iterate "
                          f"({history[-1] if history else 'no iterations'}); try another order")
     best, bound, best_round = chosen.candidate, chosen.bound, chosen.index
-    a = best.approx
-    a.info["relative_degree"] = best.degree
+    a = best.approx.replace(info={**best.approx.info, "relative_degree": best.degree})
     if polish is True or (polish == "auto" and G.is_integer_order and C2.is_integer_order):
         hook = None if progress is None else (
             lambda k, n_, f: progress("polish", k, n_, f))
         a, bound = _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min,
                            polish_iterations, target, hook)
     elif polish == "auto":
-        a.info["polish"] = {"kept": False, "skipped": "fractional G or C2: python-control "
-                            "cannot simulate the loop (frequency-domain fit only)"}
+        a = a.replace(info={**a.info, "polish": {
+            "kept": False, "skipped": "fractional G or C2: python-control cannot simulate "
+                                      "the loop (frequency-domain fit only)"}})
     if "u" not in outputs:  # the u bound of the chosen fit only, without the split (0.6 s):
         # y-only fits report the integration-by-parts bound; fa.step_error_bound splits
         u, c, u_parts = u_error_bound(ld, a, u_t_min, float(bound.integral.omega[0]),
@@ -479,14 +475,12 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
                         y_parts={**bound.y_parts, **{f"u_{k}": v for k, v in u_parts.items()}})
     w_err = log_grid(band, ERROR_POINTS)
     base = approximation_error(a(1j * w_err), np.asarray(C1(1j * w_err)), w_err)
-    a.error = LoopFitError(*(getattr(base, f) for f in ("max_db", "w_db", "max_deg", "w_deg",
-                                                       "max_rel", "w_rel", "omega")),
-                           bound_y=bound.y, bound_u=bound.u, bound=bound)
-    a.info.update({"outputs": outputs, "norm": norm, "horizon": horizon, "u_t_min": u_t_min,
-                   "polish": a.info.get("polish"),
-                   "loop_wc": ld.wc,
-                   "grid_points": int(w_all.size),
-                   "fit_range": (float(w_fit[0]), float(w_fit[-1])), "history": history,
-                   "best_iteration": best.iteration, "best_round": best_round,
-                   "fit_time_s": time.perf_counter() - t_start})
-    return a
+    error = LoopFitError(*(getattr(base, f) for f in ("max_db", "w_db", "max_deg", "w_deg",
+                                                     "max_rel", "w_rel", "omega")),
+                         bound_y=bound.y, bound_u=bound.u, bound=bound)
+    return a.replace(error=error, info={
+        **a.info, "outputs": outputs, "norm": norm, "horizon": horizon, "u_t_min": u_t_min,
+        "polish": a.info.get("polish"), "loop_wc": ld.wc, "grid_points": int(w_all.size),
+        "fit_range": (float(w_fit[0]), float(w_fit[-1])), "history": history,
+        "best_iteration": best.iteration, "best_round": best_round,
+        "fit_time_s": time.perf_counter() - t_start})

@@ -90,7 +90,7 @@ def _payload(obj, target=None) -> dict:
             "poles": _c(obj.poles),
             "residues": _c(obj.residues),
             "direct": float(obj.direct),
-            "info": json.loads(json.dumps(info, default=str)),
+            "info": json.loads(json.dumps(dict(info), default=str)),
             "ss": _ss_dict(sys),
         }
     if isinstance(obj, (control.StateSpace, control.TransferFunction)):
