@@ -144,7 +144,8 @@ def choose_ratio():
         t0, c0 = time.perf_counter(), time.process_time()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)
-            oc = fa.choose_order(G, C2, C1, t, 1e-3, objective=objective)
+            # y alone, as objective="simulation" judges it (the default holds u too)
+            oc = fa.choose_order(G, C2, C1, t, 1e-3, objective=objective, outputs=("y",))
         out[objective] = (oc.order, time.perf_counter() - t0, time.process_time() - c0,
                           oc.comparison.max_abs_error["y"])
     return out

@@ -12,7 +12,8 @@ the steadier figure; both are reported, neither is judged.
 * ``design``: ``fa.design(fa.plants.example1(), controller="pd")`` (defaults), with the
   found design's ITAE, 2 % settling time, undershoot and evaluation count.
 * ``choose_order``: Example 1 (``v = 20``, ``C2 = 0.1 + 0.5 s``, ``t = linspace(0, 40,
-  4001)``), ``tol = 1e-3``, defaults otherwise; the order found and the fit times.
+  4001)``), ``tol = 1e-3``, on ``y`` alone (``outputs=("y",)`` where the code has it: 0.1.0
+  judged ``y`` only), defaults otherwise; the order found and the fit times.
 
 Run: ``python benchmarks/bench_speed.py [--quick] [--repeats N]`` (``--quick``: one
 choose_order pair, design with ``v=20, maxfev=10, polish_maxfev=10`` -- not the
@@ -58,7 +59,11 @@ else:
     C1, P = fa.partial_cancel(G, 20)
     C2 = fa.pid(0.1, kd=0.5)
     t = np.linspace(0, 40, 4001)
-    ch = fa.choose_order(G, C2, C1, t, tol=1e-3)
+    # y alone, as 0.1.0 judged it (the default now holds u too; 0.1.0 has no outputs=)
+    import inspect
+    kw = ({"outputs": ("y",)} if "outputs" in inspect.signature(fa.choose_order).parameters
+          else {})
+    ch = fa.choose_order(G, C2, C1, t, tol=1e-3, **kw)
     out = dict(order=int(ch.order), met=bool(ch.met), err_y=float(ch.table[-1]["err_y"]),
                fit_time_s=float(sum(r["fit_time_s"] for r in ch.table)),
                orders_tried=[int(r["order"]) for r in ch.table])

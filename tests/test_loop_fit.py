@@ -229,10 +229,18 @@ def test_bound_not_below_simulation_50_random_loops():
 def test_choose_order_by_bound_example1(ex1):
     G, C2, C1, _ = ex1
     oc = fa.choose_order(G, C2, C1, T1, 1e-3)
-    assert oc.met and oc.order <= 9  # 0.1's search needs 9 states
+    # the default holds u as well as y (fit_in_loop's outputs): both simulated errors meet
+    # tol, under their certified bounds
+    assert oc.met
     assert oc.comparison.max_abs_error["y"] <= 1e-3
+    assert oc.comparison.max_abs_error["u"] <= 1e-3
     assert oc.approximation.is_minimum_phase
     assert oc.table[-1]["bound_y"] >= oc.comparison.max_abs_error["y"]
+    assert oc.table[-1]["bound_u"] >= oc.comparison.max_abs_error["u"]
+    # y alone needs fewer states (0.1's simulation search needs 9 for y)
+    oy = fa.choose_order(G, C2, C1, T1, 1e-3, outputs=("y",))
+    assert oy.met and oy.order <= 9 and oy.order <= oc.order
+    assert oy.comparison.max_abs_error["y"] <= 1e-3 <= oy.comparison.max_abs_error["u"]
 
 
 # ------------------------------------------------------------------- bad input

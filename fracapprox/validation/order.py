@@ -78,7 +78,8 @@ class OrderChoice:
     comparison : Comparison
         Its closed-loop comparison.
     table : list of dict
-        One row per order tried: ``order``, ``err_y``, ``err_u``, ``max_db``,
+        One row per order tried: ``order``, ``bound_y`` and ``bound_u`` (certified,
+        ``objective="bound"``), ``err_y``, ``err_u`` (simulated), ``max_db``,
         ``max_deg``, ``stable``, ``fit_time_s``.
     band : (wb, wh)
         The band used (automatic or given).
@@ -98,19 +99,20 @@ class OrderChoice:
 
 def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *,
                  orders=DEFAULT_ORDERS, u_t_min: float | None = None, form: str = "balanced",
-                 progress=None, objective: str = "bound", outputs=("y",),
+                 progress=None, objective: str = "bound", outputs=("y", "u"),
                  **fit_options) -> OrderChoice:
     """Smallest approximant order whose closed loop is within ``tol`` of the exact loop.
 
-    ``objective="bound"`` (default): loop-weighted fits (``approximate(C1, loop=(G, C2),
-    outputs=outputs)``) and the certified bound on ``sup_t |dy|``
-    over ``0 <= t <= t[-1]`` (:func:`fracapprox.step_error_bound` with ``horizon=t[-1]``)
-    per order (each fit stops its rounds once its bound meets ``tol``: ``loop_target``);
-    the first order whose bound meets ``tol`` is confirmed by one simulation
-    (:func:`fracapprox.compare`). These fits are not polished in time by default
-    (``loop_polish=False``: the search stays 2-4x faster than ``"simulation"``); pass
-    ``loop_polish=True`` for the polished fits of :func:`fracapprox.approximate`, each
-    judged by its own recomputed certified bound (fewer states, 5-60 s more per order).
+    ``objective="bound"`` (default): loop-weighted fits (:func:`fracapprox.fit_in_loop`
+    with ``outputs``) and the certified bounds on ``sup_t |dy|`` over
+    ``0 <= t <= t[-1]`` and, with ``"u"`` in ``outputs`` (the default, as in
+    :func:`fracapprox.fit_in_loop`), on ``sup |du|`` over ``u_t_min <= t <= t[-1]``
+    (:func:`fracapprox.step_error_bound` with ``horizon=t[-1]``) per order (each fit stops
+    its rounds once its bound meets ``tol``: ``target``); the first order whose bounds
+    all meet ``tol`` is confirmed by one simulation (:func:`fracapprox.compare`). These
+    fits are not polished in time by default (``polish=False``: the search stays 2-4x
+    faster than ``"simulation"``); pass ``polish=True`` for polished fits, each judged
+    by its own recomputed certified bound (fewer states, 5-60 s more per order).
     ``objective="simulation"``: the 0.1 behaviour -- band fits of ``method`` over
     ``band`` and one simulation per order.
 
@@ -121,7 +123,8 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     t : array_like
         Equally spaced times for the comparison (e.g. ``linspace(0, 40, 4001)``).
     tol : float
-        Bound on ``max |y_approx - y_exact|`` over ``t``.
+        Bound on ``max |y_approx - y_exact|`` over ``t`` and, for every output in
+        ``outputs``, on that output's error (``u``: over ``t >= u_t_min``).
     method : str
         Fit method of :func:`fracapprox.approximate` (default ``"optimal"``).
     band : (wb, wh), optional
@@ -142,8 +145,12 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     objective : {"bound", "simulation"}
         How an order is judged (above).
     outputs : tuple of {"y", "u"}
-        ``objective="bound"``: outputs the loop-weighted fit minimises (``tol`` applies
-        to y; add ``"u"`` to keep the control signal close too, at more states).
+        ``objective="bound"``: outputs the loop-weighted fit minimises and ``tol``
+        applies to (default ``("y", "u")``, as in :func:`fracapprox.fit_in_loop`; pass
+        ``("y",)`` to hold only the output, with fewer states and a control signal that
+        may be far off: Example 1 at ``tol=1e-3`` then needs 4 states, with
+        ``max |du|`` 0.22 against a peak ``u`` of 0.46). ``objective="simulation"``
+        judges ``y`` only.
     **fit_options
         Passed to :func:`fracapprox.approximate` (e.g. ``weight``, ``widen``).
 
@@ -242,6 +249,12 @@ _BOUND_FIT_OPTIONS = ("target", "polish", "norm", "widen", "vf_iterations",
                       "lawson_iterations", "polish_iterations")
 
 
+def _worst(row: dict, outputs, kind: str) -> float:
+    """The largest of a table row's ``bound_*`` or ``err_*`` over ``outputs`` (nan -> inf)."""
+    vals = [row[f"{kind}_{o}"] for o in outputs]
+    return max(float(v) if np.isfinite(v) else float("inf") for v in vals)
+
+
 def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, outputs,
                      fit_options) -> OrderChoice:
     """``objective="bound"`` of :func:`choose_order`: fits and bounds, one simulation."""
@@ -291,15 +304,16 @@ def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, o
                "max_deg": float(a.error.max_deg), "stable": bool(np.isfinite(b.y)),
                "fit_time_s": fit_time}
         table.append(row)
-        if best is None or b.y < best[1]:
-            best = (a, b.y, row)
-        if b.y <= tol:
+        worst = _worst(row, outputs, "bound")
+        if best is None or worst < best[1]:
+            best = (a, worst, row)
+        if worst <= tol:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UnstableFitWarning)
                 c = compare(G, C2, C1, a, t, form=form, u_t_min=u_t_min)
             row["err_y"], row["err_u"] = c.max_abs_error["y"], c.max_abs_error["u"]
             rep.update(1, **row)
-            if row["err_y"] <= tol:
+            if _worst(row, outputs, "err") <= tol:
                 rep.close()
                 return OrderChoice(a.order, a, c, table, tuple(a.band), True, float(tol))
             continue  # pragma: no cover - the bound is certified; kept as a safeguard
@@ -313,8 +327,10 @@ def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, o
         c = compare(G, C2, C1, best[0], t, form=form, u_t_min=u_t_min)
     best[2]["err_y"], best[2]["err_u"] = c.max_abs_error["y"], c.max_abs_error["u"]
     warnings.warn(
-        f"choose_order: no order in {orders[0]}..{orders[-1]} has a certified bound <= "
-        f"tol = {tol:g}; returning the best (order {best[0].order}, bound {best[1]:.3g}, "
-        f"simulated max |dy| = {c.max_abs_error['y']:.3g}); widen the orders",
+        f"choose_order: no order in {orders[0]}..{orders[-1]} has certified bounds "
+        f"({', '.join(outputs)}) <= tol = {tol:g}; returning the best (order "
+        f"{best[0].order}, largest bound {best[1]:.3g}, simulated max |dy| = "
+        f"{c.max_abs_error['y']:.3g}, max |du| = {c.max_abs_error['u']:.3g}); widen the "
+        f"orders",
         AccuracyWarning, stacklevel=3)
     return OrderChoice(best[0].order, best[0], c, table, tuple(best[0].band), False, float(tol))
