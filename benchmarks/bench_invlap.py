@@ -27,7 +27,7 @@ import mpmath as mp
 import numpy as np
 
 import fracapprox as fa
-from fracapprox.responses.timeresp import invert_fractf
+from fracapprox.responses._timeresp import invert_fractf
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests"))
 from mpref import EX1_DEN, EX1_NUM, EX2_DEN, EX2_NUM  # noqa: E402

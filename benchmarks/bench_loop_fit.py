@@ -48,8 +48,8 @@ import warnings  # noqa: E402
 import numpy as np  # noqa: E402
 
 import fracapprox as fa  # noqa: E402
-from fracapprox.validation.comparison import default_u_t_min  # noqa: E402
-from fracapprox.validation.order import loop_band  # noqa: E402
+from fracapprox.validation._comparison import default_u_t_min  # noqa: E402
+from fracapprox.validation._order import loop_band  # noqa: E402
 
 RESULTS = pathlib.Path(__file__).resolve().parent / "results"
 #: run_all.py hang guard (s): about an hour on a quiet 2-core machine.

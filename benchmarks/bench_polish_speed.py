@@ -124,8 +124,8 @@ if not f.startswith(root + os.sep):
     raise SystemExit(f"fracapprox imported from {f}, not under {root}")
 G = fa.plants.example1(); C2 = fa.pid(0.1, kd=0.5); C1 = fa.partial_cancel(G, 20)[0]
 t = np.linspace(0, 40, 4001)
-from fracapprox.responses.loop import closed_loop
-from fracapprox.exact.fractf import frac
+from fracapprox.responses._loop import closed_loop
+from fracapprox.exact._fractf import frac
 exact = closed_loop(G, frac(C2) * frac(C1)).step(t)
 res = {}
 for path in sys.argv[2:]:

@@ -30,8 +30,8 @@ import numpy as np
 import scipy.signal
 
 import fracapprox as fa
-from fracapprox.approx.statespace import pole_residue_response, ss_from_pole_residue
-from fracapprox.validation.order import loop_band
+from fracapprox.approx._statespace import pole_residue_response, ss_from_pole_residue
+from fracapprox.validation._order import loop_band
 
 OUT = pathlib.Path(__file__).resolve().parent / "results" / "bench_realisation.csv"
 W = np.geomspace(1e-4, 1e5, 2000)

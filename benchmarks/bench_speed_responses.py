@@ -25,8 +25,8 @@ import control
 import numpy as np
 
 import fracapprox as fa
-from fracapprox.responses import contours
-from fracapprox.validation.comparison import approximated_loop
+from fracapprox.responses import _contours as contours
+from fracapprox.validation._comparison import approximated_loop
 
 HERE = pathlib.Path(__file__).resolve().parent
 REPEATS = 7

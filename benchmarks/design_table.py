@@ -28,7 +28,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import fracapprox as fa
-from fracapprox.tuning.objectives import time_grid
+from fracapprox.tuning._objectives import time_grid
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
@@ -280,7 +280,7 @@ print(d.v, d.params, d.metrics)                  # d.C2 is a FracTF, d.history t
 rows = fa.robustness(d, zero_errors=(-0.1, -0.05, 0.05, 0.1))   # mis-known zero
 ```
 
-Metrics (`fracapprox.tuning.objectives`): reference `r = 1`, horizon 60 s (Example 1) / 10 s
+Metrics (`fracapprox.tuning._objectives`): reference `r = 1`, horizon 60 s (Example 1) / 10 s
 (Example 2),
 1200 uniform steps plus 120 log-spaced points on [0.01, 1] s; ITAE = int t|1 - y| dt and
 IAE = int |1 - y| dt by the trapezoid rule (Richardson error estimate recorded); undershoot and

@@ -25,52 +25,52 @@ from .exceptions import (
 # exact/
 from .exact import plants
 from .exact._exponent import exponent
-from .exact.fracpoly import FracPoly
-from .exact.fractf import FracTF, FrequencyResponse, frac, s
-from .exact.cancellation import canceller, nmp_zeros, partial_cancel, q_factor
-from .exact.controllers import fopid, pid
-from .exact.interconnect import feedback, series
-from .exact.matignon import Stability, is_stable, poles, stability
-from .exact.loop_margins import Crossing, Margins, margins
+from .exact._fracpoly import FracPoly
+from .exact._fractf import FracTF, FrequencyResponse, frac, s
+from .exact._cancellation import canceller, nmp_zeros, partial_cancel, q_factor
+from .exact._controllers import fopid, pid
+from .exact._interconnect import feedback, series
+from .exact._matignon import Stability, is_stable, poles, stability
+from .exact._loop_margins import Crossing, Margins, margins
 # responses/
-from .responses.timeresp import TimeResponse, impulse, response, step
-from .responses.characteristics import peak_effort, step_info
-from .responses.loop import ClosedLoop, ClosedLoopResponse, closed_loop
+from .responses._timeresp import TimeResponse, impulse, response, step
+from .responses._characteristics import peak_effort, step_info
+from .responses._loop import ClosedLoop, ClosedLoopResponse, closed_loop
 # approx/
 from .approx import Approximation, ApproximationError, oustaloup, refined_oustaloup
-from .approx.statespace import ss_from_pole_residue
+from .approx._statespace import ss_from_pole_residue
 # realize/
-from .realize.reduction import ReducedModel, reduce
-from .realize.controller import (
+from .realize._reduction import ReducedModel, reduce
+from .realize._controller import (
     ControllerRealization,
     DerivativeFilterWarning,
     realize_controller,
     to_ss,
 )
-from .realize.sampling import SamplingWarning, discretize
-from .realize.sections import to_sos
-from .realize.files import load, save
-from .realize.ccode import export_c
+from .realize._sampling import SamplingWarning, discretize
+from .realize._sections import to_sos
+from .realize._files import load, save
+from .realize._ccode import export_c
 # validation/
-from .validation.comparison import Comparison, compare
-from .validation.order import OrderChoice, choose_order
+from .validation._comparison import Comparison, compare
+from .validation._order import OrderChoice, choose_order
 # tuning/
-from .tuning.executor import sweep
-from .tuning.candidates import Design, InfeasibleDesignWarning
-from .tuning.evaluator import evaluate_design, paper_design
-from .tuning.search import design
-from .tuning.perturbation import RobustnessCase, perturb_mode, robustness
+from .tuning._executor import sweep
+from .tuning._candidates import Design, InfeasibleDesignWarning
+from .tuning._evaluator import evaluate_design, paper_design
+from .tuning._search import design
+from .tuning._perturbation import RobustnessCase, perturb_mode, robustness
 
 # --- names added by later work register here (one import line each) ---
-from .responses.forced import forced_response
-from .responses.loop_inputs import LoopResponse, gang_of_four
-from .exact.pole_cancellation import pole_canceller
-from .exact.cancellation import rhp_poles
-from .approx.result import LoopFitError
+from .responses._forced import forced_response
+from .responses._loop_inputs import LoopResponse, gang_of_four
+from .exact._pole_cancellation import pole_canceller
+from .exact._cancellation import rhp_poles
+from .approx._result import LoopFitError
 from .loopfit import FitProgress, LoopErrorBound, LoopFit, approximate, fit_in_loop
-from .validation.step_bound import step_error_bound
-from .exact.frequency_data import frd
-from .validation.plots import bode_plot
+from .validation._step_bound import step_error_bound
+from .exact._frequency_data import frd
+from .validation._plots import bode_plot
 
 
 def __getattr__(name: str):

@@ -16,19 +16,19 @@ __all__ = ["OLD_MODULES", "old_module"]
 
 #: 0.1.0 module name -> the module(s) that now hold its contents.
 OLD_MODULES = {
-    "choose": ("validation.order",),
-    "closedloop": ("responses.loop",),
-    "controllers": ("exact.controllers",),
-    "discrete": ("realize.sampling",),
-    "export": ("realize.sections", "realize.files", "realize.ccode"),
-    "fracpoly": ("exact.fracpoly",),
-    "fractf": ("exact.fractf",),
-    "improper": ("approx.improper_factors", "realize.controller"),
-    "interconnect": ("exact.interconnect",),
-    "invlap": ("responses.contours", "responses.pole_subtraction"),
-    "objectives": ("tuning.objectives",),
-    "stepinfo": ("responses.characteristics",),
-    "timeresp": ("responses.timeresp", "responses.integer_order"),
+    "choose": ("validation._order",),
+    "closedloop": ("responses._loop",),
+    "controllers": ("exact._controllers",),
+    "discrete": ("realize._sampling",),
+    "export": ("realize._sections", "realize._files", "realize._ccode"),
+    "fracpoly": ("exact._fracpoly",),
+    "fractf": ("exact._fractf",),
+    "improper": ("approx._improper_factors", "realize._controller"),
+    "interconnect": ("exact._interconnect",),
+    "invlap": ("responses._contours", "responses._pole_subtraction"),
+    "objectives": ("tuning._objectives",),
+    "stepinfo": ("responses._characteristics",),
+    "timeresp": ("responses._timeresp", "responses._integer_order"),
 }
 
 

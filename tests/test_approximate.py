@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from fracapprox import Approximation, approximate, canceller, plants, s
-from fracapprox.exact.cancellation import partial_cancel
+from fracapprox.exact._cancellation import partial_cancel
 from fracapprox.exceptions import UnstableFitWarning
 
 pytestmark = pytest.mark.numeric  # numerically sensitive: rerun under a second BLAS kernel
@@ -300,7 +300,7 @@ def test_zeros_count_and_tf_for_a_near_real_zero():
 
 def test_relocation_iterates_stay_stable_for_an_unstable_target():
     # VF would place a pole at +1 (the target's); every iterate is reflected into the LHP
-    from fracapprox.approx.relocate import initial_poles, vf_step
+    from fracapprox.approx._relocate import initial_poles, vf_step
 
     w = np.geomspace(1e-2, 1e2, 400)
     jw = 1j * w
@@ -502,7 +502,7 @@ def test_fit_does_not_depend_on_earlier_fits_of_the_same_shape():
     # Regression: re-solving the cached cvxpy problem with Clarabel's warm start after a
     # minimax fit of the same shape returned status 'optimal' with a fit 500x worse
     # (s^0.5, order 15: 8.4 deg instead of 0.016 deg). Fits must be history-independent.
-    from fracapprox.approx import convex
+    from fracapprox.approx import _convex as convex
 
     H = s ** Fraction(1, 2)
     convex._CACHE.clear()

@@ -21,7 +21,7 @@ from fracapprox import (
     q_factor,
     s,
 )
-from fracapprox.exact.cancellation import polynomial_roots
+from fracapprox.exact._cancellation import polynomial_roots
 
 MODULI = np.logspace(-4, 6, 31)
 ANGLES = np.array([-0.99 * np.pi, -1.2, -0.4, 0.0, 0.4, np.pi / 2, 2.9])

@@ -245,7 +245,7 @@ def test_example_1_writes_fig3_and_fig4(tmp_path, capsys):
 def test_warnings_are_one_line(monkeypatch, capsys):
     import warnings
 
-    import fracapprox.cli.app as cli
+    import fracapprox.cli._app as cli
 
     def noisy(args):
         warnings.warn("first line of a long warning\nsecond line", fa.AccuracyWarning,

@@ -12,8 +12,8 @@ import pytest
 
 import fracapprox as fa
 from fracapprox.cli import main
-from fracapprox.cli.cmd_design import _fmt
-from fracapprox.cli.common import cli_message
+from fracapprox.cli._cmd_design import _fmt
+from fracapprox.cli._common import cli_message
 
 
 @pytest.fixture(scope="module")

@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 
 import fracapprox as fa
-from fracapprox.validation.comparison import approximated_loop
-from fracapprox.validation.order import loop_band
+from fracapprox.validation._comparison import approximated_loop
+from fracapprox.validation._order import loop_band
 
 pytestmark = pytest.mark.numeric  # numerically sensitive: rerun under a second BLAS kernel
 

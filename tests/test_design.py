@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import fracapprox as fa
-from fracapprox.tuning.objectives import step_metrics, time_grid
+from fracapprox.tuning._objectives import step_metrics, time_grid
 
 H1, H2 = 60.0, 10.0  # the documented horizons of Example 1 and 2
 
@@ -135,7 +135,7 @@ def test_unstable_candidates_are_rejected_not_simulated(monkeypatch):
         calls.append((len(t), fa.stability(self.T).stable))  # independent stability test
         return orig(self, t, *a, **k)
 
-    from fracapprox.tuning import evaluator
+    from fracapprox.tuning import _evaluator as evaluator
 
     coarse_calls = []
     orig_y = evaluator._StepY.__call__
@@ -168,7 +168,7 @@ def test_unstable_candidates_are_rejected_not_simulated(monkeypatch):
 def test_degrees_past_the_canceller_limit_are_skipped_not_fatal():
     # Example 2 has three zeros: v = 25 each is 25**3 = 15625 products of terms, more than
     # partial_cancel accepts; the default v_values contain 25, so the search must skip it
-    from fracapprox.exact.cancellation import MAX_CANCELLER_TERMS
+    from fracapprox.exact._cancellation import MAX_CANCELLER_TERMS
 
     G = fa.plants.example2()
     assert 25 ** 3 > MAX_CANCELLER_TERMS
@@ -496,7 +496,7 @@ def test_refine_extrema_closed_form():
     between two grid points: sampled error ~2e-4, refined ~8e-7)."""
     from types import SimpleNamespace
 
-    from fracapprox.tuning.objectives import refine_extrema
+    from fracapprox.tuning._objectives import refine_extrema
 
     H = 12.0
     ts = 3.0 + 0.5 * H / 1200  # half-way between uniform samples (no log samples there)

@@ -21,7 +21,7 @@ import scipy.signal
 
 import fracapprox as fa
 from fracapprox.exceptions import FracApproxError
-from fracapprox.realize.sampling import SamplingWarning
+from fracapprox.realize._sampling import SamplingWarning
 
 pytestmark = pytest.mark.numeric  # numerically sensitive: rerun under a second BLAS kernel
 
@@ -289,7 +289,7 @@ def test_discretize_transfer_functions_and_bad_sys():
 
 
 def test_to_sos_warns_when_sections_do_not_reproduce_the_model(sys_d, monkeypatch):
-    import fracapprox.realize.sections as ex
+    import fracapprox.realize._sections as ex
 
     real = ex._sections_from_zpk
 

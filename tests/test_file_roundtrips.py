@@ -23,7 +23,7 @@ import scipy.io
 import fracapprox as fa
 from fracapprox.cli import main
 from fracapprox.exceptions import FracApproxError
-from fracapprox.loopfit.loop_fit import LoopFitError
+from fracapprox.loopfit._loop_fit import LoopFitError
 
 
 def _refused(path, field):
@@ -76,7 +76,7 @@ def _assert_same_approximation(back, a, path):
     for k in ("max_db", "w_db", "max_deg", "w_deg", "max_rel", "w_rel"):
         assert getattr(back.error, k) == getattr(a.error, k), (path, k)
     np.testing.assert_array_equal(back.error.omega, a.error.omega)
-    stored = json.loads(json.dumps(a.info, default=str))  # what a file can hold
+    stored = json.loads(json.dumps(dict(a.info), default=str))  # what a file can hold
     assert {k: v for k, v in back.info.items() if k != "target"} == \
         {k: v for k, v in stored.items() if k != "target"}
 
@@ -328,7 +328,7 @@ def test_bad_fractf_terms_are_refused_quickly(fractf_file, tmp_path, monkeypatch
     # refused before the costly work: no system is built from the file (1e1000 loaded, then
     # T(1j) ran for > 20 s), and Fraction never parses an unchecked exponent
     # (Fraction("1e100000000") computes 10**100000000)
-    from fracapprox.realize import exact_files
+    from fracapprox.realize import _exact_files as exact_files
 
     def no_system(*_args, **_kw):
         raise AssertionError("a FracTF was built from a file that must be refused")

@@ -13,7 +13,7 @@ import pytest
 
 import fracapprox as fa
 from fracapprox import AccuracyWarning, s
-from fracapprox.approx.fit_checks import ACCURACY_WARN_DB
+from fracapprox.approx._fit_checks import ACCURACY_WARN_DB
 
 W = np.geomspace(1e-2, 1e2, 41)
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from fracapprox._shared.blas import single_thread_blas
-from fracapprox.approx.convex import PoleBasis, fit_residues
-from fracapprox.approx.relocate import initial_poles
+from fracapprox.approx._convex import PoleBasis, fit_residues
+from fracapprox.approx._relocate import initial_poles
 
 pytestmark = pytest.mark.numeric  # numerically sensitive: rerun under a second BLAS kernel
 
@@ -92,7 +92,7 @@ def test_design_progress_defaults_to_the_terminal(monkeypatch):
     import io
     import sys
 
-    from fracapprox.tuning.search import _on_terminal
+    from fracapprox.tuning._search import _on_terminal
 
     class Tty(io.StringIO):
         def isatty(self):

@@ -16,7 +16,7 @@ import pytest
 
 import fracapprox as fa
 from fracapprox.exceptions import ImproperSystemError, UnstableSystemError
-from fracapprox.responses import forced
+from fracapprox.responses import _forced as forced
 
 HALF = fa.FracTF(1.0, {Fraction(1, 2): 1.0, 0: 1.0})  # 1/(s^0.5 + 1)
 DEGREES = (40, 64)

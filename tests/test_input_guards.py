@@ -12,7 +12,7 @@ import pytest
 
 import fracapprox as fa
 from fracapprox import s
-from fracapprox.exact.fracpoly import MAX_EXPONENT
+from fracapprox.exact._fracpoly import MAX_EXPONENT
 
 G = 1 / (s + 1)
 T = np.linspace(0.0, 1.0, 11)
@@ -43,7 +43,8 @@ _AT_THE_LIMIT = s ** MAX_EXPONENT  # built before no_heavy_work forbids squaring
 def no_heavy_work(monkeypatch):
     """Fail if a refusal comes only after the costly work: repeated squaring of a
     pseudo-polynomial, or either root finder of the stability test."""
-    from fracapprox.exact import fracpoly, matignon
+    from fracapprox.exact import _fracpoly as fracpoly
+    from fracapprox.exact import _matignon as matignon
 
     def started(*_args, **_kw):
         raise AssertionError("the costly work started before the argument was refused")

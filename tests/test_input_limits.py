@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 import fracapprox as fa
-from fracapprox.approx.api import MAX_FIT_ORDER, MAX_OUSTALOUP_N
-from fracapprox.approx.fit_checks import ACCURACY_WARN_DB
-from fracapprox.exact.cancellation import MAX_CANCELLER_TERMS, MAX_V
+from fracapprox.approx._api import MAX_FIT_ORDER, MAX_OUSTALOUP_N
+from fracapprox.approx._fit_checks import ACCURACY_WARN_DB
+from fracapprox.exact._cancellation import MAX_CANCELLER_TERMS, MAX_V
 
 
 def _numerator_zeros(a) -> np.ndarray:
@@ -43,7 +43,7 @@ def test_non_minimum_phase_fit_warns_with_the_zero():
     # The fit is built, not fitted: A = (s - 5)(s + 2) / ((s + 1)(s + 10)) has its zeros at
     # +5 and -2 by construction (the default order-5 fit of s^1.5 used before had a zero at
     # +0.00069 or +0.58 depending on the BLAS kernel, and none once vector fitting moved to QR)
-    from fracapprox.approx.fit_checks import check_fit
+    from fracapprox.approx._fit_checks import check_fit
 
     H = fa.FracTF({"1.5": 1.0}, [1.0])
     a = fa.Approximation.from_pole_residue([-1.0, -10.0], [-2 / 3, -40 / 3], 1.0,

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy.special import erfcx
 
-from fracapprox.responses import contours, pole_subtraction
+from fracapprox.responses import _contours as contours
+from fracapprox.responses import _pole_subtraction as pole_subtraction
 
 T = np.linspace(0.05, 20, 400)
 REF_HALF = 1 - erfcx(np.sqrt(T))  # L^-1[1/(s(s^0.5+1))]

@@ -1,5 +1,7 @@
 """The package layout is the architecture: layers import downward only, no import circles,
-small modules, and no module or subpackage named like a public function.
+modules split by concept, private modules underscore-prefixed (scipy's pattern), no
+underscore name imported across layers, shared utilities at the bottom, and no module or
+subpackage named like a public function.
 
 Every import is read with ``ast``, function-level imports included (a lazy import
 inside a function is still a dependency), in the spirit of import-linter's "layers"
@@ -118,6 +120,76 @@ def test_no_module_is_two_concepts_long():
     assert not big, f"modules over {MAX_LINES} lines: {big}"
 
 
+#: Modules of the layer packages that are public as modules (``fa.plants.example1()``);
+#: every other module there is private, so underscore-prefixed.
+PUBLIC_MODULES = {"fracapprox.exact.plants"}
+
+
+def _private_names_imported(name: str, path: Path) -> list[tuple[str, str]]:
+    """``(module, name)`` for each underscore *name* (not module) ``name`` imports."""
+    mods = _modules()
+    is_pkg = path.name == "__init__.py"
+    package = name if is_pkg else name.rsplit(".", 1)[0]
+    out = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if not isinstance(node, ast.ImportFrom):
+            continue
+        if node.level:
+            base = package.split(".")
+            base = base[: len(base) - (node.level - 1)]
+            target = ".".join(base + ([node.module] if node.module else []))
+        else:
+            target = node.module or ""
+        if not target.startswith("fracapprox"):
+            continue
+        for a in node.names:
+            if (a.name.startswith("_") and not a.name.startswith("__")
+                    and f"{target}.{a.name}" not in mods):
+                out.append((target, a.name))
+    return out
+
+
+def test_private_modules_are_underscore_prefixed():
+    bad = []
+    for name in _modules():
+        parts = name.split(".")
+        if len(parts) == 3 and parts[1] in LAYERS and not parts[1].startswith("_"):
+            if not parts[2].startswith("_") and name not in PUBLIC_MODULES:
+                bad.append(name)
+    assert not bad, ("modules that are not public must be underscore-prefixed (the package "
+                     "namespace is the public one): " + ", ".join(sorted(bad)))
+
+
+def test_no_underscore_name_crosses_a_layer():
+    bad = []
+    for name, path in _modules().items():
+        me = _layer(name)
+        for target, imported in _private_names_imported(name, path):
+            if _layer(target) != me:
+                bad.append(f"{name} imports {imported} from {target}")
+    assert not bad, "private names imported from another layer:\n" + "\n".join(bad)
+
+
+def test_the_checker_sees_a_private_name_from_another_layer(tmp_path):
+    p = tmp_path / "_mod.py"
+    p.write_text("from ..exact._cancellation import _check_zero, canceller\n"
+                 "from ._grid import log_grid\nfrom . import _grid\n")
+    found = _private_names_imported("fracapprox.approx._mod", p)
+    assert found == [("fracapprox.exact._cancellation", "_check_zero")]
+
+
+def test_argument_checks_live_in_one_place():
+    # the shared checks are defined once, at the bottom (_shared/checks.py)
+    from fracapprox._shared import checks
+
+    shared = set(checks.__all__)
+    again = [f"{name}: {node.name}" for name, path in _modules().items()
+             if not name.startswith("fracapprox._shared")
+             for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+             if isinstance(node, ast.FunctionDef) and node.name in shared]
+    assert not again, f"shared argument checks defined again: {again}"
+
+
 def test_no_module_is_named_like_a_public_function():
     public_callables = {n for n, x in vars(fa).items() if not n.startswith("_")
                         and callable(x) and not isinstance(x, type)}
@@ -127,16 +199,16 @@ def test_no_module_is_named_like_a_public_function():
 
 def test_the_checker_sees_an_upward_import(tmp_path):
     # the test can fail: a function-level upward import is found
-    src = "def f():\n    from ..tuning.search import design\n"
-    fake = PKG / "exact" / "fracpoly.py"
+    src = "def f():\n    from ..tuning._search import design\n"
+    fake = PKG / "exact" / "_fracpoly.py"
     tree = ast.parse(src)
     node = next(n for n in ast.walk(tree) if isinstance(n, ast.ImportFrom))
-    assert node.level == 2 and node.module == "tuning.search"
-    p = tmp_path / "fracpoly.py"
+    assert node.level == 2 and node.module == "tuning._search"
+    p = tmp_path / "_fracpoly.py"
     p.write_text(src)
-    deps = _imports("fracapprox.exact.fracpoly", p)
-    assert "fracapprox.tuning.search" in deps
-    assert _layer("fracapprox.tuning.search") > _layer("fracapprox.exact.fracpoly")
+    deps = _imports("fracapprox.exact._fracpoly", p)
+    assert "fracapprox.tuning._search" in deps
+    assert _layer("fracapprox.tuning._search") > _layer("fracapprox.exact._fracpoly")
     assert fake.exists()
 
 
@@ -245,9 +317,10 @@ def test_every_0_1_0_name_still_works():
 def test_old_module_names_are_aliases_of_the_new_modules():
     import pytest
 
-    from fracapprox.responses import contours, pole_subtraction
+    from fracapprox.responses import _contours as contours
+    from fracapprox.responses import _pole_subtraction as pole_subtraction
 
-    with pytest.warns(DeprecationWarning, match="responses.contours"):
+    with pytest.warns(DeprecationWarning, match="responses._contours"):
         old = fa.invlap
     assert old.talbot is contours.talbot and old.principal_parts is pole_subtraction.principal_parts
 

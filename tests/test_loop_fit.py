@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 
 import fracapprox as fa
-from fracapprox.loopfit.log_quadrature import log_integral
-from fracapprox.loopfit.step_split import step_sup
-from fracapprox.validation.comparison import default_u_t_min
+from fracapprox.loopfit._log_quadrature import log_integral
+from fracapprox.loopfit._step_split import step_sup
+from fracapprox.validation._comparison import default_u_t_min
 
 T1 = np.linspace(0, 40, 4001)
 T2 = np.linspace(0, 6, 6001)
@@ -308,7 +308,7 @@ def test_residue_socp_falls_back_when_clarabel_fails(ex1, monkeypatch):
     # ill-conditioned for its regularisation) that other settings solve: the fit must
     # try them, not drop the candidate. A first entry that cannot converge (one
     # interior-point iteration) stands in for such a failure.
-    from fracapprox.loopfit import loop_convex
+    from fracapprox.loopfit import _loop_convex as loop_convex
 
     G, C2, C1, _ = ex1
     ref = fa.approximate(C1, order=4, loop=(G, C2), outputs=("y",), horizon=40.0,

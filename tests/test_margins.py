@@ -256,7 +256,7 @@ def test_no_crossing_missed_on_brute_force_grid(example, v, gains):
 def test_unresolved_grid_is_reported(monkeypatch):
     # with a single refinement pass the lightly damped resonance of Example 1 is not
     # resolved: margins says so (AccuracyWarning, resolved=False) instead of staying silent
-    mod = importlib.import_module("fracapprox.exact.loop_margins")
+    mod = importlib.import_module("fracapprox.exact._loop_margins")
     L = pid(0.1, kd=0.5) * plants.example1()
     assert margins(L).resolved
     monkeypatch.setattr(mod, "MAX_PASSES", 1)

@@ -46,9 +46,9 @@ def test_modulus_margin_false_skips_only_sm(monkeypatch):
     """margins(L, modulus_margin=False): the same crossings and margins, sm and w_sm nan; the
     callers that need only the crossings (u window, loop weight, design's phase-margin
     constraint) do not pay for the refinement of |1 + L| (the costly part on the paper's loops)."""
-    import fracapprox.exact.loop_margins as lm
-    from fracapprox.loopfit.loop_weight import crossover_frequency
-    from fracapprox.loopfit.u_window import default_u_t_min
+    import fracapprox.exact._loop_margins as lm
+    from fracapprox.loopfit._loop_weight import crossover_frequency
+    from fracapprox.loopfit._u_window import default_u_t_min
 
     # a fractional loop with crossings of both kinds, whose sm is quick to refine
     G1 = fa.plants.example1()

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import fracapprox as fa
-from fracapprox.approx.result import Approximation
+from fracapprox.approx._result import Approximation
 
 
 def _zpk_mp(z, p, k, x):

@@ -1,4 +1,4 @@
-"""Exact derivatives of the polish's sampled errors (fracapprox.loopfit.polish_jacobian).
+"""Exact derivatives of the polish's sampled errors (fracapprox.loopfit._polish_jacobian).
 
 Reference: Richardson-extrapolated central differences of python-control's own step
 responses (``forced_response`` of the python-control loop of :func:`approximated_loop`,
@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 import fracapprox as fa
-from fracapprox.loopfit.loop_fit import loop_weighted_fit
-from fracapprox.loopfit.loop_sim import approximated_loop, step_on_grid
-from fracapprox.loopfit.polish_jacobian import c1_derivatives, modal_jacobian
-from fracapprox.loopfit.polish_problem import Params, Problem
+from fracapprox.loopfit._loop_fit import loop_weighted_fit
+from fracapprox.loopfit._loop_sim import approximated_loop, step_on_grid
+from fracapprox.loopfit._polish_jacobian import c1_derivatives, modal_jacobian
+from fracapprox.loopfit._polish_problem import Params, Problem
 
 s = fa.s
 
@@ -120,7 +120,7 @@ def test_c1_derivatives_match_differences(case):
 def test_modal_jacobian_declines_without_a_modal_form(case, monkeypatch):
     # a near-defective loop (no well-conditioned eigenvectors): None, the polish then
     # takes central differences
-    from fracapprox.loopfit import polish_jacobian
+    from fracapprox.loopfit import _polish_jacobian as polish_jacobian
 
     _, _, a, prob = case
     params = Params(a, a.direct != 0.0)

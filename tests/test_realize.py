@@ -14,13 +14,13 @@ import control
 import numpy as np
 import pytest
 
-from fracapprox.approx.statespace import (
+from fracapprox.approx._statespace import (
     ConditioningWarning,
     pole_residue_response,
     ss_from_pole_residue,
 )
 from fracapprox.exceptions import UnstableFitWarning
-from fracapprox.realize.reduction import reduce
+from fracapprox.realize._reduction import reduce
 
 W = np.logspace(-4, 5, 600)
 
@@ -272,7 +272,7 @@ def _fold_bound(res_sys, C2, p, r, d, w) -> np.ndarray:
       ``gamma ((||A|| + w) |x_o| |x_c| + |Dn|)`` with ``x_o = Cn (jw I - A)^-1``.
     """
     import fracapprox as fa
-    from fracapprox.approx.improper_factors import split_c2
+    from fracapprox.approx._improper_factors import split_c2
 
     eps = np.finfo(float).eps
     s = 1j * np.asarray(w, dtype=float)
@@ -302,7 +302,7 @@ def _fold_bound(res_sys, C2, p, r, d, w) -> np.ndarray:
 
 
 def test_times_polynomial_matches_direct_product():
-    from fracapprox.approx.improper_factors import times_polynomial
+    from fracapprox.approx._improper_factors import times_polynomial
 
     p = np.array([-1.0, -20.0, -3.0 + 4.0j, -3.0 - 4.0j])
     r = np.array([1.0, -2.0, 0.5 + 1.0j, 0.5 - 1.0j])
@@ -335,7 +335,7 @@ def test_realize_controller_exact_fold_for_strictly_proper_approximant():
 
 def test_realize_controller_filters_only_the_direct_remainder():
     import fracapprox as fa
-    from fracapprox.realize.controller import DerivativeFilterWarning
+    from fracapprox.realize._controller import DerivativeFilterWarning
 
     p, r, d = _ls_canceller_fit(12)
     a = _PR(p, r, d, band=(1e-3, 1e4))
@@ -402,7 +402,7 @@ def test_realize_controller_fopid_through_approximate():
 
 def test_to_ss_improper_without_tau_raises():
     import fracapprox as fa
-    from fracapprox.realize.controller import to_ss
+    from fracapprox.realize._controller import to_ss
 
     with pytest.raises(fa.ImproperSystemError, match="tau"):
         to_ss(fa.pid(1.0, kd=2.0))
@@ -415,7 +415,7 @@ def test_to_ss_improper_without_tau_raises():
 
 def test_plant_cascade_matches_exact_example_plants():
     import fracapprox as fa
-    from fracapprox.approx.improper_factors import plant_ss
+    from fracapprox.approx._improper_factors import plant_ss
 
     for G, rtol in ((fa.plants.example1(), 1e-11), (fa.plants.example2(), 1e-8)):
         sys = plant_ss(G)
@@ -525,7 +525,7 @@ def test_plant_ss_biproper_and_repeated_poles(num, den):
     # these proper plants raised "could not pair numerator factors (improper plant)", or were
     # realised with a 7e-6 error (triple pole); reference: numpy polyval of the coefficients
     import fracapprox as fa
-    from fracapprox.approx.improper_factors import plant_ss
+    from fracapprox.approx._improper_factors import plant_ss
 
     sys = plant_ss(fa.FracTF(num, den))
     assert sys.nstates == len(den) - 1

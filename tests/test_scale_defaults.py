@@ -19,10 +19,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fracapprox as fa
-from fracapprox.loopfit.loop_weight import BOUND_RTOL
-from fracapprox.loopfit.u_window import U_T_MIN_CROSSOVER, u_window_start
-from fracapprox.responses.characteristics import PEAK_T_MIN_FRACTION, peak_window_start
-from fracapprox.tuning.objectives import step_metrics, time_grid
+from fracapprox.loopfit._loop_weight import BOUND_RTOL
+from fracapprox.loopfit._u_window import U_T_MIN_CROSSOVER, u_window_start
+from fracapprox.responses._characteristics import PEAK_T_MIN_FRACTION, peak_window_start
+from fracapprox.tuning._objectives import step_metrics, time_grid
 
 REL = 1e-10
 log_k = st.floats(min_value=-6.0, max_value=6.0, allow_nan=False)
@@ -121,8 +121,8 @@ def _same_bound(b0, bk) -> None:
     ``data - R``), so ``|b0 - bk| <= tol + 2 (rem0 + remk)``. In exact arithmetic the bounds
     are equal: every grid, window and sampling step follows ``s -> s/k``.
     """
-    from fracapprox.loopfit.loop_weight import _U_SLACK
-    from fracapprox.loopfit.step_split import _SLACK
+    from fracapprox.loopfit._loop_weight import _U_SLACK
+    from fracapprox.loopfit._step_split import _SLACK
 
     for b in (b0, bk):
         assert b.y == b.y_parts["split"] and b.u == b.y_parts["u_split"]
@@ -191,7 +191,7 @@ def test_loop_scale_without_gain_crossover_is_the_loops_own(k):
     # |L| < 1 everywhere (a small PD, no integrator): the loop's scale is the peak of |T S|,
     # found on the margins scan range (set by the loop's corners), not on a fixed
     # 1e-6..1e8 rad/s grid
-    from fracapprox.loopfit.loop_weight import LoopData, crossover_frequency
+    from fracapprox.loopfit._loop_weight import LoopData, crossover_frequency
 
     G0 = (1 - fa.s / 2) / (fa.s + 1) ** 2  # no integrator: |L(0)| = 0.1
     C10, _ = fa.partial_cancel(G0, 4)
@@ -211,7 +211,7 @@ def test_log_integral_panel_count_does_not_follow_rounding(k):
     # the bounds' quadrature runs over wc 1e-6 .. wc 1e6: 12 decades of 20 panels, whose count
     # was ceil(240 +- rounding of ln(w_hi) - ln(w_lo)): 241 at these k, 240 at k = 1, and the
     # bounds of L(s/k) moved by up to 1e-4 relative (Example 1, step_error_bound's y)
-    from fracapprox.loopfit.log_quadrature import log_integral
+    from fracapprox.loopfit._log_quadrature import log_integral
 
     def f(kk):
         def g(w):

@@ -10,8 +10,8 @@ import pytest
 from scipy.linalg import expm
 
 import fracapprox as fa
-from fracapprox.exact.fracpoly import FracPoly
-from fracapprox.responses.integer_order import UNIFORM_BLOCK, control_response, simulation_error
+from fracapprox.exact._fracpoly import FracPoly
+from fracapprox.responses._integer_order import UNIFORM_BLOCK, control_response, simulation_error
 
 
 @pytest.mark.parametrize("kind", ["step", "impulse"])
@@ -85,7 +85,7 @@ def test_aberth_from_refuses_a_start_it_cannot_certify():
 
 
 def test_warm_roots_give_the_cold_poles_and_verdicts():
-    from fracapprox.exact.matignon import stability, warm_roots
+    from fracapprox.exact._matignon import stability, warm_roots
 
     G = fa.plants.example1()
     C1, _ = fa.partial_cancel(G, 20)

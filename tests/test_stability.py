@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import fracapprox as fa
-from fracapprox.exact.matignon import Stability
+from fracapprox.exact._matignon import Stability
 
 EX1 = [(15, (0.1, 0.5)), (20, (0.1, 0.5)), (25, (0.1, 0.5)), (2, (0.05, 0.05))]
 EX2 = [4, 5, 6, (3, 2, 4)]

@@ -1,4 +1,4 @@
-"""Time-domain polish of loop-weighted fits (fracapprox.loopfit.time_polish).
+"""Time-domain polish of loop-weighted fits (fracapprox.loopfit._time_polish).
 
 References are independent of the code under test: python-control's own step
 responses (``forced_response`` of the python-control loop built by ``fa.compare``)
@@ -17,10 +17,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fracapprox as fa
-from fracapprox.loopfit.loop_fit import loop_weighted_fit
-from fracapprox.loopfit.loop_sim import approximated_loop, modal_step, step_on_grid
-from fracapprox.loopfit.polish_problem import FastLoop
-from fracapprox.validation.comparison import default_u_t_min
+from fracapprox.loopfit._loop_fit import loop_weighted_fit
+from fracapprox.loopfit._loop_sim import approximated_loop, modal_step, step_on_grid
+from fracapprox.loopfit._polish_problem import FastLoop
+from fracapprox.validation._comparison import default_u_t_min
 
 s = fa.s
 
@@ -235,7 +235,8 @@ def g3_start(g3_loop):
 def test_polish_survives_non_finite_values(g3_loop, g3_start, monkeypatch):
     # inf and NaN injected into the sampled errors of every third simulation and into the
     # phase of every fifth model: the polish must neither raise nor keep such a model
-    from fracapprox.loopfit import polish_problem, time_polish
+    from fracapprox.loopfit import _polish_problem as polish_problem
+    from fracapprox.loopfit import _time_polish as time_polish
 
     G, C2, C1 = g3_loop
     a, kw = g3_start
@@ -270,7 +271,7 @@ def test_polish_survives_non_finite_values(g3_loop, g3_start, monkeypatch):
 def test_polish_numerical_failure_keeps_the_best_model(g3_loop, g3_start, monkeypatch):
     # a QP that fails outright (here: LinAlgError from the third call on) ends the polish
     # with the best model so far and says why
-    from fracapprox.loopfit import time_polish
+    from fracapprox.loopfit import _time_polish as time_polish
 
     G, C2, C1 = g3_loop
     a, kw = g3_start
@@ -289,7 +290,7 @@ def test_polish_numerical_failure_keeps_the_best_model(g3_loop, g3_start, monkey
 
 
 def test_loop_fit_with_a_failing_polish_still_returns_a_certified_fit(g3_loop, monkeypatch):
-    from fracapprox.loopfit import time_polish
+    from fracapprox.loopfit import _time_polish as time_polish
 
     G, C2, C1 = g3_loop
 
@@ -308,8 +309,8 @@ def test_polish_does_not_follow_rounding(g3_loop, g3_start):
     # BLAS kernel changes): the polish must end at the same error, far within 1e-4; a
     # polish whose decisions sit at the noise level (an LP vertex, accept on any decrease,
     # a step budget in mid-creep) ended 1-2 % apart from such starts
-    from fracapprox.approx.result import Approximation
-    from fracapprox.loopfit.time_polish import polish_in_time
+    from fracapprox.approx._result import Approximation
+    from fracapprox.loopfit._time_polish import polish_in_time
 
     G, C2, C1 = g3_loop
     a, kw = g3_start
@@ -345,7 +346,7 @@ def test_polish_that_grows_the_certified_bound_is_not_kept(g3_loop, monkeypatch)
     # the polished model's bound is made 10x the true one)
     from dataclasses import replace
 
-    from fracapprox.loopfit import loop_fit
+    from fracapprox.loopfit import _loop_fit as loop_fit
 
     G, C2, C1 = g3_loop
     real, calls = loop_fit.loop_error_bound, {"n": 0}
@@ -371,7 +372,7 @@ def test_polish_that_grows_the_certified_bound_is_not_kept(g3_loop, monkeypatch)
 def test_qp_without_unreachable_phase_rows_has_the_same_solution():
     # the phase rows that no step in the box can violate are left out of the QP: on
     # random QPs (rows near and far from their margin) the solution must not change
-    from fracapprox.loopfit.time_polish import _qp, _reachable
+    from fracapprox.loopfit._time_polish import _qp, _reachable
 
     rng = np.random.default_rng(5)
     for _ in range(20):
@@ -397,7 +398,7 @@ def test_peak_vertex_is_exact_for_a_parabola_and_smooth_for_a_moving_peak():
     # refined peak of a cosine bump sampled as it moves is continuous where the sampled
     # maximum has kinks: a step in the peak's position of a tenth of a sample changes the
     # sampled maximum by a kink-sized jump in slope, the vertex by O(h^4)
-    from fracapprox.loopfit.time_polish import _peaks, _refine, _vertex
+    from fracapprox.loopfit._time_polish import _peaks, _refine, _vertex
 
     rng = np.random.default_rng(3)
     for _ in range(50):
@@ -425,7 +426,7 @@ def test_peak_vertex_is_exact_for_a_parabola_and_smooth_for_a_moving_peak():
 
 def test_refined_jacobian_matches_differences_of_the_refined_errors():
     # chain rule through the vertex against central differences of the refined peak
-    from fracapprox.loopfit.time_polish import _peaks, _refine, _refined_jacobian
+    from fracapprox.loopfit._time_polish import _peaks, _refine, _refined_jacobian
 
     t = np.linspace(0.0, 1.0, 101)
     ends = np.array([0, t.size])

@@ -6,9 +6,9 @@
 - :class:`Approximation`: the result, with its error and conversions to python-control.
 """
 
-from .api import METHODS, approximate
-from .oustaloup_filters import oustaloup, refined_oustaloup
-from .result import ZPK, Approximation, ApproximationError
+from ._api import METHODS, approximate
+from ._oustaloup_filters import oustaloup, refined_oustaloup
+from ._result import ZPK, Approximation, ApproximationError
 
 __all__ = ["approximate", "METHODS", "oustaloup", "refined_oustaloup", "Approximation",
            "ApproximationError", "ZPK"]

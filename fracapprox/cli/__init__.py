@@ -1,5 +1,5 @@
-"""The ``fracapprox`` command line: one module per command, shared parsing in :mod:`.common`."""
+"""The ``fracapprox`` command line: one module per command, shared parsing in :mod:`._common`."""
 
-from .app import build_parser, main
+from ._app import build_parser, main
 
 __all__ = ["main", "build_parser"]

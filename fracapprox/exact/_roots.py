@@ -29,7 +29,7 @@ from scipy.optimize import brentq
 from scipy.special import logsumexp
 
 from ..exceptions import AccuracyWarning
-from .fracpoly import FracPoly
+from ._fracpoly import FracPoly
 
 __all__ = ["newton_refine", "principal_zeros_argument_principle", "polynomial_roots"]
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .fractf import FracTF
+from ._fractf import FracTF
 
 __all__ = ["example1", "example2", "unstable_nmp"]
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..exact.fractf import FracTF
+from ..exact._fractf import FracTF
 
 __all__ = ["dc_gain"]
 

@@ -1,0 +1,401 @@
+"""How the paper's loop weighs the canceller's error, and the certified bound it gives.
+
+For the loop ``r -> C2 -> C1 -> G -> y`` (unity negative feedback) with the
+canceller ``C1`` replaced by an approximant ``C1a`` and the relative error
+``eps = C1a / C1 - 1``:
+
+    dT = T_a - T = T S_a eps,     dU = U_a - U = U S_a eps,
+    S_a = 1 / (1 + C2 C1a G),
+
+(``T``, ``U``, ``S`` of the exact loop). For a stable ``dT`` with ``dT(0) = 0``
+the step-error ``dy(t) = y_a(t) - y(t)`` is the inverse Fourier transform of
+``dT(jw) / (jw)``, hence for every ``t >= 0``
+
+    |dy(t)| <= (1/pi) int_0^inf |dT(jw)| d(ln w)                 (B_abs)
+    |dy(t)| <= (2/pi) int_0^inf |Re dT(jw)| d(ln w)              (B_re)
+    |dy(t)| <= (2/pi) int_0^inf |Im dT(jw)| d(ln w)              (B_im)
+
+(B_re and B_im from the causal representations ``dy(t) = (2/pi) int Re dT(jw)
+sin(wt)/w dw = dT(0) + (2/pi) int Im dT(jw) cos(wt)/w dw``). The bound is the
+smallest of the three. If ``dT(0) = dc != 0`` (a loop without integrator), the
+part ``dc w0/(s + w0)`` (step response between 0 and ``dc``) is split off and
+``|dc|`` is added. The integrals are evaluated by
+:func:`~fracapprox.loopfit._log_quadrature.log_integral` and the bound includes
+its quadrature error and tails.
+
+For ``u`` after a window ``t >= t_u`` the same representation with
+``F = dU(jw)/(jw) - c`` (``c`` the weight of an impulse at ``t = 0``, which does
+not act for ``t > 0``) and one integration by parts above a split frequency
+``W`` give
+
+    |du(t)| <= (1/pi) [ int_0^W |F| dw + (|F(W)| + TV_[W, inf) F) / t_u ],
+
+minimised over ``W`` (total variation from a dense grid, checked by halving
+it); ``inf`` when ``F`` does not vanish at high frequency. Alone it is 5-90x the
+true ``du``; :func:`._step_split.u_split` splits ``F`` into a rational part whose
+time function is sampled exactly and a remainder that gets this bound (1.00-1.6x
+the simulated ``du`` on the paper's y+u fits), and the smaller of the two is used.
+
+Assumptions, checked by the callers: both loops stable; ``C1`` and ``C1a``
+have no poles in the closed right half-plane. A sufficient, grid-checked test
+of the approximated loop's stability given the exact one is the small-gain
+condition ``max_w |T eps| < 1`` (``(1 + L_a)/(1 + L) = 1 + T eps`` then cannot
+encircle the origin); :func:`loop_error_bound` reports it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..exact._fractf import frac
+from ._log_quadrature import LogIntegral, _whole_count, log_integral
+from ._step_split import SPLIT_ORDER, split_bound, u_split
+from ._u_window import highest_crossover, loop_frequency, u_window_start
+
+__all__ = ["LoopData", "LoopErrorBound", "loop_error_bound", "u_error_bound",
+           "crossover_frequency", "DEFAULT_U_T_MIN"]
+
+#: Start of the window after which ``u`` is judged: ``None`` means the loop's own
+#: ``U_T_MIN_CROSSOVER / wc`` (:mod:`fracapprox.loopfit._u_window`, the rule of
+#: :func:`fracapprox.compare`), so that a fit and its comparison use the same window by default.
+DEFAULT_U_T_MIN = None
+#: Quadrature range of the bound: decades either side of the crossover frequency, widened
+#: (by ``_WIDEN_STEP`` decades up to ``_MAX_DECADES``) until both tails are power laws.
+_DECADES, _WIDEN_STEP, _MAX_DECADES = 6.0, 3.0, 15.0
+#: Relative accuracy of the quadrature (its error estimate is added to the bound anyway).
+BOUND_RTOL = 1e-3
+#: Grid density (points per decade) of the u bound's total-variation sums.
+_U_POINTS_PER_DECADE = 400
+#: Time-sampling slack of the u split bound relative to the integration-by-parts bound.
+_U_SLACK = 1e-3
+
+
+def crossover_frequency(L, omega_range=None, points: int = 4000) -> float | None:
+    """Highest frequency where ``|L(jw)|`` crosses 1.
+
+    Default (``omega_range=None``): the highest gain crossing of :func:`fracapprox.margins`,
+    whose scan is set by the system's own scales (so ``L(s/k)`` gives ``k wc``; a fixed
+    ``(1e-6, 1e8)`` rad/s grid was used before). With ``omega_range``: a log grid of
+    ``points`` there, then bisection in ``log w``.
+    """
+    if omega_range is None:
+        return highest_crossover(L)
+    H = frac(L)
+    w = np.geomspace(*omega_range, points)
+    m = np.log(np.abs(H(1j * w)))
+    idx = np.nonzero(np.sign(m[:-1]) != np.sign(m[1:]))[0]
+    if idx.size == 0:
+        return None
+    i = idx[-1]
+    a, b = np.log(w[i]), np.log(w[i + 1])
+    fa = m[i]
+    for _ in range(60):
+        c = 0.5 * (a + b)
+        fc = np.log(abs(H(1j * np.exp(c))))
+        if np.sign(fc) == np.sign(fa):
+            a, fa = c, fc
+        else:
+            b = c
+    return float(np.exp(0.5 * (a + b)))
+
+
+class LoopData:
+    """The exact loop of plant ``G``, controller ``C2`` and canceller ``C1``, evaluated on ``jw``.
+
+    Attributes
+    ----------
+    G, C2, C1 : FracTF
+    C2G : FracTF
+        ``C2 G``, the loop without the canceller.
+    wc : float
+        Highest gain-crossover frequency of ``L = C2 C1 G`` (the loop's frequency
+        scale; if ``|L|`` never crosses 1, the closed loop's bandwidth:
+        :func:`fracapprox.loopfit._u_window.loop_frequency`, the rule ``compare`` uses too).
+    """
+
+    def __init__(self, G, C2, C1):
+        self.G, self.C2, self.C1 = frac(G), frac(C2), frac(C1)
+        self.C2G = self.C2 * self.G
+        wc = loop_frequency(self.C2G * self.C1)  # the bandwidth if |L| never crosses 1
+        self.wc = float(wc)
+        #: states of C2 G (the approximated loop has these plus the approximant's)
+        self.states = int(np.ceil(float(max(self.C2G.den.degree, self.C2G.num.degree))))
+
+    def exact(self, w: np.ndarray) -> dict:
+        """``C1``, ``C2 G``, ``T``, ``U``, ``S`` of the exact loop at ``s = jw``."""
+        s = 1j * np.asarray(w, dtype=float)
+        c1 = np.asarray(self.C1(s), dtype=complex)
+        c2g = np.asarray(self.C2G(s), dtype=complex)
+        c2 = np.asarray(self.C2(s), dtype=complex)
+        L = c2g * c1
+        with np.errstate(all="ignore"):
+            S = 1.0 / (1.0 + L)
+            T = np.where(np.isfinite(L), L * S, 1.0)
+            S = np.where(np.isfinite(L), S, 0.0)
+        return {"C1": c1, "C2G": c2g, "C2": c2, "T": T, "U": c2 * c1 * S, "S": S}
+
+    def sensitivity_weights(self, w: np.ndarray, approx=None) -> tuple[np.ndarray, np.ndarray]:
+        """``(T S_a, U S_a)`` at ``jw`` (``S_a`` with ``approx``; the exact ``S`` if None)."""
+        ex = self.exact(w)
+        if approx is None:
+            Sa = ex["S"]
+        else:
+            with np.errstate(all="ignore"):
+                Sa = 1.0 / (1.0 + ex["C2G"] * np.asarray(approx(1j * np.asarray(w)), complex))
+        return ex["T"] * Sa, ex["U"] * Sa
+
+    def errors(self, w: np.ndarray, approx) -> dict:
+        """``eps``, ``dT`` and ``dU`` at ``jw`` for the approximant ``approx`` (callable of s)."""
+        ex = self.exact(w)
+        a = np.asarray(approx(1j * np.asarray(w, dtype=float)), dtype=complex)
+        with np.errstate(all="ignore"):
+            eps = a / ex["C1"] - 1.0
+            Sa = 1.0 / (1.0 + ex["C2G"] * a)
+            Sa = np.where(np.isfinite(Sa), Sa, 0.0)
+        return {"eps": eps, "dT": ex["T"] * Sa * eps, "dU": ex["U"] * Sa * eps, "T": ex["T"]}
+
+    def dc_error(self, approx) -> float:
+        """``dT(0) = T_a(0) - T(0)``: 0 when the loop has an integrator (``|L(0)| = inf``)."""
+        with np.errstate(all="ignore"):
+            c2g0 = complex(np.asarray(self.C2G(np.array([0j])))[0])
+            c10 = complex(np.asarray(self.C1(np.array([0j])))[0])
+            a0 = complex(np.asarray(approx(np.array([0j])))[0])
+        if not np.isfinite(c2g0):
+            return 0.0
+        t_exact = c2g0 * c10 / (1 + c2g0 * c10)
+        t_a = c2g0 * a0 / (1 + c2g0 * a0)
+        return float(np.real(t_a - t_exact))
+
+
+@dataclass(frozen=True)
+class LoopErrorBound:
+    """Bound on the step errors of the loop with an approximated canceller.
+
+    Attributes
+    ----------
+    y : float
+        Upper bound on ``sup_{t >= 0} |y_a(t) - y(t)|`` (unit step reference): the
+        smaller of ``|dc| + min(B_abs, B_re, B_im)`` and the split bound of
+        :mod:`._step_split`, quadrature errors and tails included.
+    y_parts : dict
+        ``{"abs": B_abs, "re": B_re, "im": B_im}`` (each a valid bound without ``|dc|``),
+        ``"split"`` (the split bound) and ``"rational"`` / ``"remainder"`` (its parts);
+        for u, ``"u_ibp"`` (integration by parts) and, when split, ``"u_split"``,
+        ``"u_rational"``, ``"u_remainder"`` (:func:`._step_split.u_split`).
+    dc : float
+        ``dT(0)``, the steady-state error of the approximated loop (0 with an integrator).
+    u : float
+        Upper bound on ``sup_{t >= u_t_min} |u_a(t) - u(t)|``; ``inf`` if not finite.
+    u_t_min : float
+    u_impulse : float
+        Weight ``c`` of the impulse in ``du`` at ``t = 0`` that the u bound leaves out.
+    small_gain : float
+        ``max |T eps|`` on the quadrature nodes: below 1, the approximated loop is
+        stable whenever the exact one is.
+    integral : LogIntegral
+        The quadrature (nodes ``omega`` and integrand ``|dT|/pi``, ``2|Re dT|/pi``,
+        ``2|Im dT|/pi`` in ``integrand``), for plotting.
+    settled : bool
+        The tails were measured in their power-law regime.
+    horizon : float or None
+        ``y`` bounds ``sup |dy|`` over ``0 <= t <= horizon`` (None: all ``t >= 0``).
+    """
+
+    y: float
+    y_parts: dict
+    dc: float
+    u: float
+    u_t_min: float
+    u_impulse: float
+    small_gain: float
+    integral: LogIntegral = field(repr=False)
+    settled: bool = True
+    horizon: float | None = None
+
+    def __float__(self) -> float:
+        return float(self.y)
+
+    @property
+    def integrand(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(omega, |dT(j omega)| / pi)``: the L1 integrand in ``d(ln w)``, for plotting."""
+        return self.integral.omega, self.integral.integrand[0]
+
+
+def _hf_limit(loop: LoopData, approx) -> float:
+    """``dT(inf) = T_a(inf) - T(inf)`` from the asymptotes ``C2 G ~ k2 s^-r2``, ``C1 ~ k1
+    s^-rho``, ``C1a -> d``: ``L_a(inf) = k2 d`` if ``r2 = 0`` (else 0), ``L(inf) = k2 k1`` if
+    ``r2 + rho = 0`` (0 above, ``T -> 1`` below); ``T = L / (1 + L)``."""
+    d = getattr(approx, "direct", None)
+    c2g = loop.C2G
+    r2 = float(c2g.relative_degree)
+    if d is None or r2 < 0:
+        return 0.0
+    k2 = float(c2g.num.leading_coefficient / c2g.den.leading_coefficient) if r2 == 0 else 0.0
+    la = k2 * float(d)
+    ta = la / (1.0 + la)
+    rho = float(loop.C1.relative_degree)
+    if r2 + rho > 0:
+        t = 0.0
+    elif r2 + rho < 0:
+        t = 1.0
+    else:
+        k1 = float(loop.C1.num.leading_coefficient / loop.C1.den.leading_coefficient)
+        t = k2 * k1 / (1.0 + k2 * k1)
+    return float(ta - t)
+
+
+def _y_integral(dT_of, w0: float, dc: float, rtol: float):
+    """L1 bounds for all t (the Im variant from ``dy = dc + (2/pi) int Im dT cos(wt)/w``)."""
+
+    def f(w):
+        dT = dT_of(w)
+        if dc:
+            dT = dT - dc * w0 / (1j * w + w0)
+        return np.vstack([np.abs(dT) / np.pi, 2 * np.abs(dT.real) / np.pi,
+                          2 * np.abs(dT.imag) / np.pi])
+
+    return _integrate(w0, f, rtol, 0.0)
+
+
+def _integrate(wc: float, f, rtol: float, atol: float) -> LogIntegral:
+    """``log_integral`` of ``f`` around ``wc``, widened until both tails are power laws."""
+    dec = _DECADES
+    while True:
+        r = log_integral(f, wc * 10**-dec, wc * 10**dec, rtol=rtol, atol=atol,
+                         tail_components=(0,))
+        if r.settled or dec >= _MAX_DECADES:
+            return r
+        dec += _WIDEN_STEP
+
+
+def _ibp(F_of_w, w_lo: float, w_hi: float, u_t_min: float) -> float:
+    """Integration-by-parts bound on ``sup_{t >= u_t_min} |L^-1[F]|`` (module docstring).
+
+    ``F_of_w`` decays at both ends (the impulse weight already removed); evaluated on two
+    log grids, the finer bound plus the difference of the two (the finer grid's total
+    variation is larger; the difference estimates what is missing). Below ``w_lo``,
+    ``int_0^w_lo |F| dw <= w_lo max(|F|)`` over ``w_lo / 100 .. w_lo`` (``|F|`` flat or
+    falling toward 0); above ``w_hi`` ``|F|`` decays monotonically (a power law).
+    """
+    w_below = w_lo * np.array([1e-2, 1e-1])
+    f_below = float(np.max(np.abs(F_of_w(w_below))))
+    out = []
+    for ppd in (_U_POINTS_PER_DECADE // 2, _U_POINTS_PER_DECADE):
+        n = _whole_count(ppd * np.log10(w_hi / w_lo)) + 1
+        w = np.geomspace(w_lo, w_hi, n)
+        F = F_of_w(w)
+        G = np.abs(F)
+        low = np.concatenate([[0.0], np.cumsum(0.5 * (G[1:] + G[:-1]) * np.diff(w))])
+        low += max(G[0], f_below) * w[0]
+        tv = np.concatenate([np.cumsum(np.abs(np.diff(F))[::-1])[::-1], [0.0]])
+        tv += abs(F[-1])
+        out.append(float(np.min(low + (G + tv) / u_t_min)) / np.pi)
+    return out[1] + abs(out[1] - out[0])
+
+
+def u_error_bound(loop: LoopData, approx, u_t_min: float, w_lo: float, w_hi: float,
+             horizon: float | None = None, split: bool = True):
+    """(bound, impulse weight, parts) for ``sup_{u_t_min <= t <= horizon} |du|``.
+
+    The integration-by-parts bound of ``F = dU/(jw) - c`` (module docstring) and, with
+    ``split``, the sharper split bound of :func:`._step_split.u_split` (exact rational
+    part plus the integration-by-parts bound of the remainder); the smaller is returned.
+    """
+    w_top = np.array([w_hi * 1e3, w_hi * 1e4])
+    Ft = loop.errors(w_top, approx)["dU"] / (1j * w_top)
+    c = complex(Ft[-1])
+    # F settles above the band: to c (within 1e-3 of it), or to 0 below 1e-12 of F's own size
+    # on the band. (An absolute 1e-12 made it scale-dependent, F scaling as 1/k for L(s/k): a
+    # PI loop's F ~ 1/w got u = inf for k <= 1e-3 and a finite u for k >= 1.)
+    w_band = np.geomspace(w_lo, w_hi, 61)
+    f_band = float(np.max(np.abs(loop.errors(w_band, approx)["dU"] / w_band)))
+    if (not (np.all(np.isfinite(Ft)) and np.isfinite(f_band))
+            or abs(Ft[0] - Ft[1]) > 1e-3 * abs(Ft[1]) + 1e-12 * f_band):
+        return float("inf"), float("nan"), {}
+
+    def F(w):
+        w = np.asarray(w, dtype=float)
+        return loop.errors(w, approx)["dU"] / (1j * w) - c
+
+    plain = _ibp(F, w_lo, w_hi, u_t_min)
+    parts = {"ibp": plain}
+    u = plain
+    if split and np.isfinite(plain) and plain > 0:
+        w_fit = np.geomspace(w_lo, w_hi, 2000)
+        sp = u_split(F, w_fit, u_t_min, loop.states + int(getattr(approx, "order", 0))
+                     + SPLIT_ORDER, lambda D: _ibp(D, w_lo, w_hi, u_t_min),
+                     _U_SLACK * plain, horizon=horizon)
+        parts.update(split=sp["u"], rational=sp["rational"], remainder=sp["remainder"])
+        u = min(u, sp["u"])
+    return u, float(np.real(c)), parts
+
+
+def loop_error_bound(loop: LoopData, approx, *, u_t_min: float | None = DEFAULT_U_T_MIN,
+                     rtol: float = BOUND_RTOL, with_u: bool = True,
+                     split: bool = True, horizon: float | None = None) -> LoopErrorBound:
+    """Step-error bounds of the loop with ``approx`` in place of ``C1`` (module docstring).
+
+    Parameters
+    ----------
+    loop : LoopData
+        The exact loop.
+    approx : callable
+        The approximant ``C1a(s)`` (an :class:`~fracapprox.Approximation`).
+    u_t_min : float, optional
+        Start (s) of the window over which ``u`` is bounded. Default
+        ``U_T_MIN_CROSSOVER / loop.wc`` (:func:`fracapprox.loopfit._u_window.u_window_start`:
+        0.00998 s on Example 1; ``L(s/k)`` gets ``u_t_min / k``).
+    rtol : float
+        Relative accuracy of the quadrature (its error estimate is added to the bound).
+    with_u : bool
+        Also compute the ``u`` bound (a dense-grid computation).
+    split : bool
+        Also compute the sharper split bound (:mod:`._step_split`).
+    horizon : float, optional
+        Bound ``sup |dy|`` over ``0 <= t <= horizon`` only (the split bound's time
+        sampling stops there and its remainder gets the factors of :func:`.split_bound`);
+        default all ``t >= 0``.
+
+    Notes
+    -----
+    Stability of both loops is an assumption here; :func:`fracapprox.step_error_bound`
+    checks it (Matignon's theorem for the exact loop, python-control poles for the
+    approximated one) before calling this function.
+    """
+    if u_t_min is None:
+        u_t_min = u_window_start(loop.wc)
+    dc = loop.dc_error(approx)
+    # a biproper loop (L(inf) finite): dT -> d_inf, whose L1 integral diverges; the part
+    # h = d_inf s / (s + wc) (step response d_inf exp(-wc t), at most |d_inf|) is split off
+    d_inf = _hf_limit(loop, approx)
+    w0 = loop.wc
+
+    def dT_of(w):
+        dT = loop.errors(w, approx)["dT"]
+        return dT - d_inf * (1j * w) / (1j * w + w0) if d_inf else dT
+
+    r = _y_integral(dT_of, w0, dc, rtol)
+    ub = r.upper
+    parts = {"abs": float(ub[0]), "re": float(ub[1]), "im": float(ub[2]), "hf": d_inf}
+    y = abs(dc) + min(parts[k] for k in ("abs", "re", "im"))
+    if not r.settled:
+        y = float("inf")
+    elif split:
+        sp = split_bound(dT_of, r.omega, dT_of(r.omega), dc, loop.wc, y,
+                         lambda f, atol: _integrate(loop.wc, f, rtol, atol),
+                         loop.states + int(getattr(approx, "order", 0)), horizon=horizon)
+        parts.update(split=sp["y"], rational=sp["rational"], remainder=sp["remainder"])
+        y = min(y, sp["y"])
+    y += abs(d_inf)
+    e = loop.errors(r.omega, approx)
+    small_gain = float(np.max(np.abs(e["T"] * e["eps"])))
+    u, c = (float("nan"), float("nan"))
+    if with_u:
+        u, c, u_parts = u_error_bound(loop, approx, u_t_min, float(r.omega[0]),
+                                 float(r.omega[-1]), horizon=horizon, split=split)
+        parts.update({f"u_{k}": v for k, v in u_parts.items()})
+    return LoopErrorBound(y=float(y), y_parts=parts, dc=dc, u=u, u_t_min=float(u_t_min),
+                          u_impulse=c, small_gain=small_gain, integral=r, settled=r.settled,
+                          horizon=horizon)
