@@ -47,7 +47,7 @@ def test_modulus_margin_false_skips_only_sm(monkeypatch):
     callers that need only the crossings (u window, loop weight, design's phase-margin
     constraint) do not pay for the refinement of |1 + L| (the costly part on the paper's loops)."""
     import fracapprox.exact._loop_margins as lm
-    from fracapprox.loopfit._loop_weight import crossover_frequency
+    from fracapprox.loopfit import highest_crossover as crossover_frequency
     from fracapprox.loopfit._u_window import default_u_t_min
 
     # a fractional loop with crossings of both kinds, whose sm is quick to refine

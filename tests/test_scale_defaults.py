@@ -191,7 +191,8 @@ def test_loop_scale_without_gain_crossover_is_the_loops_own(k):
     # |L| < 1 everywhere (a small PD, no integrator): the loop's scale is the peak of |T S|,
     # found on the margins scan range (set by the loop's corners), not on a fixed
     # 1e-6..1e8 rad/s grid
-    from fracapprox.loopfit._loop_weight import LoopData, crossover_frequency
+    from fracapprox.loopfit import LoopData
+    from fracapprox.loopfit import highest_crossover as crossover_frequency
 
     G0 = (1 - fa.s / 2) / (fa.s + 1) ** 2  # no integrator: |L(0)| = 0.1
     C10, _ = fa.partial_cancel(G0, 4)

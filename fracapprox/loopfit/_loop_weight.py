@@ -72,33 +72,23 @@ _U_POINTS_PER_DECADE = 400
 _U_SLACK = 1e-3
 
 
-def crossover_frequency(L, omega_range=None, points: int = 4000) -> float | None:
-    """Highest frequency where ``|L(jw)|`` crosses 1.
+def crossover_frequency(L, omega_range=None, points: int | None = None) -> float | None:
+    """Deprecated name of :func:`fracapprox.loopfit.highest_crossover` (one crossover).
 
-    Default (``omega_range=None``): the highest gain crossing of :func:`fracapprox.margins`,
-    whose scan is set by the system's own scales (so ``L(s/k)`` gives ``k wc``; a fixed
-    ``(1e-6, 1e8)`` rad/s grid was used before). With ``omega_range``: a log grid of
-    ``points`` there, then bisection in ``log w``.
+    The highest gain crossover of :func:`fracapprox.margins`, whose scan is set by the
+    system's own scales. ``omega_range`` and ``points`` (a fixed log grid and a second
+    bisection, as in release 0.1) are no longer used: they are refused rather than
+    silently ignored.
     """
-    if omega_range is None:
-        return highest_crossover(L)
-    H = frac(L)
-    w = np.geomspace(*omega_range, points)
-    m = np.log(np.abs(H(1j * w)))
-    idx = np.nonzero(np.sign(m[:-1]) != np.sign(m[1:]))[0]
-    if idx.size == 0:
-        return None
-    i = idx[-1]
-    a, b = np.log(w[i]), np.log(w[i + 1])
-    fa = m[i]
-    for _ in range(60):
-        c = 0.5 * (a + b)
-        fc = np.log(abs(H(1j * np.exp(c))))
-        if np.sign(fc) == np.sign(fa):
-            a, fa = c, fc
-        else:
-            b = c
-    return float(np.exp(0.5 * (a + b)))
+    import warnings
+
+    if omega_range is not None or points is not None:
+        raise TypeError("crossover_frequency: omega_range and points are gone (the scan "
+                        "follows the system's own scales); call "
+                        "fracapprox.loopfit.highest_crossover(L)")
+    warnings.warn("crossover_frequency is deprecated: use fracapprox.loopfit.highest_crossover "
+                  "(the same function)", DeprecationWarning, stacklevel=2)
+    return highest_crossover(L)
 
 
 class LoopData:

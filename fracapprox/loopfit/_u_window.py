@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..exact._fractf import frac
+from ..responses._bandwidth import bandwidth
 
 __all__ = ["U_T_MIN_CROSSOVER", "U_T_MIN_FRACTION", "highest_crossover", "u_window_start",
            "default_u_t_min", "loop_frequency", "closed_loop_bandwidth"]
@@ -38,9 +39,6 @@ U_T_MIN_CROSSOVER = 2.17e-3
 #: Kept for compatibility: the u window no longer depends on the time grid (the loop's
 #: bandwidth stands in for ``wc`` when ``|L|`` never crosses 1).
 U_T_MIN_FRACTION = 5e-4
-#: Bandwidth scan: points per decade on the scan range of :func:`fracapprox.margins`
-#: (widened two decades either side), then bisection in ``log w`` to this many steps.
-_BW_PPD, _BW_BISECT = 20, 60
 
 
 def highest_crossover(L) -> float | None:
@@ -65,48 +63,14 @@ def highest_crossover(L) -> float | None:
 
 
 def closed_loop_bandwidth(L) -> float:
-    """First frequency above the peak of ``|T| = |L/(1 + L)|`` where ``|T|`` is half the peak.
+    """Bandwidth of the closed loop ``T = L / (1 + L)`` of the open loop ``L`` (rad/s).
 
-    The peak is the larger of ``|T(0)|`` and the scan's largest value. Scanned at
-    ``_BW_PPD`` points per decade over the scan range of :func:`fracapprox.margins` (the
-    loop's own corner frequencies and asymptotic crossings, two decades wider each side),
-    then bisected in ``log w``; the top of the
-    range if ``|T|`` never falls that far. Scale-free: ``L(s/k)`` gives ``k`` times it.
+    :func:`fracapprox.responses._bandwidth.bandwidth` (one definition for every layer):
+    the first frequency above the peak of ``|T|`` (the DC value counts) where ``|T|`` is
+    half the peak, on the loop's own scan range. Scale-free: ``L(s/k)`` gives ``k``
+    times it.
     """
-    from ..exact._loop_margins import frequency_range
-
-    H = frac(L)
-    lo, hi = frequency_range(H)
-    lo, hi = lo / 100.0, hi * 100.0
-    w = np.geomspace(lo, hi, max(2, int(np.ceil(_BW_PPD * np.log10(hi / lo))) + 1))
-
-    def mag(x):
-        with np.errstate(all="ignore"):
-            v = np.asarray(H(1j * np.asarray(x, dtype=float)), dtype=complex)
-            return np.abs(v / (1.0 + v))
-
-    m = mag(w)
-    m = np.where(np.isfinite(m), m, 0.0)
-    with np.errstate(all="ignore"):
-        l0 = complex(np.asarray(H(np.array([0j])), dtype=complex).reshape(-1)[0])
-    m0 = 1.0 if not np.isfinite(l0) else abs(l0 / (1.0 + l0))  # |T(0)|: an integrator gives 1
-    k = int(np.argmax(m))
-    if np.isfinite(m0) and m0 >= m[k]:  # the peak is the DC value: scan from the bottom
-        k, half = 0, 0.5 * m0
-    else:
-        half = 0.5 * m[k]
-    below = np.nonzero(m[k:] <= half)[0]
-    if below.size == 0 or half == 0:
-        return float(hi)
-    j = k + int(below[0])
-    a, b = np.log(w[j - 1]), np.log(w[j])
-    for _ in range(_BW_BISECT):
-        c = 0.5 * (a + b)
-        if mag([np.exp(c)])[0] <= half:
-            b = c
-        else:
-            a = c
-    return float(np.exp(b))
+    return bandwidth(frac(L), feedback=True)
 
 
 def loop_frequency(L) -> float:

@@ -27,7 +27,7 @@ import control
 import numpy as np
 
 from ..exact._fractf import FracTF, frac
-from ..exact._loop_margins import frequency_range
+from ._bandwidth import bandwidth
 from ._dc import dc_gain
 from ._interpolated import fraction_keys
 from ._timeresp import _clear_negative, principal_poles, step
@@ -69,19 +69,6 @@ def as_system(obj) -> FracTF | None:
     return None
 
 
-def _bandwidth(T: FracTF, gain: float) -> float:
-    """First frequency of a log grid (20 per decade) on the system's own scales (the scan
-    range of :func:`fracapprox.margins`: corner frequencies and asymptotic crossings, two
-    decades wider each side) where ``|T(jw)| <= |gain| / 2``; the top of the range if none
-    (a fixed 1e-8 .. 1e8 rad/s grid and 1 rad/s were used before)."""
-    lo, hi = frequency_range(T)
-    lo, hi = lo / 100.0, hi * 100.0
-    w = np.geomspace(lo, hi, max(2, int(np.ceil(20 * np.log10(hi / lo))) + 1))
-    mag = np.abs(T(1j * w))
-    below = np.nonzero(mag <= 0.5 * abs(gain))[0]
-    return float(w[below[0]]) if below.size else float(hi)
-
-
 def _settled_at_end(y: np.ndarray, gain: float, settling: float) -> bool:
     tail = y[int(0.9 * y.size):]
     return bool(np.all(np.abs(tail - gain) <= settling * abs(gain)))
@@ -92,7 +79,7 @@ def _window(T: FracTF, gain: float, settling: float):
     poles, _ = principal_poles(T.den)
     poles = poles[poles != 0]
     t_end = 8.0 / float(np.min(-poles.real)) if poles.size and np.all(
-        poles.real < 0) else 20.0 / _bandwidth(T, gain)
+        poles.real < 0) else 20.0 / bandwidth(T)
     for _ in range(MAX_DOUBLINGS):
         coarse = step(T, np.linspace(0.0, t_end, COARSE_POINTS))
         if _settled_at_end(coarse.y, gain, settling):

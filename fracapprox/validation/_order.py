@@ -34,10 +34,10 @@ import numpy as np
 from .._shared.progress import Reporter
 from ..exact._fractf import frac
 from ..exceptions import AccuracyWarning, UnstableFitWarning
-from ..loopfit import crossover_frequency
+from ..loopfit import highest_crossover
 from ._comparison import Comparison, compare, default_u_t_min
 
-__all__ = ["OrderChoice", "choose_order", "loop_band", "crossover_frequency"]
+__all__ = ["OrderChoice", "choose_order", "loop_band"]
 
 #: How an order is judged by :func:`choose_order`.
 OBJECTIVES = ("bound", "simulation")
@@ -55,7 +55,7 @@ def loop_band(G, C2, C1, t, u_t_min: float | None = None) -> tuple[float, float]
         raise ValueError("t: the last time must be > 0")
     if u_t_min is None:
         u_t_min = default_u_t_min(G, C2, C1, t)
-    wc = crossover_frequency(frac(C2) * frac(C1) * frac(G))
+    wc = highest_crossover(frac(C2) * frac(C1) * frac(G))
     if wc is None:
         from ..approx._grid import default_band
 
