@@ -103,7 +103,7 @@ def plant_ss(G) -> control.StateSpace:
     """Integer-order proper plant as a cascade of first/second-order state-space sections.
 
     The numerator and denominator roots (``fracapprox.exact._cancellation.polynomial_roots``:
-    scaled companion matrix, then Newton polishing) are grouped into real
+    scaled companion matrix, then Newton refinement) are grouped into real
     quadratic / linear factors, each section is realised on its own and the
     sections are connected in series. This avoids the companion form of the
     full polynomials, whose coefficients span 1e-4 .. 1e15 for the paper's

@@ -138,10 +138,10 @@ def _zeros_from_pole_residue(p, r, d) -> np.ndarray:
         z = z[np.abs(z) < 1e8 * max(np.max(np.abs(p)), 1.0)]
     # d != 0: n finite zeros, however large (a tiny direct term puts one far out, and
     # it counts for is_minimum_phase and .tf() as it does in .ss())
-    return _symmetrise(_newton_polish(z, p, r, d))
+    return _symmetrise(_newton_refine_zeros(z, p, r, d))
 
 
-def _newton_polish(z, p, r, d, iters: int = 6):
+def _newton_refine_zeros(z, p, r, d, iters: int = 6):
     """Newton steps on ``d + sum r/(z - p)``, each kept only if it reduces ``|f|``.
 
     A step is also limited to ``1e-3 |z|`` and to half the distance to the nearest

@@ -11,7 +11,7 @@ fractional part ``f`` are grouped into ``P_f(s) O_f(s)`` with an exact
 polynomial ``P_f``; each sum ``T(s) = sum_f P_f(s) O_f(s)`` is expanded in
 partial fractions over the (distinct) filter poles;
 its zeros are the eigenvalues of a proper realisation of
-``T(s) / (s - w0)^q`` (see ``_Sum.zeros_poles``), Newton-polished on ``T``.
+``T(s) / (s - w0)^q`` (see ``_Sum.zeros_poles``), refined by Newton's method on ``T``.
 Frequency responses are evaluated term by term with each filter in factored
 form.
 """
@@ -89,7 +89,7 @@ class _Sum:
         ``T/s^m`` at ``w0``, computed by the trapezoidal rule on a circle of
         radius ``w0/2`` (exponentially accurate: the nearest pole is at distance
         ``>= w0``). The zeros of ``T`` are the eigenvalues of ``A - B C / d`` of the
-        diagonal-plus-Jordan realisation of ``F``, Newton-polished on ``T``.
+        diagonal-plus-Jordan realisation of ``F``, refined by Newton's method on ``T``.
         """
         q = max(max(g) for _, g in self.pieces)
         d = 0.0
@@ -126,12 +126,12 @@ class _Sum:
         if d == 0:
             raise ValueError("internal error: term-wise model with a zero leading coefficient")
         z = np.linalg.eigvals(A - np.outer(B, C) / d)
-        z = _polish(z, self.reduced)
+        z = _newton_refine_zeros(z, self.reduced)
         origin = np.zeros(-self.m, dtype=complex)
         return _symmetrise(z), np.concatenate([p, origin])
 
 
-def _polish(z, f, iters: int = 4):
+def _newton_refine_zeros(z, f, iters: int = 4):
     """Newton steps on ``f`` (derivative by a complex-step-free central difference)."""
     z = np.asarray(z, dtype=complex).copy()
     for _ in range(iters):
@@ -190,7 +190,7 @@ def termwise_oustaloup(H, band: tuple[float, float], N: int, refined: bool = Fal
         1 for c, a in list(H.num.terms()) + list(H.den.terms()) if a.denominator != 1),
         "evaluation": "term by term, each Oustaloup filter in factored (zero/pole) form; "
                       "poles and zeros from proper partial-fraction realisations, "
-                      "Newton-polished on the factored sums"}
+                      "refined by Newton's method on the factored sums"}
     info.update(kw.pop("info", {}))
     return Approximation.from_zpk(zeros, poles, float(np.real(gain)), band=band, method=method,
                                   info=info, response=response, **kw)

@@ -173,7 +173,7 @@ def nmp_zeros(G, *, complex_zeros: str = "raise") -> np.ndarray:
     Notes
     -----
     Roots come from :func:`polynomial_roots` (scaled companion matrix, then
-    Newton polishing on the original coefficients). A root counts as real when
+    Newton refinement on the original coefficients). A root counts as real when
     ``|Im z| <= 1e-9 |z|`` (``REAL_TOL``). A cluster of ``m`` roots that is the
     floating-point image of an ``m``-fold real zero (spread below
     ``|z| * MULTIPLE_TOL**(1/m)`` around a real mean) is returned as ``m`` copies of

@@ -44,7 +44,12 @@ import numpy as np
 from ._cancellation import polynomial_roots
 from ._fracpoly import FracPoly
 from ._fractf import frac
-from ._roots import _polish, aberth_from, newton_refine, principal_zeros_argument_principle
+from ._roots import (
+    _newton_refine_roots,
+    aberth_from,
+    newton_refine,
+    principal_zeros_argument_principle,
+)
 
 __all__ = ["Stability", "stability", "is_stable", "poles"]
 
@@ -202,17 +207,17 @@ def _matignon(D0: FracPoly, N: int, degree: int) -> tuple[np.ndarray, float]:
     for c, e in D0.terms():
         coefs[degree - int(e * N)] = c
     q = 1.0 / N
-    # Newton-polish only the roots near the sector |arg w| <= q pi (within twice its angle):
-    # the others (about 1 - 2/N of them) are not poles and polishing cannot move one by q pi
+    # Newton-refine only the roots near the sector |arg w| <= q pi (within twice its angle):
+    # the others (about 1 - 2/N of them) are not poles and refining cannot move one by q pi
     near = lambda r: np.abs(np.angle(r)) <= 2 * q * math.pi  # noqa: E731
     w = None
     if _WARM is not None and (N, degree) in _WARM:
         w = aberth_from(coefs, _WARM[(N, degree)])
         if w is not None:
             sel = near(w)
-            w[sel] = _polish(coefs, w[sel])
+            w[sel] = _newton_refine_roots(coefs, w[sel])
     if w is None:
-        w = polynomial_roots(coefs, polish=near)
+        w = polynomial_roots(coefs, refine=near)
     if _WARM is not None:
         _WARM[(N, degree)] = w
     argw = np.abs(np.angle(w))

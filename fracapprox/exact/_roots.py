@@ -251,7 +251,7 @@ def _unique(z: np.ndarray, tol: float = 1e-7, relative: bool = False) -> np.ndar
     return np.array(out, dtype=complex)
 
 
-def _polish(coefs: np.ndarray, roots: np.ndarray, iters: int = 8) -> np.ndarray:
+def _newton_refine_roots(coefs: np.ndarray, roots: np.ndarray, iters: int = 8) -> np.ndarray:
     """Newton refinement of polynomial roots on the original coefficients."""
     d = np.polyder(coefs)
     out = roots.astype(complex).copy()
@@ -269,14 +269,14 @@ def _polish(coefs: np.ndarray, roots: np.ndarray, iters: int = 8) -> np.ndarray:
     return out
 
 
-def polynomial_roots(coefs: np.ndarray, polish=None) -> np.ndarray:
-    """Roots of a polynomial (descending coefficients), scaled then Newton-polished.
+def polynomial_roots(coefs: np.ndarray, refine=None) -> np.ndarray:
+    """Roots of a polynomial (descending coefficients), scaled then refined by Newton's method.
 
     The variable is scaled by ``rho = |c_0 / c_n|^(1/n)`` (the geometric mean of
     the root moduli) before ``numpy.roots`` so that coefficients spanning many
     decades (Example 2: 1e-4 .. 1e15) give a balanced companion matrix; each
     root is then refined by Newton's method on the unscaled polynomial.
-    ``polish``: optional ``mask = polish(roots)`` selecting the roots to refine
+    ``refine``: optional ``mask = refine(roots)`` selecting the roots to refine
     (the others are returned as the companion matrix gives them; the Matignon
     test refines only those near its sector: 6 of Example 1's 124).
     """
@@ -293,12 +293,12 @@ def polynomial_roots(coefs: np.ndarray, polish=None) -> np.ndarray:
         logs = np.log(np.abs(c)) + log_rho * np.arange(n, -1, -1)
     scaled = np.sign(c) * np.exp(logs - np.max(logs))
     r = np.roots(scaled) * math.exp(log_rho)
-    if polish is None:
-        r = _polish(c, r)
+    if refine is None:
+        r = _newton_refine_roots(c, r)
     else:
         r = r.astype(complex)
-        sel = np.asarray(polish(r), dtype=bool)
-        r[sel] = _polish(c, r[sel])
+        sel = np.asarray(refine(r), dtype=bool)
+        r[sel] = _newton_refine_roots(c, r[sel])
     return np.concatenate([r, np.zeros(nzero, dtype=complex)])
 
 
