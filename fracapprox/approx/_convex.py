@@ -21,6 +21,17 @@ the model minimum-phase with a stable inverse (real poles only: residues of one
 sign ``sigma`` and ``d >= 0`` make the zeros interlace the poles; for
 ``sigma < 0`` also ``H~(0) >= 1e-4 |H(jw_1)|``), and ``|d| <= hf_bound``. Sign
 violations at the solver's tolerance are clipped to zero after the solve.
+
+References
+----------
+S. Boyd, L. Vandenberghe, Convex Optimization, Cambridge University Press, 2004, ch. 6
+(least-squares and Chebyshev approximation) and sec. 4.4 (second-order cone programmes).
+B. Gustavsen, A. Semlyen, "Rational approximation of frequency domain responses by vector
+fitting", IEEE Trans. Power Delivery 14(3):1052-1061, 1999.
+S. Diamond, S. Boyd, "CVXPY: a Python-embedded modeling language for convex optimization",
+J. Machine Learning Research 17(83):1-5, 2016.
+P. J. Goulart, Y. Chen, "Clarabel: an interior-point solver for conic programs with
+quadratic objectives", arXiv:2405.12762, 2024.
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ linear in the real residue parameters ``x`` (:class:`~.convex.PoleBasis`), so
 
 is a second-order cone program (cvxpy + Clarabel, built once per shape with
 DPP parameters and re-solved cold: Clarabel's warm path through cvxpy returned
-"optimal" fits 500x worse, see :mod:`.convex`).
+"optimal" fits 500x worse, see :mod:`fracapprox.approx._convex`).
 
 Why this makes the fit minimum phase (argument principle). Let ``C1`` be
 analytic and zero-free in the open right half-plane (true for the paper's
@@ -28,6 +28,16 @@ a margin on a grid from ``w = 0`` to far beyond the poles and the target's
 break frequencies; the fitter then verifies the zeros of the result.
 Likewise ``(1 + L_a)/(1 + L) = 1 + T eps`` with ``|T eps| < 1`` cannot encircle
 0, so the approximated loop is stable when the exact one is.
+
+References
+----------
+B. D. O. Anderson, S. Vongpanitlerd, Network Analysis and Synthesis: A Modern Systems
+Theory Approach, Prentice-Hall, 1973 (positive-real functions).
+K. Zhou, J. C. Doyle, K. Glover, Robust and Optimal Control, Prentice-Hall, 1996, ch. 9
+(small-gain theorem).
+S. Boyd, L. Vandenberghe, Convex Optimization, Cambridge University Press, 2004, sec. 4.4.
+S. Diamond, S. Boyd, "CVXPY: a Python-embedded modeling language for convex optimization",
+J. Machine Learning Research 17(83):1-5, 2016.
 """
 
 from __future__ import annotations

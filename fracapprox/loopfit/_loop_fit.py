@@ -10,8 +10,9 @@ integrals over the chosen outputs:
 1. grid: 40 points per decade over ``[wc 1e-4, wc 1e4]`` (``wc`` the loop's
    crossover), up to ``max(wc 1e4, 10 / t_u)`` with ``u``, plus ``w = 0`` and
    three decades of constraint-only points either side (minimum phase);
-2. poles: vector fitting with Lawson reweighting (:func:`.relocate.relocate_poles`,
-   as ``method="optimal"``) on the relative error weighted by
+2. poles: vector fitting with Lawson reweighting
+   (:func:`fracapprox.approx._relocate.relocate_poles`, as ``method="optimal"``) on the
+   relative error weighted by
    ``(|T S_a| + |U S_a|_window)``, kept within a decade of the grid;
 3. residues: the SOCP of :func:`._loop_convex.fit_loop_residues` (weighted minimax or
    weighted L1 of ``eps``, minimum phase and small-gain constraints);
@@ -37,6 +38,14 @@ integrals over the chosen outputs:
 
 The result's ``.error`` is a :class:`LoopFitError`: the band error plus the
 loop bound (:func:`._loop_weight.loop_error_bound`).
+
+References
+----------
+B. Gustavsen, A. Semlyen, "Rational approximation of frequency domain responses by vector
+fitting", IEEE Trans. Power Delivery 14(3):1052-1061, 1999.
+C. L. Lawson, Contributions to the Theory of Linear Least Maximum Approximation, PhD
+thesis, UCLA, 1961 (the reweighting towards a minimax fit).
+S. Boyd, L. Vandenberghe, Convex Optimization, Cambridge University Press, 2004, sec. 4.4.
 """
 
 from __future__ import annotations

@@ -1,13 +1,19 @@
 """The loop with the approximated canceller, in python-control state space.
 
 ``r -> C2 -> C1a -> G -> y`` with unity negative feedback: the approximant realised
-from its poles and residues (:func:`.improper_factors.approximant_ss`), the plant as a
-cascade of first/second-order sections (:func:`.improper_factors.plant_ss`) and the
-ideal PD folded into the realisation exactly (:func:`.improper_factors.times_polynomial`).
+from its poles and residues (``approximant_ss``), the plant as a cascade of first- and
+second-order sections (``plant_ss``) and the ideal PD folded into the realisation exactly
+(``times_polynomial``), all three of :mod:`fracapprox.approx._improper_factors`.
 Step responses come from python-control's ``forced_response`` (matrix exponential, exact
 for a step), never from a numerical inverse Laplace transform. Used by
 :func:`fracapprox.compare` and by the time-domain polish of loop fits
 (:mod:`._time_polish`).
+
+References
+----------
+C. Moler, C. Van Loan, "Nineteen dubious ways to compute the exponential of a matrix,
+twenty-five years later", SIAM Review 45(1):3-49, 2003 (modal stepping and its
+conditioning).
 """
 
 from __future__ import annotations

@@ -41,6 +41,16 @@ have no poles in the closed right half-plane. A sufficient, grid-checked test
 of the approximated loop's stability given the exact one is the small-gain
 condition ``max_w |T eps| < 1`` (``(1 + L_a)/(1 + L) = 1 + T eps`` then cannot
 encircle the origin); :func:`loop_error_bound` reports it.
+
+References
+----------
+G. Doetsch, Introduction to the Theory and Application of the Laplace Transformation,
+Springer, 1974 (the complex inversion integral on the imaginary axis).
+K. Zhou, J. C. Doyle, K. Glover, Robust and Optimal Control, Prentice-Hall, 1996, ch. 9
+(small-gain theorem).
+F. Merrikh-Bayat, F. Bayat, "Method for undershoot-less control of non-minimum phase
+plants based on partial cancellation of the non-minimum phase zero: application to
+flexible-link robots" (the loops and the canceller ``C1``).
 """
 
 from __future__ import annotations
@@ -345,7 +355,8 @@ def loop_error_bound(loop: LoopData, approx, *, u_t_min: float | None = DEFAULT_
         Also compute the sharper split bound (:mod:`._step_split`).
     horizon : float, optional
         Bound ``sup |dy|`` over ``0 <= t <= horizon`` only (the split bound's time
-        sampling stops there and its remainder gets the factors of :func:`.split_bound`);
+        sampling stops there and its remainder gets the factors of
+        :func:`._step_split.split_bound`);
         default all ``t >= 0``.
 
     Notes

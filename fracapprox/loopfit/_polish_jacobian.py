@@ -107,8 +107,9 @@ def _series(first, second):
 
 
 def _times_polynomial(sys, q):
-    """Proper part of ``q(s) H(s)`` (as :func:`.improper_factors.times_polynomial`, for
-    stacks, complex-safe): ``(A, B, sum_k q_k C A^k, q_0 D + sum_{k>=1} q_k C A^(k-1) B)``."""
+    """Proper part of ``q(s) H(s)`` (as
+    :func:`fracapprox.approx._improper_factors.times_polynomial`, for stacks, complex-safe):
+    ``(A, B, sum_k q_k C A^k, q_0 D + sum_{k>=1} q_k C A^(k-1) B)``."""
     A, B, C, D = sys
     qa = np.asarray(q, dtype=float)[::-1]
     CAk = [C]

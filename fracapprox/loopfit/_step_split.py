@@ -7,9 +7,9 @@ spread over a band it is 3-10x the true error. Split instead
     dT = R + D,    R(s) = sum_k r_k / (s - p_k)   (stable, strictly proper),
                    R(0) = dT(0),  so D(0) = 0,
 
-with ``R`` a vector fit of the sampled ``dT(jw)`` (:func:`.relocate.relocate_poles`,
-absolute error on a log grid, then least-squares residues). The step response
-of ``R`` is known in closed form,
+with ``R`` a vector fit of the sampled ``dT(jw)``
+(:func:`fracapprox.approx._relocate.relocate_poles`, absolute error on a log grid, then
+least-squares residues). The step response of ``R`` is known in closed form,
 
     r(t) = sum_k r_k (exp(p_k t) - 1) / p_k,
 
@@ -34,6 +34,13 @@ strictly proper ``R_F`` whose time function ``sum r_k exp(p_k t)`` is sampled wi
 ``|f''| <= sum |r_k p_k^2| exp(Re p_k t)``, and the remainder ``F - R_F`` gets the
 integration-by-parts bound of :mod:`._loop_weight` (which alone is 5-90x the true
 ``du`` on the paper's loops).
+
+References
+----------
+G. Doetsch, Introduction to the Theory and Application of the Laplace Transformation,
+Springer, 1974.
+B. Gustavsen, A. Semlyen, "Rational approximation of frequency domain responses by vector
+fitting", IEEE Trans. Power Delivery 14(3):1052-1061, 1999 (the rational part ``R``).
 """
 
 from __future__ import annotations
