@@ -166,5 +166,25 @@ def modal_step(sys, t: np.ndarray, form=None) -> np.ndarray | None:
     form = modal_form(sys) if form is None else form
     if form is None:
         return None
-    y = pole_residue_step(*form, t)
+    y = _paired_step(*form, np.asarray(t, dtype=float))
     return y if np.all(np.isfinite(y)) else None
+
+
+def _paired_step(lam, g, d, t):
+    """:func:`~fracapprox.approx.statespace.pole_residue_step` of a real system's modal
+    form, by halves: real eigenvalues in real arithmetic, each conjugate pair once
+    (``2 Re(g phi)`` of its upper member: a real model's eigenvalues come in exact
+    conjugate pairs, its weights in conjugate pairs to rounding), about 3x cheaper; the
+    full complex sum where the eigenvalues are not so paired."""
+    real = lam.imag == 0
+    up, lo = lam[lam.imag > 0], lam[lam.imag < 0]
+    if up.size != lo.size or not np.array_equal(np.sort_complex(up), np.sort_complex(lo.conj())):
+        return pole_residue_step(lam, g, d, t)
+    lr, gr = lam[real].real, g[real].real
+    zero = lr == 0
+    lr_safe = np.where(zero, 1.0, lr)
+    with np.errstate(over="ignore", invalid="ignore"):
+        Er = np.expm1(np.outer(t, lr_safe)) / lr_safe
+        Er[:, zero] = t[:, None]
+        Ec = np.expm1(np.outer(t, up)) / up
+    return float(d) + Er @ gr + 2.0 * np.real(Ec @ g[lam.imag > 0])

@@ -185,17 +185,22 @@ class _Modal:
         dg = dct * self.bt + self.ct * dbt
         return dl, dg, dD[:, 0, 0]
 
-    def response_jacobian(self, deriv, t):
-        """``d y(t) / d x`` (rows ``t``, one column per parameter)."""
+    def response_jacobian(self, deriv, t, phi=None):
+        """``d y(t) / d x`` (rows ``t``, one column per parameter); ``phi``:
+        ``_phi(lam, t)`` if already computed."""
         dl, dg, dD = deriv
-        J = _phi(self.lam, t) @ dg.T + _dphi(self.lam, t) @ (self.g * dl).T
+        phi = _phi(self.lam, t) if phi is None else phi
+        J = phi @ dg.T + _dphi(self.lam, t) @ (self.g * dl).T
         return np.real(J) + np.real(dD)[None, :]
 
 
-def modal_jacobian(problem, params, x: np.ndarray, rows: np.ndarray | None = None):
+def modal_jacobian(problem, params, x: np.ndarray, rows: np.ndarray | None = None,
+                   with_errors: bool = False):
     """Jacobian of :meth:`.polish_problem.Problem.errors` at ``x`` (same row order; only
     the rows of the boolean mask ``rows`` if given), or None where the loop has no
-    well-conditioned modal form (then use central differences).
+    well-conditioned modal form (then use central differences). With ``with_errors``
+    ``(J, e)``: also the errors themselves on those rows, from the same eigen-decomposition
+    (``y = D + sum_i g_i phi(l_i, t)``, no further simulation).
 
     Parameters
     ----------
@@ -205,6 +210,8 @@ def modal_jacobian(problem, params, x: np.ndarray, rows: np.ndarray | None = Non
         Real parameters.
     rows : numpy.ndarray of bool, optional
         Mask of the stacked samples.
+    with_errors : bool
+        Return the errors on the rows too.
     """
     fast = problem.fast
     if not fast.proper:
@@ -224,13 +231,21 @@ def modal_jacobian(problem, params, x: np.ndarray, rows: np.ndarray | None = Non
         if not modal.ok:
             return None
         mats = [np.imag(mat[1:]) / COMPLEX_STEP for mat in systems[j]]
-        out[o] = (modal, modal.derivatives(*mats))
-    parts = []
-    for o, t, keep, _ in problem.blocks(rows):
-        modal, deriv = out[o]
-        parts.append(modal.response_jacobian(deriv, t[keep]))
+        out[o] = (modal, modal.derivatives(*mats), float(np.real(systems[j][3][0, 0, 0])))
+    parts, errs = [], []
+    for o, t, keep, ref in problem.blocks(rows):
+        modal, deriv, d0 = out[o]
+        phi = _phi(modal.lam, t[keep])
+        parts.append(modal.response_jacobian(deriv, t[keep], phi))
+        if with_errors:
+            errs.append(d0 + np.real(phi @ modal.g) - ref[keep])
     J = np.vstack(parts) if parts else np.zeros((0, m))
-    return J if np.all(np.isfinite(J)) else None
+    if not np.all(np.isfinite(J)):
+        return None
+    if not with_errors:
+        return J
+    e = np.concatenate(errs) if errs else np.zeros(0)
+    return (J, e) if np.all(np.isfinite(e)) else None
 
 
 def c1_derivatives(params, x: np.ndarray, s: np.ndarray) -> np.ndarray:

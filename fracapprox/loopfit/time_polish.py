@@ -58,6 +58,21 @@ rounding noise, and the iteration runs until the model predicts no further gain:
    solution unique, so it moves continuously with its data: a linear programme's vertex
    can jump between the corners of a degenerate optimal face when its data change by
    rounding.
+   The cutting planes start from the local maxima of ``|e|`` above ``CUT_START f`` and
+   the rows active at the last QP (:func:`_cut_start`), a tenth of the rows.
+   Second-order correction (Fletcher 1982; Nocedal and Wright 2006, sec. 15.4): when the
+   simulated gain of the step ``d`` falls short of ``GROW_RATIO`` of the predicted one,
+   the QP is solved once more with its constant terms taken at the trial point,
+   ``e(x + d) - J d`` (and the phase rows likewise), and the better of the two trial
+   points is judged. The Lagrangian's Hessian weighs each active peak's curvature by its
+   multiplier, but a step that keeps the linearised peaks level leaves them apart by
+   their own curvatures (the Maratos effect): without the correction the steps realised
+   half their predicted gain, the trust region stayed where the gain ratio sat between
+   ``SHRINK_RATIO`` and ``GROW_RATIO`` and the polish of Example 1, order 10, crept
+   0.2 % a step for its whole 300-step budget (2.89e-5); with it, it converges in about
+   40 steps (2.90e-5). With u among the outputs a biproper fit's direct term falls by
+   at most ``DIRECT_SHRINK`` of itself in a step (``d = 0`` leaves no certifiable u
+   bound), and a direct term within ``DIRECT_SNAP`` of 0 is set to 0.
 3. The step is taken only if the simulated peak error falls by more than a relative
    ``ACCEPT_GAIN`` (1e-6: 200x the rounding noise of the peak error, which moves by
    about 5e-9 of itself when the start is changed by 1e-14 on Example 2, order 7) and
@@ -97,7 +112,10 @@ S.-P. Han, "Variable metric methods for minimizing a class of nondifferentiable
 functions", Math. Programming 20 (1981) 1-13.
 M. J. D. Powell, "A fast algorithm for nonlinearly constrained optimization
 calculations", Numerical Analysis, Lecture Notes in Math. 630 (1978) 144-157.
-J. Nocedal, S. J. Wright, Numerical Optimization, 2nd ed., Springer, 2006, ch. 18.
+J. Nocedal, S. J. Wright, Numerical Optimization, 2nd ed., Springer, 2006, sec. 15.4
+and ch. 18.
+R. Fletcher, "Second order corrections for non-differentiable optimization", Numerical
+Analysis (Dundee 1981), Lecture Notes in Math. 912 (1982) 85-114.
 K. Madsen, "An algorithm for minimax solution of overdetermined systems of non-linear
 equations", IMA J. Appl. Math. 16 (1975) 321-328.
 P. J. Goulart, Y. Chen, "Clarabel: an interior-point solver for conic programs with
@@ -157,6 +175,15 @@ HESS_STEP, HESS_FLOOR = 1e-6, 1e-8
 #: Cutting planes for the QP (:func:`_qp_cuts`): first error rows those above CUT_START f,
 #: a row is added when violated by more than CUT_TOL (relative), at most CUT_ROUNDS rounds.
 CUT_START, CUT_TOL, CUT_ROUNDS = 0.5, 1e-8, 8
+#: A biproper fit's direct term below this fraction of its natural size is the QP's
+#: bound ``d = 0`` met to the QP's tolerance: set to 0 (:func:`_snap_direct`).
+DIRECT_SNAP = 1e-6
+#: With u among the outputs a biproper fit's direct term falls by at most this fraction of
+#: itself in a step: a step onto d = 0 made C1a strictly proper, its u error F then
+#: settles only as w^(rho - 1) above the band and the certified u bound was infinite
+#: (the polished model not kept); a geometric approach keeps the zero it leaves within
+#: reach of the certificate while the errors still gain.
+DIRECT_SHRINK = 0.5
 #: Clarabel's tolerances for the QP: far below the step's own accuracy, far above rounding.
 _QP_TOL = 1e-10
 #: Multipliers below this fraction of the largest are taken as zero (inactive rows).
@@ -257,6 +284,18 @@ def _qp_cuts(H, Js, er, Qs, slack, eq, ub, lo, hi, start):
         work_e |= add_e
         work_q |= add_q
     return _qp(H, Js, er, Qs, slack, eq, ub, lo, hi)
+
+
+def _cut_start(er, f, prev):
+    """First rows of the cutting planes: the local maxima of ``|er|`` (along the rows)
+    above ``CUT_START f`` and the rows ``prev`` (active at the last QP). The rows between
+    the peaks are added only where the solution violates them (:func:`_qp_cuts`): a tenth
+    of the rows, each QP several times cheaper, the same solution."""
+    ae = np.abs(er)
+    loc = ae >= CUT_START * f
+    loc[1:] &= ae[1:] >= ae[:-1]
+    loc[:-1] &= ae[:-1] >= ae[1:]
+    return loc | prev
 
 
 def _peaks(e, ends):
@@ -372,7 +411,8 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
         and ``start_errors`` (per output, after and before), ``iterations``,
         ``stopped`` (why the polish ended), ``frozen`` (parameters held fixed for a
         step, non-finite or unstable perturbations),
-        ``rejected`` (steps refused), ``history`` (sampled error and trust radius after
+        ``rejected`` (steps refused), ``corrections`` (second-order corrections tried),
+        ``history`` (sampled error and trust radius after
         each step), ``simulations``, ``samples``, ``method``, ``time_s``.
     """
     t0 = time.perf_counter()
@@ -388,7 +428,8 @@ def polish_in_time(a: Approximation, C1: FracTF, G, C2, *, outputs=("y", "u"),
     # when 1 is within 1 of C1's relative degree, as the loop fit's candidates are
     biproper, fixed_lead = int(degree) == 0, int(degree) >= 2 and not abs(rho - 1) < 1
     record = {"outputs": tuple(outputs), "horizon": horizon, "iterations": 0,
-              "simulations": 0, "jacobians": {"modal": 0, "central differences": 0},
+              "simulations": 0, "corrections": 0,
+              "jacobians": {"modal": 0, "central differences": 0},
               "method": "SQP, exact Jacobian and Lagrangian Hessian (modal "
                         "sensitivities), trust region, Clarabel QPs"}
     if int(degree) > 2:
@@ -512,7 +553,7 @@ def _jacobian(prob, params, x, er, rows, unit, jw, c1, q, record):
     return J, Q, frozen, False
 
 
-def _lagrangian_hessian(prob, params, x, rows, unit, mu, J, pk):
+def _lagrangian_hessian(prob, params, x, rows, unit, mu, pk):
     """Hessian of ``sum_i mu_i e_i`` in the scaled variables (step 1): forward differences
     of the exact gradient (:func:`.polish_jacobian.modal_jacobian`; at a refined peak
     ``pk`` the vertex's gradient, from the perturbed errors and Jacobian of its three
@@ -528,23 +569,34 @@ def _lagrangian_hessian(prob, params, x, rows, unit, mu, J, pk):
     sub[rows] = act
     peaks = pk[sub[pk]]  # active refined peaks: their neighbours are rows too
     sub[peaks - 1] = sub[peaks + 1] = True
-    grad0 = J.T @ np.where(act, mu, 0.0)
     mu_sub = np.zeros(int(sub.sum()))
     pos_rows, pos_sub = np.cumsum(rows) - 1, np.cumsum(sub) - 1
     idx = np.flatnonzero(rows)[act]
     mu_sub[pos_sub[idx]] = mu[pos_rows[idx]]
-    for k in range(m):
-        xk = x.copy()
-        xk[k] += HESS_STEP * unit[k]
-        Jk = modal_jacobian(prob, params, xk, sub)
-        ek = prob.errors(params.model(xk), sub) if peaks.size else None
-        if Jk is None or (peaks.size and (ek is None or ek.size != Jk.shape[0])):
+
+    def gradient(xk):
+        """The Lagrangian's gradient at ``xk``: errors and Jacobian on ``sub`` from one
+        eigen-decomposition, the active peaks refined."""
+        out = modal_jacobian(prob, params, xk, sub, with_errors=True)
+        if out is None:
             return None
+        Jk, ek = out
         if peaks.size:
             full = np.zeros(rows.size)
             full[sub] = ek
             Jk = _refined_jacobian(Jk, sub, peaks, _refine(full, peaks)[1])
-        H[:, k] = ((Jk * unit).T @ mu_sub - grad0) / HESS_STEP
+        return (Jk * unit).T @ mu_sub
+
+    grad0 = gradient(x)
+    if grad0 is None:
+        return None
+    for k in range(m):
+        xk = x.copy()
+        xk[k] += HESS_STEP * unit[k]
+        gk = gradient(xk)
+        if gk is None:
+            return None
+        H[:, k] = (gk - grad0) / HESS_STEP
     H = 0.5 * (H + H.T)
     if not np.all(np.isfinite(H)):
         return None
@@ -554,6 +606,28 @@ def _lagrangian_hessian(prob, params, x, rows, unit, mu, J, pk):
         return None
     lam = np.maximum(lam, HESS_FLOOR * top)
     return (V * lam) @ V.T
+
+
+def _snap_direct(xn, params, unit):
+    """A biproper fit's direct term within ``DIRECT_SNAP`` of its natural size of 0 (the QP
+    put it on its bound ``d = 0`` to its tolerance) is set to 0: a direct term of 1e-11
+    left a zero near -1e11, which the certified u bound cannot settle (infinite bound, the
+    polished model not kept)."""
+    if params.biproper and abs(xn[-1]) <= DIRECT_SNAP * unit[-1]:
+        xn = xn.copy()
+        xn[-1] = 0.0
+    return xn
+
+
+def _trial(prob, params, xn, ends, record):
+    """The model at ``xn``, its raw and refined sampled errors and their peak (``inf``
+    when it is not minimum phase or its loop cannot be simulated)."""
+    an = params.model(xn)
+    raw_n = prob.errors(an) if an.is_minimum_phase else None
+    en = _refine(raw_n, _peaks(raw_n, ends))[0] if raw_n is not None else None
+    record["simulations"] += 1
+    fn = float(np.max(np.abs(en))) if en is not None else np.inf
+    return an, raw_n, en, fn
 
 
 def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, fixed_lead,
@@ -576,7 +650,7 @@ def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, 
     if np.all(frozen):
         raise _Stop("every parameter's perturbed models failed (unstable or non-finite)")
     if modal and state["mu"] is not None:  # the Lagrangian's Hessian at x
-        hess = _lagrangian_hessian(prob, params, x, rows, unit, state["mu"][rows], J, pk)
+        hess = _lagrangian_hessian(prob, params, x, rows, unit, state["mu"][rows], pk)
         state["B"] = hess if hess is not None else state["B"]
     elif state["mu"] is not None and state["grad"] is not None:  # BFGS from the last step
         mu_rows = state["mu"][rows]
@@ -597,6 +671,7 @@ def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, 
             eq.append((g * sc, 0.0))
         else:  # relative degree 1 (or 2 -> 1): it keeps the sign of C1's leading coefficient
             ub.append((-lead_sign * g * sc, lead_sign * float(params.lead_row() @ x)))
+    prev = state["mu"][rows] != 0 if state["mu"] is not None else np.zeros(er.size, dtype=bool)
     delta = state["delta"]
     for _ in range(TRIES):
         if delta < DELTA_MIN:
@@ -608,13 +683,14 @@ def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, 
                 lo[k] = max(lo[k], (log_range[0] - x[k]) / (unit[k] * sc[k]))
                 hi[k] = min(hi[k], (log_range[1] - x[k]) / (unit[k] * sc[k]))
         if params.biproper and not frozen[-1]:  # d keeps C1's leading sign (d = 0 allowed)
-            lim = -x[-1] / (unit[-1] * sc[-1])
+            # with u: at most DIRECT_SHRINK of d in a step (approached, 0 is never reached)
+            lim = -(DIRECT_SHRINK if "u" in prob.outputs else 1.0) * x[-1] / (unit[-1] * sc[-1])
             if lead_sign > 0:
                 lo[-1] = max(lo[-1], lim)
             else:
                 hi[-1] = min(hi[-1], lim)
         lo, hi = np.minimum(lo, 0.0), np.maximum(hi, 0.0)
-        sol = _qp_cuts(H, Js, er, Qs, q - marg, eq, ub, lo, hi, np.abs(er) >= CUT_START * f)
+        sol = _qp_cuts(H, Js, er, Qs, q - marg, eq, ub, lo, hi, _cut_start(er, f, prev))
         if sol is None:
             delta *= REJECT_SHRINK
             state["rejected"] += 1
@@ -626,12 +702,24 @@ def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, 
         inside = float(np.max(np.abs(d_s))) < 0.99 * delta
         if pred <= CONVERGED * f and inside:
             raise _Stop(f"converged: the QP predicts a relative gain below {CONVERGED:g}")
-        xn = x + unit * dxi
-        an = params.model(xn)
-        raw_n = prob.errors(an) if an.is_minimum_phase else None
-        en = _refine(raw_n, _peaks(raw_n, state["ends"]))[0] if raw_n is not None else None
-        record["simulations"] += 1
-        fn = float(np.max(np.abs(en))) if en is not None else np.inf
+        xn = _snap_direct(x + unit * dxi, params, unit)
+        an, raw_n, en, fn = _trial(prob, params, xn, state["ends"], record)
+        if en is not None and fn > f - GROW_RATIO * pred:
+            # second-order correction (step 3): the same QP with the constant terms taken at
+            # the trial point, ``e(x + d) - J d``: the curvature of the active peaks that the
+            # Lagrangian's Hessian weighs only by their (small) multipliers
+            er2 = en[rows] - Js @ d_s
+            q2 = _phase(an, jw, c1) - Qs @ d_s
+            sol2 = _qp_cuts(H, Js, er2, Qs, q2 - marg, eq, ub, lo, hi,
+                            _cut_start(er2, f, prev | (mu != 0)))
+            if sol2 is not None:
+                xn2 = _snap_direct(x + unit * (sc * sol2[0]), params, unit)
+                trial2 = _trial(prob, params, xn2, state["ends"], record)
+                record["corrections"] += 1
+                if trial2[3] < fn:
+                    d_s, z, mu, nu = sol2
+                    dxi, xn = sc * d_s, xn2
+                    an, raw_n, en, fn = trial2
         if fn < (1.0 - ACCEPT_GAIN) * f:
             ratio = (f - fn) / pred if pred > 0 else 0.0
             if ratio > GROW_RATIO and not inside:
