@@ -185,7 +185,10 @@ DIRECT_SNAP = 1e-6
 #: reach of the certificate while the errors still gain.
 DIRECT_SHRINK = 0.5
 #: Clarabel's tolerances for the QP: far below the step's own accuracy, far above rounding.
-_QP_TOL = 1e-10
+#: 1e-10 left the steps of a QP with a flat direction (regularised by 1e-6 only) defined
+#: to about 1e-5, which a path amplified (the same loop at the scales 1 and 10 apart by
+#: 4e-5 after 8 steps); 1e-12: 1e-6.
+_QP_TOL = 1e-12
 #: Multipliers below this fraction of the largest are taken as zero (inactive rows).
 _ACTIVE_MU = 1e-6
 
@@ -275,8 +278,11 @@ def _qp_cuts(H, Js, er, Qs, slack, eq, ub, lo, hi, start):
             return None
         d, z, mu_w, nu_w = sol
         scale = max(abs(z), float(np.max(np.abs(er))))
-        add_e = ~work_e & (np.abs(er + Js @ d) > z + CUT_TOL * scale)
-        add_q = reach & ~work_q & (slack + Qs @ d < -CUT_TOL * scale)
+        # rows violated or within CUT_TOL of active: a row left out is inactive by a margin,
+        # so whether it is in the QP does not move the solution (one left out while active
+        # to within the tolerance moved it by up to CUT_TOL, and a path amplifies that)
+        add_e = ~work_e & (np.abs(er + Js @ d) > z - CUT_TOL * scale)
+        add_q = reach & ~work_q & (slack + Qs @ d < CUT_TOL * scale)
         if not (np.any(add_e) or np.any(add_q)):
             mu, nu = np.zeros(er.size), np.zeros(slack.size)
             mu[work_e], nu[work_q] = mu_w, nu_w
@@ -710,13 +716,14 @@ def _iterate(state, prob, params, record, unit, n_log, jw, c1, marg, lead_sign, 
             # Lagrangian's Hessian weighs only by their (small) multipliers
             er2 = en[rows] - Js @ d_s
             q2 = _phase(an, jw, c1) - Qs @ d_s
+            active = np.abs(mu) > _ACTIVE_MU * np.max(np.abs(mu))
             sol2 = _qp_cuts(H, Js, er2, Qs, q2 - marg, eq, ub, lo, hi,
-                            _cut_start(er2, f, prev | (mu != 0)))
+                            _cut_start(er2, f, prev | active))
             if sol2 is not None:
                 xn2 = _snap_direct(x + unit * (sc * sol2[0]), params, unit)
                 trial2 = _trial(prob, params, xn2, state["ends"], record)
                 record["corrections"] += 1
-                if trial2[3] < fn:
+                if trial2[3] < (1.0 - ACCEPT_GAIN) * fn:  # better by far more than rounding
                     d_s, z, mu, nu = sol2
                     dxi, xn = sc * d_s, xn2
                     an, raw_n, en, fn = trial2
