@@ -40,6 +40,10 @@ from .convex import PoleBasis, _times
 
 __all__ = ["vf_step", "relocate_poles", "initial_poles"]
 
+#: ``patience``: a Lawson step "gains" when it lowers the best max error by more than
+#: this (relative): far above the rounding of the max error, far below the gains of the
+#: steps that find the best poles (factors of 2-4 over the first 5-8 Lawson steps).
+PATIENCE_GAIN = 1e-3
 #: Smallest ``|Re p| / |p|`` allowed for a relocated pole (keeps it off the axis).
 MIN_DAMPING = 1e-6
 
@@ -124,7 +128,8 @@ def _max_error(poles, s, h, wt):
 
 def relocate_poles(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarray, *,
                    vf_iterations: int = 10, lawson_iterations: int = 40,
-                   real_only: bool = False) -> tuple[np.ndarray, dict]:
+                   real_only: bool = False,
+                   patience: int | None = None) -> tuple[np.ndarray, dict]:
     """Vector fitting then Lawson-reweighted vector fitting; best poles by max error.
 
     Parameters
@@ -135,6 +140,10 @@ def relocate_poles(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarr
     lawson_iterations : reweighted steps (40: the max error stops improving
         after 20-30 on the targets of the test suite).
     real_only : split complex pairs into real poles (for sign-constrained fits).
+    patience : stop the Lawson phase once this many of its steps in a row have not
+        lowered the best max error by more than a relative ``PATIENCE_GAIN`` (counted
+        from the end of the plain VF steps); None (default): all
+        ``lawson_iterations`` steps. The best poles seen are returned either way.
 
     Returns
     -------
@@ -144,15 +153,20 @@ def relocate_poles(poles: np.ndarray, s: np.ndarray, h: np.ndarray, wt: np.ndarr
     """
     with single_thread_blas():  # small products: threads only wait (fracapprox._shared.blas)
         return _relocate(np.asarray(poles, dtype=complex), s, h, wt, vf_iterations,
-                         lawson_iterations, real_only)
+                         lawson_iterations, real_only, patience)
 
 
-def _relocate(p, s, h, wt, vf_iterations, lawson_iterations, real_only):
+def _relocate(p, s, h, wt, vf_iterations, lawson_iterations, real_only, patience=None):
     e, _ = _max_error(p, s, h, wt)
     best = (float(np.max(e)), p, 0)
     hist = [best[0]]
     lw = np.ones_like(wt)
+    gained = (best[0], vf_iterations)  # the last best that gained PATIENCE_GAIN, and when
+    stopped = None
     for it in range(1, vf_iterations + lawson_iterations + 1):
+        if patience is not None and it > vf_iterations and it - gained[1] > patience:
+            stopped = it - 1
+            break
         try:
             p_new = vf_step(p, s, h, wt * lw, real_only)
         except np.linalg.LinAlgError:  # pragma: no cover - degenerate least squares
@@ -165,8 +179,11 @@ def _relocate(p, s, h, wt, vf_iterations, lawson_iterations, real_only):
         hist.append(emax)
         if emax < best[0]:
             best = (emax, p, it)
+        if emax < (1.0 - PATIENCE_GAIN) * gained[0]:
+            gained = (emax, max(it, vf_iterations))
         if it > vf_iterations:
             lw = lw * (e / np.max(e)) + 1e-12
             lw = lw / np.max(lw)
     return best[1], {"history": hist, "best_iteration": best[2],
-                     "vf_iterations": vf_iterations, "lawson_iterations": lawson_iterations}
+                     "vf_iterations": vf_iterations, "lawson_iterations": lawson_iterations,
+                     "stopped_after": stopped}

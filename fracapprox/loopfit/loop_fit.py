@@ -10,7 +10,8 @@ integrals over the chosen outputs:
 1. grid: 40 points per decade over ``[wc 1e-4, wc 1e4]`` (``wc`` the loop's
    crossover), up to ``max(wc 1e4, 10 / t_u)`` with ``u``, plus ``w = 0`` and
    three decades of constraint-only points either side (minimum phase);
-2. poles: vector fitting with Lawson reweighting (:func:`.relocate.relocate_poles`,
+2. poles: vector fitting with Lawson reweighting (:func:`.relocate.relocate_poles`, its Lawson
+   phase stopped after ``LAWSON_PATIENCE`` steps without a gain,
    as ``method="optimal"``) on the relative error weighted by
    ``(|T S_a| + |U S_a|_window)``, kept within a decade of the grid;
 3. residues: the SOCP of :func:`.loop_convex.fit_loop_residues` (weighted minimax or
@@ -78,6 +79,12 @@ _PPD, _DECADES, _U_DECADES, _EXT_DECADES, _EXT_PPD = 40, 4.0, 1.0, 3.0, 8
 _BAND_LEVEL = 1e-3
 #: Relative floor of the pole-relocation weight (outside the loop's band).
 VF_FLOOR = 1e-3
+#: The Lawson phase of each pole relocation stops after this many steps without a gain
+#: (:func:`.relocate.relocate_poles`' ``patience``): on Example 1 (orders 4-10, y and u)
+#: every relocation's best poles came within its first 8 Lawson steps, and the steps
+#: after them (up to 40) only wandered, chaotically, without ever winning; stopping
+#: halves the relocation's cost and gives the same poles.
+LAWSON_PATIENCE = 10
 #: y and u: rounds of the balance between the two outputs' weights (each round one fit
 #: and its certified bounds; ``wu`` rescaled by the ratio of the bounds to the
 #: objectives, at most ``BALANCE_STEP`` times per round); the round with the smallest
@@ -127,7 +134,7 @@ def _relocate(poles, w, h, comb, floor, vf_iterations, lawson_iterations):
     """Pole relocation on the relative error weighted by ``comb`` (+ ``floor`` max)."""
     wt = (comb + floor * np.max(comb)) / np.abs(h)
     p, _ = relocate_poles(poles, 1j * w, h, wt / np.max(wt), vf_iterations=vf_iterations,
-                          lawson_iterations=lawson_iterations)
+                          lawson_iterations=lawson_iterations, patience=LAWSON_PATIENCE)
     return p
 
 
