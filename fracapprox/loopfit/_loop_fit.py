@@ -89,7 +89,8 @@ _BAND_LEVEL = 1e-3
 #: Relative floor of the pole-relocation weight (outside the loop's band).
 VF_FLOOR = 1e-3
 #: The Lawson phase of each pole relocation stops after this many steps without a gain
-#: (:func:`.relocate.relocate_poles`' ``patience``): on Example 1 (orders 4-10, y and u)
+#: (``patience`` of :func:`fracapprox.approx._relocate.relocate_poles`): on Example 1
+#: (orders 4-10, y and u)
 #: every relocation's best poles came within its first 8 Lawson steps, and the steps
 #: after them (up to 40) only wandered, chaotically, without ever winning; stopping
 #: halves the relocation's cost and gives the same poles.
