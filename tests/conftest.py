@@ -42,6 +42,7 @@ COSTLIEST_FIRST = (
     "test_timeresp.py",  # 16
     "test_readme.py",  # 14
     "test_sweep.py",  # 14
+    "test_octave.py",  # 13 with GNU Octave installed (its runs included), 7 without
     "test_closedloop.py",  # 11
     "test_compare.py",  # 11
 )
