@@ -23,6 +23,8 @@ LAYERS = ["exceptions", "_version", "_shared", "exact", "responses", "approx", "
 #: polish from its problem and kept trimming the loop weight): a module over this many lines
 #: is flagged as a likely sign of two concepts in one file.
 MAX_LINES = 800
+#: Modules above every layer, with the package itself (which may import anything).
+TOP = ("_compat", "__main__")
 
 
 def _modules() -> dict[str, Path]:
@@ -62,15 +64,15 @@ def _imports(name: str, path: Path) -> set[str]:
 
 def _layer(module: str) -> int | None:
     parts = module.split(".")
-    if len(parts) < 2 or parts[1] == "_compat":
-        return None  # the package itself and the 0.1.0 aliases sit on top
+    if len(parts) < 2 or parts[1] in TOP:
+        return None  # the package itself, python -m fracapprox and the 0.1.0 aliases: on top
     return LAYERS.index(parts[1])
 
 
 def test_every_module_is_in_a_layer():
     for name in _modules():
         parts = name.split(".")
-        if len(parts) > 1 and parts[1] != "_compat":
+        if len(parts) > 1 and parts[1] not in TOP:
             assert parts[1] in LAYERS, f"{name} is in no layer of {LAYERS}"
 
 
@@ -191,7 +193,8 @@ def test_argument_checks_live_in_one_place():
 
 
 def test_no_module_is_named_like_a_public_function():
-    public_callables = {n for n, x in vars(fa).items() if not n.startswith("_")
+    public = {n: getattr(fa, n) for n in fa.__all__}  # imported on first use: resolve them
+    public_callables = {n for n, x in public.items() if not n.startswith("_")
                         and callable(x) and not isinstance(x, type)}
     clash = {n for n in _modules() if n.rsplit(".", 1)[-1] in public_callables}
     assert not clash, f"modules named like public functions: {clash}"

@@ -14,13 +14,6 @@ import argparse
 import warnings
 from pathlib import Path
 
-import numpy as np
-
-from ..exact._cancellation import nmp_zeros, partial_cancel
-from ..exact._controllers import pid
-from ..realize._files import load
-from ..validation._comparison import compare
-from ..validation._order import choose_order
 from ._common import paper_loop, parse_plant, pyplot, time_grid
 
 __all__ = ["add_parser", "run", "PAPER_LOOPS", "TARGET_MISMATCH"]
@@ -54,6 +47,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def _loop(args):
+    from ..exact._cancellation import partial_cancel
+    from ..exact._controllers import pid
+
     if args.plant and args.example:
         raise ValueError("compare: give one of --example {1,2} or --plant NUM... / DEN..., "
                          "not both")
@@ -89,6 +85,8 @@ def _c2_text(kp: float, ki: float, kd: float) -> str:
 
 
 def _check_target(a, C1, path: str) -> None:
+    import numpy as np
+
     band = getattr(a, "band", None)
     if band is None:
         return
@@ -107,6 +105,11 @@ def _check_target(a, C1, path: str) -> None:
 
 
 def run(args) -> int:
+    from ..exact._cancellation import nmp_zeros
+    from ..realize._files import load
+    from ..validation._comparison import compare
+    from ..validation._order import choose_order
+
     G, C1, C2, v, (kp, ki, kd), t_end, what = _loop(args)
     dt = args.dt if args.dt is not None else t_end / 4000
     t = time_grid(t_end, dt)

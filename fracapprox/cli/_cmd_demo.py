@@ -16,17 +16,6 @@ import argparse
 import warnings
 from pathlib import Path
 
-import numpy as np
-
-from ..approx import approximate
-from ..loopfit import fit_in_loop
-from ..realize._ccode import export_c
-from ..realize._files import load, save
-from ..realize._sampling import discretize
-from ..responses._loop import closed_loop
-from ..validation._comparison import compare, comparison_step_info
-from ..validation._order import loop_band
-from ..validation._plots import bode_plot
 from ._common import paper_loop, progress, pyplot, time_grid
 
 __all__ = ["add_parser", "run", "DEMO_ORDERS", "DEMO_TOL", "DEMO_DT"]
@@ -75,6 +64,8 @@ def _table(rows, exact_info, band_columns: bool) -> str:
 
 
 def _bode(C1, approxs, band, path: Path):
+    from ..validation._plots import bode_plot
+
     plt = pyplot()
     fig = bode_plot(C1, *approxs, band=band)
     fig.axes[0].set_ylabel("|C1| (dB)")
@@ -84,6 +75,17 @@ def _bode(C1, approxs, band, path: Path):
 
 
 def run(args) -> int:
+    import numpy as np
+
+    from ..approx import approximate
+    from ..loopfit import fit_in_loop
+    from ..realize._ccode import export_c
+    from ..realize._files import load, save
+    from ..realize._sampling import discretize
+    from ..responses._loop import closed_loop
+    from ..validation._comparison import compare, comparison_step_info
+    from ..validation._order import loop_band
+
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     G, C1, C2 = paper_loop(1, 20)

@@ -21,9 +21,6 @@ from fractions import Fraction
 from pathlib import Path
 
 from .._version import __version__
-from ..tuning._evaluator import paper_design
-from ..tuning._perturbation import robustness
-from ..tuning._search import design
 from ._common import parse_plant
 
 __all__ = ["add_parser", "run"]
@@ -103,6 +100,10 @@ def _write(d, path: str) -> Path:
 
 def run(args) -> int:
     """Run ``fracapprox design`` from parsed arguments; returns the exit code."""
+    from ..tuning._evaluator import paper_design
+    from ..tuning._perturbation import robustness
+    from ..tuning._search import design
+
     if (args.example is None) == (args.plant is None):
         raise ValueError("design: give exactly one of --example {1,2} or --plant NUM... / DEN...")
     if args.plant is not None:

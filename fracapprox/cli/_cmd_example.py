@@ -5,12 +5,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
-from ..exact import plants
-from ..exact._cancellation import partial_cancel
-from ..exact._controllers import pid
-from ..responses._loop import closed_loop
 from ._common import pyplot, tqdm_iter
 
 __all__ = ["add_parser", "run", "FIGS"]
@@ -34,6 +28,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
+    import numpy as np
+
+    from ..exact import plants
+    from ..exact._cancellation import partial_cancel
+    from ..exact._controllers import pid
+    from ..responses._loop import closed_loop
+
     G = plants.example1() if args.number == 1 else plants.example2()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

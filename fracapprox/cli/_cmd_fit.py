@@ -6,13 +6,6 @@ import argparse
 import warnings
 from pathlib import Path
 
-import numpy as np
-
-from ..approx import approximate
-from ..exact._cancellation import nmp_zeros
-from ..realize._ccode import export_c
-from ..realize._files import save
-from ..realize._sampling import discretize
 from ._common import canceller_from_args
 
 __all__ = ["add_parser", "run"]
@@ -40,6 +33,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
+    import numpy as np
+
+    from ..approx import approximate
+    from ..exact._cancellation import nmp_zeros
+    from ..realize._ccode import export_c
+    from ..realize._files import save
+    from ..realize._sampling import discretize
+
     suffix = Path(args.out).suffix.lower()
     if suffix not in (".json", ".mat", ".h"):
         raise ValueError(f"--out: the file name must end in .json, .mat or .h, got {args.out!r}")

@@ -1,18 +1,14 @@
 """Shared pieces of the command line: the parser class, plant and loop parsing, grids, plots.
 
 No command module imports another; they all import from here.
+
+Building the parser imports no numerical layer (``fracapprox --version`` and
+``--help`` answer at once): the numerical imports are in the functions that use them.
 """
 
 from __future__ import annotations
 
 import argparse
-
-import numpy as np
-
-from ..exact import plants
-from ..exact._cancellation import canceller, partial_cancel
-from ..exact._controllers import pid
-from ..exact._fractf import FracTF
 
 __all__ = ["Parser", "pyplot", "progress", "cli_message", "tqdm_iter", "paper_loop", "time_grid",
            "parse_plant", "canceller_from_args"]
@@ -80,6 +76,10 @@ def tqdm_iter(items, desc, quiet):
 
 
 def paper_loop(example: int, v):
+    from ..exact import plants
+    from ..exact._cancellation import partial_cancel
+    from ..exact._controllers import pid
+
     if example == 1:
         G = plants.example1()
         C2 = pid(0.1, kd=0.5)
@@ -90,7 +90,9 @@ def paper_loop(example: int, v):
     return G, C1, C2
 
 
-def time_grid(t_end: float, dt: float) -> np.ndarray:
+def time_grid(t_end: float, dt: float):
+    import numpy as np
+
     if not (np.isfinite(t_end) and t_end > 0):
         raise ValueError(f"--t-end must be > 0, got {t_end}")
     if not (np.isfinite(dt) and 0 < dt < t_end):
@@ -100,6 +102,8 @@ def time_grid(t_end: float, dt: float) -> np.ndarray:
 
 
 def parse_plant(tokens):
+    from ..exact._fractf import FracTF
+
     if "/" not in tokens:
         raise ValueError("--plant: give numerator and denominator coefficients separated by "
                          "'/', e.g. --plant -4.906 -0.5884 335.17 / 1 0.55437 139.6 27.91 0")
@@ -115,6 +119,8 @@ def parse_plant(tokens):
 
 
 def canceller_from_args(args):
+    from ..exact._cancellation import canceller, partial_cancel
+
     if args.plant:
         G = parse_plant(args.plant)
         v = args.v if len(args.v) > 1 else args.v[0]
