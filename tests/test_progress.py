@@ -37,13 +37,16 @@ def test_sweep_true_prints_plain_lines_in_a_log(capsys):
     assert err == ["sweep: 1/2 (50%)", "sweep: 2/2 (100%)"]
 
 
-def test_design_progress_covers_the_whole_run():
+def test_design_progress_covers_the_whole_run_with_a_fixed_total():
     seen = []
     G = fa.plants.example1()
     d = fa.design(G, v_values=(10, 20), maxfev=2, polish_maxfev=2, progress=seen.append)
     assert d is not None
     done = [x["done"] for x in seen]
     assert done == sorted(done) and seen[-1]["done"] == seen[-1]["total"]
+    # the total is known from the start: it never jumps mid-run (it grew by the fine
+    # stage's budget once the coarse search ended, 602 -> 665 at the defaults)
+    assert {x["total"] for x in seen} == {seen[0]["total"]}
     assert seen[-1]["stage"] == "done"
     stages = [x["stage"] for x in seen]
     assert stages[0] == "start" and "polish" in stages and stages.count("screening v") == 2
@@ -57,3 +60,11 @@ def test_choose_order_progress_callable_gets_rows():
     r = fa.choose_order(G, fa.pid(0.1, kd=0.5), C1, t, 1e-2, orders=(4, 6), progress=rows.append)
     assert rows[0]["stage"] == "exact loop"
     assert [x["order"] for x in rows[1:]] == [row["order"] for row in r.table]
+
+
+def test_reporter_finish_ends_the_bar_with_the_reason():
+    log = io.StringIO()
+    with Reporter(True, 5, "job", stream=log) as rep:
+        rep.update(1, stage="a")
+        rep.finish("b met the goal: c..e not needed")
+    assert log.getvalue().splitlines()[-1] == "job: 5/5 (100%) b met the goal: c..e not needed"

@@ -14,7 +14,13 @@
 ``done`` and ``total`` count the same units for the whole run (objective
 evaluations for :func:`fracapprox.design`, items for :func:`fracapprox.sweep`
 and :func:`fracapprox.robustness`, orders for :func:`fracapprox.choose_order`),
-so 100 % is reached when the function returns, not before.
+so 100 % is reached when the function returns, not before. The total is fixed
+when the run starts (a bar whose total grows mid-run reads as a run that went
+backwards): work whose amount is only found during the run (``design``'s
+dissimilar-degree moves) is reported as a stage without units
+(``update(0, stage=...)``), and a run that stops early (``choose_order`` once an
+order meets ``tol``) reports the units it skips with the reason
+(:meth:`Reporter.finish`).
 """
 
 from __future__ import annotations
@@ -58,12 +64,9 @@ class Reporter:
         """Whether anything is shown or called (a bar, plain lines or a callable)."""
         return self.bar is not None or self.plain or self.callback is not None
 
-    def add_total(self, n: int) -> None:
-        """Grow the total (work discovered during the run)."""
-        self.total += int(n)
-        if self.bar is not None:
-            self.bar.total = self.total
-            self.bar.refresh()
+    def finish(self, reason: str, **info) -> None:
+        """Skip the units left (the run stops early) and say why: the bar ends at its total."""
+        self.update(self.total - self.done, stage=reason, **info)
 
     def update(self, n: int = 1, **info) -> None:
         """``n`` more units done; ``info`` goes to the callable (and the plain line's tail)."""

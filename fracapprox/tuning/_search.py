@@ -161,8 +161,10 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     executor : concurrent.futures.Executor, optional
         Runs the screening of ``v_values`` in parallel (:func:`fracapprox.sweep`).
     progress : bool, callable or None
-        Progress of the whole run in objective evaluations (start, screening,
-        dissimilar search, polish, fine stage; :mod:`fracapprox._shared.progress`):
+        Progress of the whole run in objective evaluation budgets (start, screening,
+        polish, fine stage; :mod:`fracapprox._shared.progress`), with a total fixed from
+        the start; the dissimilar-degree moves, whose number the search finds, are
+        reported as stages (``"dissimilar move k: v=(...)"``) that add no units.
         ``True`` a bar on a terminal, plain lines in a log; a callable gets
         ``{"desc", "done", "total", "stage"}``; ``False`` nothing. Default (``None``):
         shown when ``sys.stderr`` is a terminal.
@@ -202,8 +204,12 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     if progress is None:
         progress = _on_terminal()
     check_progress(progress)
-    rep = Reporter(progress, 2 + (maxfev if vfix else len(vals) * maxfev) + polish_maxfev,
-                   "design")
+    # every stage's budget is known here, so the total is fixed from the start: the
+    # dissimilar-degree moves (their number depends on the search) are reported as stages
+    fine_budget = min(FINE_POLISH_MAXFEV, polish_maxfev if vfix is None
+                      else maxfev + polish_maxfev)
+    rep = Reporter(progress, 2 + (maxfev if vfix else len(vals) * maxfev) + polish_maxfev
+                   + fine_budget + PROMOTE, "design")
     v0 = vfix or ((paper[0],) * len(zeros) if paper else (vals[len(vals) // 2],) * len(zeros))
 
     ev = _Evaluator(H, zeros, controller, objective, cons, hz, max_degree, None)
@@ -218,9 +224,6 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
         rep.update(1, stage="start")
         cev = _search(ev.coarse(), vfix, vals, zeros, st, maxfev, polish_maxfev, executor,
                       rep, dissimilar)
-        fine_budget = min(FINE_POLISH_MAXFEV, polish_maxfev if vfix is None
-                          else maxfev + polish_maxfev)
-        rep.add_total(fine_budget + PROMOTE)
         _refine(ev, cev, st, fine_budget)
         rep.update(fine_budget + PROMOTE, stage="fine grid")
         out = _finish(ev, H, zeros, controller, objective, cons, screened=cev.history)
@@ -257,7 +260,7 @@ def _search(ev, vfix, vals, zeros, st, maxfev, polish_maxfev, executor, rep, dis
     best = ev.best()
     # 2. dissimilar degrees: coordinate search from the best uniform tuple
     if dissimilar and len(zeros) > 1:
-        improved = True
+        improved, moves = True, 0
         while improved:
             improved = False
             for i in range(len(zeros)):
@@ -268,9 +271,9 @@ def _search(ev, vfix, vals, zeros, st, maxfev, polish_maxfev, executor, rep, dis
                     vt = best.v[:i] + (vi,) + best.v[i + 1:]
                     if any(c.v == vt for c in ev.history):
                         continue
-                    rep.add_total(maxfev)
+                    moves += 1
+                    rep.update(0, stage=f"dissimilar move {moves}: v={vt}")
                     cand = ev.optimise(vt, [best.params] + _seeds(st), maxfev)
-                    rep.update(maxfev, stage=f"v={vt}")
                     if _rank(cand) < _rank(best):
                         best, improved = cand, True
     # 3. polish
