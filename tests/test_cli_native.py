@@ -123,3 +123,17 @@ def test_library_advice_in_cli_terms():
                       "start={'kp': 1.0, 'kd': 0.1}")
     assert msg == ("--start: give starting controller parameters for this plant, e.g. "
                    "--start KP KD")
+
+
+def test_compare_says_why_an_order_was_not_simulated_and_its_progress_ends(capsys):
+    # choose_order simulates only the order whose certified bounds meet tol: the rows
+    # before it printed "max|dy| nan, max|du| nan", and the progress stopped at 2/28 (7%)
+    rc = main(["compare", "--example", "1", "--dt", "0.05", "--tol", "1e-2"])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    rows = [ln for ln in cap.out.splitlines() if ln.startswith("  order")]
+    assert len(rows) >= 2 and "nan" not in cap.out
+    assert "not simulated: certified bound on |dy|" in rows[0] and "> tol 0.01" in rows[0]
+    assert "max|dy|" in rows[-1]
+    last = [ln for ln in cap.err.splitlines() if ln.startswith("choose_order:")][-1]
+    assert last.startswith("choose_order: 28/28 (100%)") and "not needed" in last

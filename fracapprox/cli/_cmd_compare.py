@@ -104,6 +104,19 @@ def _check_target(a, C1, path: str) -> None:
             UserWarning, stacklevel=2)
 
 
+def _row_text(row: dict) -> str:
+    """A choose_order row: its simulated errors, or why it was not simulated (no bare nan)."""
+    import math
+
+    bound = (f", bound on |dy| {row['bound_y']:.2e}"
+             if math.isfinite(row.get("bound_y", math.nan)) else "")
+    db = f", {row['max_db']:.2e} dB" if math.isfinite(row["max_db"]) else ""
+    if math.isfinite(row["err_y"]) and math.isfinite(row["err_u"]):
+        return f"max|dy| {row['err_y']:.2e}, max|du| {row['err_u']:.2e}{db}{bound}"
+    db = f" (band error {row['max_db']:.2e} dB)" if math.isfinite(row["max_db"]) else ""
+    return f"{row.get('note', 'not simulated')}{db}"
+
+
 def run(args) -> int:
     from ..exact._cancellation import nmp_zeros
     from ..realize._files import load
@@ -129,9 +142,7 @@ def run(args) -> int:
         print(f"choose_order: band [{r.band[0]:.3g}, {r.band[1]:.3g}] rad/s, tol {args.tol:g}, "
               f"met {r.met}")
         for row in r.table:
-            bound = f", bound on |dy| {row['bound_y']:.2e}" if "bound_y" in row else ""
-            print(f"  order {row['order']:>3}: max|dy| {row['err_y']:.2e}, "
-                  f"max|du| {row['err_u']:.2e}, {row['max_db']:.2e} dB{bound}")
+            print(f"  order {row['order']:>3}: {_row_text(row)}")
     print(f"order {c.order}: max|dy| = {c.max_abs_error['y']:.3e}, max|du| (t >= "
           f"{c.u_t_min:g} s) = {c.max_abs_error['u']:.3e}, approximated loop stable "
           f"{c.stable['approx']}")

@@ -80,7 +80,10 @@ class OrderChoice:
     table : list of dict
         One row per order tried: ``order``, ``bound_y`` and ``bound_u`` (certified,
         ``objective="bound"``), ``err_y``, ``err_u`` (simulated), ``max_db``,
-        ``max_deg``, ``stable``, ``fit_time_s``.
+        ``max_deg``, ``stable``, ``fit_time_s``, and ``note`` on a row that was not
+        simulated (``err_y`` and ``err_u`` nan or inf), saying why: the fit failed
+        (its error message), the fit is unstable, or its certified bound is above
+        ``tol`` (only an order whose bounds meet ``tol`` is simulated).
     band : (wb, wh)
         The band used (automatic or given).
     met : bool
@@ -141,7 +144,9 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
         Progress over the orders (:mod:`fracapprox._shared.progress`):
         ``True`` a bar on a terminal, plain lines in a log; a callable is
         called with each table row as it is computed (plus ``desc``, ``done``,
-        ``total``).
+        ``total`` and ``stage``). The total is one step for the exact loop and one
+        per order; the order that meets ``tol`` takes the bar to its total, its
+        ``stage`` naming the orders not needed.
     objective : {"bound", "simulation"}
         How an order is judged (above).
     outputs : tuple of {"y", "u"}
@@ -212,9 +217,9 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
         if not a.is_stable:
             row = {"order": n, "err_y": float("inf"), "err_u": float("inf"),
                    "max_db": float("nan"), "max_deg": float("nan"), "stable": False,
-                   "fit_time_s": fit_time}
+                   "fit_time_s": fit_time, "note": "not simulated: the fit is unstable"}
             table.append(row)
-            rep.update(1, **row)
+            _report(rep, row, orders, False, tol)
             continue
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UnstableFitWarning)  # recorded as stable=False
@@ -225,7 +230,7 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
                "max_deg": float(err.max_deg) if err is not None else float("nan"),
                "stable": c.stable["approx"], "fit_time_s": fit_time}
         table.append(row)
-        rep.update(1, **row)
+        _report(rep, row, orders, row["err_y"] <= tol, tol)
         if best is None or row["err_y"] < best[2]["err_y"]:
             best = (a, c, row)
         if row["err_y"] <= tol:
@@ -247,6 +252,26 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
 #: fit_in_loop's options that choose_order(objective="bound") passes on (it sets the others).
 _BOUND_FIT_OPTIONS = ("target", "polish", "norm", "widen", "vf_iterations",
                       "lawson_iterations", "polish_iterations")
+
+
+def _report(rep, row: dict, orders, met: bool, tol: float) -> None:
+    """One order's progress step; the order that meets ``tol`` ends the bar at its total."""
+    rest = [n for n in orders if n > row["order"]]
+    if met and rest:
+        rep.finish(f"order {row['order']} meets tol {tol:g}: orders {rest[0]}..{rest[-1]} "
+                   f"not needed", **row)
+    else:
+        rep.update(1, **{"stage": f"order {row['order']}", **row})
+
+
+def _unsimulated(row: dict, outputs, tol: float) -> str:
+    """Why a row of ``objective="bound"`` was not simulated: its certified bounds."""
+    over = [(o, row[f"bound_{o}"]) for o in outputs
+            if not (np.isfinite(row[f"bound_{o}"]) and row[f"bound_{o}"] <= tol)]
+    if any(not np.isfinite(b) for _, b in over):
+        return "not simulated: no finite certified bound (the approximated loop is unstable)"
+    return "not simulated: " + ", ".join(
+        f"certified bound on |d{o}| {b:.2e} > tol {tol:g}" for o, b in over)
 
 
 def _worst(row: dict, outputs, kind: str) -> float:
@@ -290,9 +315,10 @@ def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, o
             row = {"order": n, "bound_y": float("inf"), "bound_u": float("inf"),
                    "err_y": float("nan"), "err_u": float("nan"), "max_db": float("nan"),
                    "max_deg": float("nan"), "stable": False,
-                   "fit_time_s": time.perf_counter() - t0, "note": str(exc)}
+                   "fit_time_s": time.perf_counter() - t0,
+                   "note": f"not simulated: the fit failed ({exc})"}
             table.append(row)
-            rep.update(1, **row)
+            _report(rep, row, orders, False, tol)
             continue
         fit_time = time.perf_counter() - t0
         with warnings.catch_warnings():
@@ -312,12 +338,14 @@ def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, o
                 warnings.simplefilter("ignore", UnstableFitWarning)
                 c = compare(G, C2, C1, a, t, form=form, u_t_min=u_t_min)
             row["err_y"], row["err_u"] = c.max_abs_error["y"], c.max_abs_error["u"]
-            rep.update(1, **row)
-            if _worst(row, outputs, "err") <= tol:
+            met = _worst(row, outputs, "err") <= tol
+            _report(rep, row, orders, met, tol)
+            if met:
                 rep.close()
                 return OrderChoice(a.order, a, c, table, tuple(a.band), True, float(tol))
             continue  # pragma: no cover - the bound is certified; kept as a safeguard
-        rep.update(1, **row)
+        row["note"] = _unsimulated(row, outputs, tol)
+        _report(rep, row, orders, False, tol)
     rep.close()
     if best is None:
         raise ValueError("choose_order: no stable minimum-phase loop-weighted fit among the "
@@ -326,6 +354,7 @@ def _choose_by_bound(G, C2, C1, t, tol, band, orders, u_t_min, form, progress, o
         warnings.simplefilter("ignore", UnstableFitWarning)
         c = compare(G, C2, C1, best[0], t, form=form, u_t_min=u_t_min)
     best[2]["err_y"], best[2]["err_u"] = c.max_abs_error["y"], c.max_abs_error["u"]
+    best[2].pop("note", None)  # simulated now
     warnings.warn(
         f"choose_order: no order in {orders[0]}..{orders[-1]} has certified bounds "
         f"({', '.join(outputs)}) <= tol = {tol:g}; returning the best (order "
