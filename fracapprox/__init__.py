@@ -72,6 +72,7 @@ _LAZY = (
     (".validation._step_bound", ("step_error_bound",)),
     (".exact._frequency_data", ("frd",)),
     (".validation._plots", ("bode_plot",)),
+    (".realize._discrete_error", ("DiscretizationError", "PrecisionError")),
 )
 #: public name -> its module.
 _WHERE = {name: mod for mod, names in _LAZY for name in names}
