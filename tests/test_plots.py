@@ -83,3 +83,30 @@ def test_bode_plot_single_system_and_bad_input(c1):
         fa.bode_plot()
     with pytest.raises(ValueError, match="band"):
         fa.bode_plot(c1, band=(10, 1))
+
+
+def _legend(fig):
+    return [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+
+
+def test_bode_plot_labels_two_fits_of_one_order_apart(c1):
+    """Two fits of the same order and method were both labelled "order 6 (...)"; the defaults
+    are now distinct, and label= (python-control's bode_plot keyword) sets them."""
+    a = fa.approximate(c1, order=6, band=(1e-2, 1e2))
+    b = fa.approximate(c1, order=6, band=(1e-1, 1e1))
+    fig = fa.bode_plot(c1, a, b, omega=np.geomspace(1e-2, 1e2, 100))
+    names = _legend(fig)
+    assert len(set(names)) == 3 and names[0] == "exact"
+    assert names[1].startswith(f"order 6 ({a.method})") and names[1] != names[2]
+    assert fig.axes[2].get_lines()[0].get_label() == names[1]  # the error panel agrees
+    plt.close(fig)
+    fig = fa.bode_plot(c1, a, b, omega=np.geomspace(1e-2, 1e2, 100),
+                       label=["C1", "wide band", "narrow band"])
+    assert _legend(fig) == ["C1", "wide band", "narrow band"]
+    assert "wide band" in fig.axes[2].get_ylabel() or "C1" in fig.axes[2].get_ylabel()
+    plt.close(fig)
+    fig = fa.bode_plot(c1, label="C1")  # one system: one string, as control.bode_plot
+    assert _legend(fig) == ["C1"]
+    plt.close(fig)
+    with pytest.raises(ValueError, match="one string per system"):
+        fa.bode_plot(c1, a, label=["only one"])

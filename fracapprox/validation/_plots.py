@@ -31,6 +31,21 @@ def _label(H, k: int) -> str:
     return str(name) if name else f"system {k + 1}"
 
 
+def _labels(systems, label) -> list[str]:
+    """One label per system: ``label`` (python-control's ``label=``: a string for one
+    system, a list of strings for several) or the defaults of :func:`_label`, made distinct
+    by the position of the system (``order 6 (loop) #2``, ``order 6 (loop) #3``) when two
+    defaults coincide."""
+    if label is not None:
+        names = [label] if isinstance(label, str) else list(label)
+        if len(names) != len(systems) or not all(isinstance(x, str) for x in names):
+            raise ValueError(f"label: give one string per system ({len(systems)}), "
+                             f"got {label!r}")
+        return names
+    names = [_label(H, k) for k, H in enumerate(systems)]
+    return [f"{x} #{k + 1}" if names.count(x) > 1 else x for k, x in enumerate(names)]
+
+
 def _band(systems, band) -> tuple[float, float] | None:
     if band is not None:
         try:
@@ -46,7 +61,7 @@ def _band(systems, band) -> tuple[float, float] | None:
     return min(b[0] for b in bands), max(b[1] for b in bands)
 
 
-def bode_plot(*systems, omega=None, band=None):
+def bode_plot(*systems, omega=None, band=None, label=None):
     """Bode plot of exact and approximated systems, with their relative error and the fit band.
 
     Parameters
@@ -61,12 +76,36 @@ def bode_plot(*systems, omega=None, band=None):
     band : (float, float), optional
         Band to shade (rad/s). Default: the band of the Approximations given
         (their union), none without them.
+    label : str or list of str, optional
+        Legend labels, one per system (python-control's ``label=`` of
+        ``control.bode_plot``). Default: ``"exact"`` for a ``FracTF``,
+        ``"order n (method)"`` for an Approximation, the ``name`` of a python-control
+        system, ``"system k"`` otherwise; two defaults that coincide (two fits of the
+        same order and method) get the position of the system appended (``"order 6
+        (loop) #2"``, ``"order 6 (loop) #3"``).
 
     Returns
     -------
     matplotlib.figure.Figure
         Three axes: magnitude (dB) and phase (deg) from ``control.bode_plot``,
         and ``|H / H_ref - 1|`` (log scale; only with two systems or more).
+
+    Raises
+    ------
+    ValueError
+        ``label`` is not one string per system.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import fracapprox as fa
+    >>> G = fa.plants.example1()
+    >>> C1 = fa.partial_cancel(G, 20)[0]
+    >>> a = fa.approximate(C1, order=6, band=(1e-2, 1e2))
+    >>> fig = fa.bode_plot(C1, a, label=["C1", "6 states"])
+    >>> [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    ['C1', '6 states']
     """
     if not systems:
         raise TypeError("bode_plot: pass at least one system, e.g. bode_plot(C1, approx)")
@@ -76,7 +115,8 @@ def bode_plot(*systems, omega=None, band=None):
     if omega is None:
         lo, hi = (shade[0] / 10, shade[1] * 10) if shade else (1e-3, 1e3)
         omega = np.geomspace(lo, hi, BODE_POINTS)
-    data = [frd(H, omega, name=_label(H, k)) for k, H in enumerate(systems)]
+    names = _labels(systems, label)
+    data = [frd(H, omega, name=name) for H, name in zip(systems, names)]
     w = data[0].omega
     ref = next((k for k, H in enumerate(systems) if isinstance(H, FracTF)), 0)
     with_err = len(systems) > 1
