@@ -39,7 +39,7 @@ def _integer_rows(rng):
     for i in range(N_INTEGER):
         T, t, y_ref = integer_case(rng)
         r = fa.step(T, t)
-        err = np.abs(r.y - y_ref)
+        err = np.abs(r.outputs - y_ref)
         for tt, e, est in zip(t, err, r.error_estimate):
             rows.append({"kind": "integer", "case": i, "k": 1.0, "t": tt, "error": e,
                          "estimate": est})

@@ -53,7 +53,7 @@ def main() -> None:
     ramp = lambda x: talbot(lambda s: 1 / (s**2 * (mp.sqrt(s) + 1)), x)  # noqa: E731
     for k in (5, 20, 40, 80):
         ref = (ramp(t[k]) - ramp(t[k] - 2.0)) / 2.0
-        rows.append({"case": "ramp-then-hold", "t": t[k], "error": abs(r.y[k] - ref),
+        rows.append({"case": "ramp-then-hold", "t": t[k], "error": abs(r.outputs[k] - ref),
                      "estimate": r.error_estimate[k]})
     # hold error of sin t
     tk = np.array([1.0, 5.0, 10.0])
@@ -63,7 +63,7 @@ def main() -> None:
         rr = fa.forced_response(HALF, tt, np.sin(tt))
         k = np.searchsorted(tt, tk - dt / 2)
         rows.append({"case": "sin t hold error", "dt": dt,
-                     "error": float(np.max(np.abs(rr.y[k] - ref))),
+                     "error": float(np.max(np.abs(rr.outputs[k] - ref))),
                      "estimate": float(np.max(rr.error_estimate)),
                      "bound dt^2/8": dt * dt / 8})
     # cost

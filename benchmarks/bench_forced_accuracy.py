@@ -64,7 +64,7 @@ def main() -> None:
         r = fa.forced_response(_tf(num, den), t, u)
         idx = list(np.unique(np.linspace(1, t.size - 1, 8).astype(int)))
         ref = np.array(foh_response(num, den, t, u, idx))
-        true = np.abs(r.y[idx] - ref)
+        true = np.abs(r.outputs[idx] - ref)
         ratio = float(np.min(r.error_estimate[idx] / np.maximum(true, 1e-300)))
         rows.append({"system": s, "input": i, "method": r.method, "max_true": float(true.max()),
                      "max_estimate": float(r.error_estimate[idx].max()),

@@ -120,7 +120,7 @@ def main() -> list[dict]:
         scale = float(np.max(np.abs(ref)))
         for method in ("contour", "dehoog", "talbot"):
             r = invert_fractf(F, ts, method=method)
-            err = np.abs(r.y - ref) / scale
+            err = np.abs(r.outputs - ref) / scale
             dense = np.linspace(ts[0], ts[-1], 4000)
             secs = time_call(lambda m=method, F=F, d=dense: invert_fractf(F, d, method=m))
             evals = count_evaluations(F, fa.stability(T).poles, dense, method)
@@ -132,7 +132,7 @@ def main() -> list[dict]:
                 if method == "contour" else float("nan"),
                 # smallest (estimate / actual error) over the times: >= 1 means it bounds it
                 "estimate_over_error_min": float(np.min(r.error_estimate / np.maximum(
-                    np.abs(r.y - ref), 1e-300))) if method == "contour" else float("nan"),
+                    np.abs(r.outputs - ref), 1e-300))) if method == "contour" else float("nan"),
                 "evals_per_point": evals, "us_per_point": 1e6 * secs / dense.size,
             })
         if mpinfo is not None:

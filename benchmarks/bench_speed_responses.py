@@ -61,7 +61,7 @@ def main() -> None:
         r_old = fa.step(loop.T, t[::20])  # per-time contours (0.1.0), 200 points suffice
     finally:
         contours.BLOCK_RATIO = ratio
-    diff = float(np.max(np.abs(r.y[::20] - r_old.y)))
+    diff = float(np.max(np.abs(r.outputs[::20] - r_old.outputs)))
 
     times = {"python-control step_response (16 states)": [], "fa.step": [],
              "fa.closed_loop(...).step (y and u)": []}

@@ -55,7 +55,7 @@ def _peak_late(d):
     """max |u(t)| over t >= LATE_T (exact response on the design's grid): the effort after the
     initial 1/t^(1/v) spike, which a peak at the window edge t = 0.01 s does not describe."""
     t, _ = time_grid(d.horizon, integer_order=d.loop().is_integer_order)
-    return fa.peak_effort(t, d.loop().step(t).u, t_min=LATE_T)[0]
+    return fa.peak_effort(t, d.loop().step(t).outputs["u"], t_min=LATE_T)[0]
 
 
 def _md_design(rows):

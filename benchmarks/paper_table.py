@@ -2,7 +2,8 @@
 
 Prints, for every loop of the paper and the same loops without the canceller
 (v = 1), the stability verdict, and for stable loops the undershoot,
-overshoot, 2% settling time (fractions of the final value 1) and the peak
+overshoot (percent of the final value 1), 2% settling and 10-90 % rise times
+(``fa.step_info``: python-control's keys, units and sample times) and the peak
 control effort |u| over t >= 0.01 s, from the exact responses of
 ``fracapprox.closed_loop(G, C2 * C1).step(t)``. Writes
 ``benchmarks/results/paper_table.csv``. Run: ``python benchmarks/paper_table.py``.
@@ -49,13 +50,14 @@ def run_case(example: int, v: int, gains, t_end: float, n: int = 6001) -> dict:
         return row
     t = np.linspace(0.0, t_end, n)
     r = loop.step(t)
-    info = fa.step_info(r.t, r.y, final_value=1.0)
-    peak_u, t_u = fa.peak_effort(r.t, r.u, t_min=0.01)  # the paper table's window; on the grid
-    late_u, _ = fa.peak_effort(r.t, r.u, t_min=1.0)
-    k = int(np.argmin(r.y))
+    info = fa.step_info(r.t, r.outputs["y"], final_value=1.0)
+    # the paper table's window; on the grid
+    peak_u, t_u = fa.peak_effort(r.t, r.outputs["u"], t_min=0.01)
+    late_u, _ = fa.peak_effort(r.t, r.outputs["u"], t_min=1.0)
+    k = int(np.argmin(r.outputs["y"]))
     row.update(
-        undershoot=info["undershoot"], overshoot=info["overshoot"],
-        settling_time=info["settling_time"], rise_time=info["rise_time"],
+        undershoot=info["Undershoot"], overshoot=info["Overshoot"],  # percent
+        settling_time=info["SettlingTime"], rise_time=info["RiseTime"],
         peak_u=peak_u, peak_u_time=t_u, impulse_u=r.impulse_u, peak_u_after_1s=late_u,
         undershoot_time=float(r.t[k]),
         max_error=float(max(np.max(r.error_y), np.max(r.error_u[1:]))),
@@ -75,7 +77,7 @@ def main() -> list[dict]:
         w.writerows(rows)
     print(f"machine: {platform.processor() or platform.machine()}, "
           f"python {platform.python_version()}, numpy {np.__version__}")
-    print("| loop | v | C2 | stable (Matignon margin) | undershoot (at t) | overshoot "
+    print("| loop | v | C2 | stable (Matignon margin) | undershoot % (at t) | overshoot % "
           "| settling 2% (s) | rise 10-90% (s) | peak abs(u), t >= 0.01 s | peak abs(u), t >= 1 s "
           "| est. error |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
@@ -86,8 +88,8 @@ def main() -> list[dict]:
             print(head + f" {r['note']} | | | | | | |")
             continue
         imp = f" (+ {r['impulse_u']:g} delta(t))" if r["impulse_u"] else ""
-        print(head + f" {r['undershoot']:.4f} ({r['undershoot_time']:.3f} s) | "
-              f"{r['overshoot']:.3f} | {r['settling_time']:.2f} | {r['rise_time']:.3f} | "
+        print(head + f" {r['undershoot']:.2f} ({r['undershoot_time']:.3f} s) | "
+              f"{r['overshoot']:.1f} | {r['settling_time']:.2f} | {r['rise_time']:.3f} | "
               f"{r['peak_u']:.3f} at {r['peak_u_time']:.2f} s{imp} | {r['peak_u_after_1s']:.4f} "
               f"| {r['max_error']:.1e} |")
     return rows

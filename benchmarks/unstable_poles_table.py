@@ -96,14 +96,15 @@ def describe(x, v: int, structure: str) -> dict:
         m = fa.margins(L.G * L.C)
     step = L.response(T, r=1.0)
     dist = L.response(T, d=1.0)
-    info = fa.step_info(T, step.y, final_value=1.0)
-    iae = float(np.trapezoid(np.abs(dist.y), T))
+    info = fa.step_info(T, step.outputs["y"], final_value=1.0)
+    iae = float(np.trapezoid(np.abs(dist.outputs["y"]), T))
     return {
         "Ms": peak_s(L), "Mt": float(np.max(np.abs(Lw / (1 + Lw)))),
         "gm_db": m.gm_db, "pm_deg": m.pm_deg, "w_gc": m.w_gc,
-        "CS_100": float(abs(CS(100j))), "overshoot": info["overshoot"],
-        "undershoot": info["undershoot"], "settling": info["settling_time"],
-        "d_peak": float(np.max(np.abs(dist.y))), "d_iae": iae,
+        # fractions of the final value (fa.step_info: python-control's percent)
+        "CS_100": float(abs(CS(100j))), "overshoot": info["Overshoot"] / 100,
+        "undershoot": info["Undershoot"] / 100, "settling": info["SettlingTime"],
+        "d_peak": float(np.max(np.abs(dist.outputs["y"]))), "d_iae": iae,
         "err": float(max(step.error_y.max(), dist.error_y.max())),
     }
 

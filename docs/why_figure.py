@@ -23,10 +23,10 @@ def main() -> None:
     C1, P = fa.partial_cancel(G, 2)
     C2 = fa.pid(0.05, kd=0.05)
     t = np.linspace(0, 60, 6001)
-    y_c = fa.closed_loop(G, C2 * C1).step(t).y
+    y_c = fa.closed_loop(G, C2 * C1).step(t).outputs["y"]
     w_gc = fa.margins(C2 * P).w_gc
     k = 1.0 / abs((C2 * G)(np.array([1j * w_gc]))[0])
-    y_p = fa.closed_loop(G, k * C2).step(t).y
+    y_p = fa.closed_loop(G, k * C2).step(t).outputs["y"]
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.4), gridspec_kw={"width_ratios": [2, 1]})
     for a in ax:
         a.plot(t, y_c, label="with the canceller C1 (v = 2), C2 = 0.05 + 0.05 s")

@@ -61,18 +61,19 @@ def run(example, v, kp, kd, n=N_T):
         return case
     t = np.linspace(0.0, T_END[example], n)
     r = loop.step(t)
-    info = fa.step_info(r.t, r.y, final_value=1.0)
-    peak_u, t_u = fa.peak_effort(r.t, r.u, t_min=0.01)  # the paper's window, as in its table
-    k10 = int(np.argmax(r.y >= 0.1))  # the initial phase: before y first reaches 10 %
-    case.update(t=r.t, y=r.y, u=r.u, info=info, peak_u=peak_u, peak_u_time=t_u,
-                initial_undershoot=max(0.0, -float(r.y[:k10 + 1].min())),
-                t_undershoot=float(r.t[np.argmin(r.y)]),
+    _, y, u = r  # output and control effort (r.outputs["y"], r.outputs["u"])
+    info = fa.step_info(r.t, y, final_value=1.0)  # python-control's keys: Undershoot in %
+    peak_u, t_u = fa.peak_effort(r.t, u, t_min=0.01)  # the paper's window, as in its table
+    k10 = int(np.argmax(y >= 0.1))  # the initial phase: before y first reaches 10 %
+    case.update(t=r.t, y=y, u=u, info=info, peak_u=peak_u, peak_u_time=t_u,
+                initial_undershoot=max(0.0, -100.0 * float(y[:k10 + 1].min())),  # percent
+                t_undershoot=float(r.t[np.argmin(y)]),
                 max_error=float(max(r.error_y.max(), r.error_u[1:].max())))
     return case
 
 
 def show(cases):
-    print(f"{'loop':>6} {'v':>9} {'C2':>12} {'stable':>6} {'undershoot':>10} {'overshoot':>9} "
+    print(f"{'loop':>6} {'v':>9} {'C2':>12} {'stable':>6} {'under. %':>10} {'over. %':>9} "
           f"{'settle 2%':>9} {'rise':>7} {'peak|u|':>8} {'err est':>8}")
     for c in cases:
         head = f"{'Ex. ' + str(c['example']):>6} {str(c['v']):>9} {c['C2']:>12} {str(c['stable']):>6}"
@@ -81,8 +82,8 @@ def show(cases):
             print(head + f"  unstable poles: {poles}")
             continue
         i = c["info"]
-        print(head + f" {i['undershoot']:10.2e} {i['overshoot']:9.3f} {i['settling_time']:9.2f} "
-              f"{i['rise_time']:7.3f} {c['peak_u']:8.3f} {c['max_error']:8.1e}")
+        print(head + f" {i['Undershoot']:10.3f} {i['Overshoot']:9.1f} {i['SettlingTime']:9.2f} "
+              f"{i['RiseTime']:7.3f} {c['peak_u']:8.3f} {c['max_error']:8.1e}")
 """),
 ("md", r"""
 ## Example 1 — Fig. 3: `v = 15, 20, 25`, `C2 = 0.1 + 0.5 s`
@@ -105,28 +106,29 @@ plt.tight_layout()
 plt.show()
 """),
 ("code", r"""
-us3 = [c["info"]["undershoot"] for c in fig3]
-print("undershoot (fraction of the final value):", [f"{u:.4f}" for u in us3])
-print("initial undershoot (before y reaches 10 %):",
-      [f"{c['initial_undershoot']:.4f}" for c in fig3])
+us3 = [c["info"]["Undershoot"] for c in fig3]
+print("undershoot (% of the final value):", [f"{u:.2f}" for u in us3])
+print("initial undershoot (%, before y reaches 10 %):",
+      [f"{c['initial_undershoot']:.2f}" for c in fig3])
 print("time of the minimum of y (s):", [c["t_undershoot"] for c in fig3])
 print("gain crossover (rad/s):", [f"{c['w_gc']:.4f}" for c in fig3])
-print("rise time 10-90 % (s):", [f"{c['info']['rise_time']:.3f}" for c in fig3])
+print("rise time 10-90 % (s):", [f"{c['info']['RiseTime']:.3f}" for c in fig3])
 
 # Claim: "the step response does not exhibit a sensible initial undershoot".
 # Measured: 1.1 % (v = 15), 0.85 % (v = 20), 0.68 % (v = 25): the whole undershoot is the
-# initial dip (minimum at t = 0.15 s). "Not sensible" is read as < 1.5 % of the final value.
-SENSIBLE = 0.015
+# initial dip (minimum at t = 0.15 s). "Not sensible" is read as < 1.5 % of the final value
+# (fa.step_info's Undershoot is in percent, as control.step_info's).
+SENSIBLE = 1.5
 for c in fig3:
     assert c["stable"] and c["max_error"] < 1e-10  # the caption's error estimate
-    assert c["info"]["undershoot"] < SENSIBLE, c["v"]
+    assert c["info"]["Undershoot"] < SENSIBLE, c["v"]
     assert c["t_undershoot"] < 1.0  # the dip is at the start, y has not yet risen
-    assert c["initial_undershoot"] == c["info"]["undershoot"]  # the only dip is the initial one
+    assert c["initial_undershoot"] == c["info"]["Undershoot"]  # the only dip is the initial one
 # The zero is cancelled more as v grows: the undershoot decreases strictly with v ...
 assert us3[0] > us3[1] > us3[2]
 # ... and "larger values of v decrease the bandwidth of the open-loop system":
 assert fig3[0]["w_gc"] > fig3[1]["w_gc"] > fig3[2]["w_gc"]
-assert fig3[0]["info"]["rise_time"] < fig3[1]["info"]["rise_time"] < fig3[2]["info"]["rise_time"]
+assert fig3[0]["info"]["RiseTime"] < fig3[1]["info"]["RiseTime"] < fig3[2]["info"]["RiseTime"]
 """),
 ("md", r"""
 **Fig. 3.** *Paper:* the step response "does not exhibit a sensible initial undershoot"
@@ -154,13 +156,13 @@ print(f"plain PD {k_plain:.4f} (0.05 + 0.05 s): stable = {plain.stability.stable
 assert plain.stability.stable
 rp = plain.step(fig4["t"])
 print("method for the integer-order plain loop:", rp.method)
-info_plain = fa.step_info(rp.t, rp.y, final_value=1.0)
-print(f"plain PD: undershoot {info_plain['undershoot']:.4f}, rise {info_plain['rise_time']:.2f} s")
+info_plain = fa.step_info(rp, final_value=1.0)
+print(f"plain PD: undershoot {info_plain['Undershoot']:.2f} %, rise {info_plain['RiseTime']:.2f} s")
 
 fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
 for a in ax:
     a.plot(fig4["t"], fig4["y"], label="v = 2 with canceller (exact)")
-    a.plot(rp.t, rp.y, "--", label=f"no canceller, PD x {k_plain:.3f} (same crossover)")
+    a.plot(rp.t, rp.outputs["y"], "--", label=f"no canceller, PD x {k_plain:.3f} (same crossover)")
     a.axhline(0, color="k", lw=0.5)
     a.grid(alpha=0.3)
 ax[0].set(xlabel="t (s)", ylabel="y", title="Fig. 4: v = 2, C2 = 0.05 + 0.05 s")
@@ -171,10 +173,10 @@ plt.show()
 """),
 ("code", r"""
 assert fig4["stable"] and fig4["max_error"] < 1e-8
-assert fig4["info"]["undershoot"] < SENSIBLE
+assert fig4["info"]["Undershoot"] < SENSIBLE
 # the canceller reduces the initial undershoot of a PD loop of the same bandwidth and speed
-assert abs(info_plain["rise_time"] / fig4["info"]["rise_time"] - 1) < 0.1
-assert fig4["info"]["undershoot"] < 0.7 * info_plain["undershoot"]
+assert abs(info_plain["RiseTime"] / fig4["info"]["RiseTime"] - 1) < 0.1
+assert fig4["info"]["Undershoot"] < 0.7 * info_plain["Undershoot"]
 """),
 ("md", r"""
 **Fig. 4.** *Paper:* with `v = 2` "the response is satisfactory and still does not exhibit a
@@ -205,12 +207,12 @@ plt.tight_layout()
 plt.show()
 """),
 ("code", r"""
-settle = [c["info"]["settling_time"] for c in fig5]
-rise = [c["info"]["rise_time"] for c in fig5]
-us5 = [c["info"]["undershoot"] for c in fig5]
+settle = [c["info"]["SettlingTime"] for c in fig5]
+rise = [c["info"]["RiseTime"] for c in fig5]
+us5 = [c["info"]["Undershoot"] for c in fig5]
 peaks = [c["peak_u"] for c in fig5]
 print("settling (s):", np.round(settle, 3), " rise (s):", np.round(rise, 3))
-print("undershoot:", np.round(us5, 4), " peak |u| (t >= 0.01 s):", np.round(peaks, 3))
+print("undershoot (%):", np.round(us5, 2), " peak |u| (t >= 0.01 s):", np.round(peaks, 3))
 for c in fig5 + [dissimilar]:
     assert c["stable"] and c["max_error"] < 1e-8
 # "the closed-loop system becomes faster ... by decreasing the value of v"
@@ -218,10 +220,10 @@ assert settle[0] < settle[1] < settle[2] and rise[0] < rise[1] < rise[2]
 # "... at the cost of increasing undershoots and using a more control effort"
 assert us5[0] > us5[1] > us5[2] and peaks[0] > peaks[1] > peaks[2]
 # "no considerable undershoot ... the small undershoots observed in Fig. 5": below 10 %
-assert max(us5) < 0.10
+assert max(us5) < 10.0  # percent
 # the dissimilar degrees (3, 2, 4) cancel less (smaller degrees): faster, more undershoot
 di = dissimilar["info"]
-assert di["settling_time"] < settle[0] and di["undershoot"] > us5[0]
+assert di["SettlingTime"] < settle[0] and di["Undershoot"] > us5[0]
 assert dissimilar["peak_u"] > peaks[0]
 """),
 ("md", r"""
@@ -377,10 +379,10 @@ if table_md.is_file():
             "yes" if c["stable"] else "no"), key
         if not c["stable"]:
             continue
-        for col, val in [("undershoot", c["info"]["undershoot"]),
-                         ("overshoot", c["info"]["overshoot"]),
-                         ("settling", c["info"]["settling_time"]),
-                         ("rise", c["info"]["rise_time"]), ("peak", c["peak_u"])]:
+        for col, val in [("undershoot", c["info"]["Undershoot"]),
+                         ("overshoot", c["info"]["Overshoot"]),
+                         ("settling", c["info"]["SettlingTime"]),
+                         ("rise", c["info"]["RiseTime"]), ("peak", c["peak_u"])]:
             name = next(k for k in row if k.startswith(col))
             assert close_to_printed(row[name], val), (key, col, row[name], val)
         checked += 1
@@ -408,7 +410,7 @@ def approximated_step(c, order=14):
 
 
 canceller_cases = fig3 + [fig4] + fig5
-print(f"{'v':>4} {'fit deg err':>11} {'max|dy|':>9} {'d undershoot':>12} {'d overshoot':>11} "
+print(f"{'v':>4} {'fit deg err':>11} {'max|dy|':>9} {'d under. %':>12} {'d over. %':>11} "
       f"{'settle ratio':>12} {'rise ratio':>10}   [settling bracket]")
 for c in canceller_cases:
     with warnings.catch_warnings():
@@ -416,20 +418,20 @@ for c in canceller_cases:
         a, ya = approximated_step(c)
     ia = fa.step_info(c["t"], ya, final_value=1.0)
     ie = c["info"]
-    d_us, d_os = abs(ia["undershoot"] - ie["undershoot"]), abs(ia["overshoot"] - ie["overshoot"])
-    r_st = ia["settling_time"] / ie["settling_time"]
-    r_rt = ia["rise_time"] / ie["rise_time"]
+    d_us, d_os = abs(ia["Undershoot"] - ie["Undershoot"]), abs(ia["Overshoot"] - ie["Overshoot"])
+    r_st = ia["SettlingTime"] / ie["SettlingTime"]
+    r_rt = ia["RiseTime"] / ie["RiseTime"]
     e = float(np.max(np.abs(ya - c["y"])))
     # The settling time is not continuous in y: a response within e of the exact one settles
     # between the exact settling times for the bands 2 % + e and 2 % - e.
-    t_lo = fa.step_info(c["t"], c["y"], final_value=1.0, settling=0.02 + e)["settling_time"]
-    t_hi = fa.step_info(c["t"], c["y"], final_value=1.0, settling=0.02 - e)["settling_time"]
+    t_lo = fa.step_info(c["t"], c["y"], final_value=1.0, settling=0.02 + e)["SettlingTime"]
+    t_hi = fa.step_info(c["t"], c["y"], final_value=1.0, settling=0.02 - e)["SettlingTime"]
     print(f"{str(c['v']):>4} {a.error.max_deg:11.3f} {e:9.1e} "
           f"{d_us:12.1e} {d_os:11.1e} {r_st:12.4f} {r_rt:10.5f}   "
-          f"[{t_lo:.2f}, {ia['settling_time']:.2f}, {t_hi:.2f}]")
+          f"[{t_lo:.2f}, {ia['SettlingTime']:.2f}, {t_hi:.2f}]")
     assert e < 2e-3
-    assert d_us < 1e-3 and d_os < 1e-3
-    assert t_lo - 0.01 <= ia["settling_time"] <= t_hi + 0.01 and abs(r_st - 1) < 0.05
+    assert d_us < 0.1 and d_os < 0.1  # percentage points
+    assert t_lo - 0.01 <= ia["SettlingTime"] <= t_hi + 0.01 and abs(r_st - 1) < 0.05
     assert abs(r_rt - 1) < 0.005
 """),
 ("md", r"""
@@ -446,7 +448,7 @@ fig, ax = plt.subplots(1, 3, figsize=(14, 3.6))
 for c in fig3:
     ax[0].plot(c["t"], c["y"], label=f"v = {c['v']}")
 ax[1].plot(fig4["t"], fig4["y"], label="v = 2, with canceller")
-ax[1].plot(rp.t, rp.y, "--", label="plain PD, same crossover")
+ax[1].plot(rp.t, rp.outputs["y"], "--", label="plain PD, same crossover")
 for c in fig5:
     ax[2].plot(c["t"], c["y"], label=f"v = {c['v']}")
 for a, title in zip(ax, ["Fig. 3: Ex. 1, C2 = 0.1 + 0.5s", "Fig. 4: Ex. 1, C2 = 0.05 + 0.05s",

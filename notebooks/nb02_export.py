@@ -205,7 +205,7 @@ cmp_loaded = fa.compare(G, C2, C1, a_json, t, exact=exact_step)
 print("max |y_a - y| =", f"{cmp.max_abs_error['y']:.2e}",
       " max |u_a - u| (t >= 0.01 s) =", f"{cmp.max_abs_error['u']:.2e}",
       " impulse in u_a:", f"{cmp.u_impulse:.2e}")
-for k in ("undershoot", "overshoot", "settling_time", "peak_u"):
+for k in ("Undershoot", "Overshoot", "SettlingTime", "peak_u"):  # python-control's keys (%)
     print(f"  {k:14s} exact {cmp.step_info['exact'][k]:.5g}   approximated "
           f"{cmp.step_info['approx'][k]:.5g}")
 assert cmp.stable["approx"] and cmp.max_abs_error["y"] < 1e-3 and cmp.max_abs_error["u"] < 1e-2
@@ -226,8 +226,8 @@ Gc = G.to_control()
 T_k = control.feedback(control.series(K.sys, control.tf2ss(Gc)), 1)
 y_k = np.asarray(control.forced_response(T_k, T=t, U=np.ones_like(t)).outputs).ravel()
 print(f"loop with the realised controller block versus exact: max |dy| = "
-      f"{np.abs(y_k - exact_step.y).max():.2e}")
-assert np.abs(y_k - exact_step.y).max() < 1e-3
+      f"{np.abs(y_k - exact_step.outputs['y']).max():.2e}")
+assert np.abs(y_k - exact_step.outputs["y"]).max() < 1e-3
 """),
 ("code", r"""
 # The README section (docs/notebooks.md) quotes this run: check it in a checkout

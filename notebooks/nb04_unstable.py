@@ -111,14 +111,15 @@ for name, C in designs.items():
     loop = fa.closed_loop(G, C)
     step = loop.response(t, r=1.0)
     dist = loop.response(t, d=1.0)
-    info = fa.step_info(t, step.y, final_value=1.0)
-    iae = float(np.trapezoid(np.abs(dist.y), t))
+    info = fa.step_info(step, final_value=1.0)  # python-control's keys: Overshoot in %
+    y_d = dist.outputs["y"]  # the plant output of the disturbance response
+    iae = float(np.trapezoid(np.abs(y_d), t))
     resp[name] = dict(step=step, dist=dist, info=info, iae=iae, loop=loop)
-    print(f"{name}: overshoot {info['overshoot']:.2f}, undershoot {info['undershoot']:.2f}, "
-          f"settling {info['settling_time']:.1f} s; disturbance peak {np.max(np.abs(dist.y)):.2f},"
+    print(f"{name}: overshoot {info['Overshoot']:.0f} %, undershoot {info['Undershoot']:.0f} %, "
+          f"settling {info['SettlingTime']:.1f} s; disturbance peak {np.max(np.abs(y_d)):.2f},"
           f" IAE {iae:.2f}; max error estimate {max(step.error_y.max(), dist.error_y.max()):.1e}")
 A, B = resp.values()
-assert A["iae"] < B["iae"] / 3 and A["info"]["settling_time"] < B["info"]["settling_time"] / 2
+assert A["iae"] < B["iae"] / 3 and A["info"]["SettlingTime"] < B["info"]["SettlingTime"] / 2
 assert max(r["step"].error_y.max() for r in resp.values()) < 1e-8
 """),
 ("code", r"""
@@ -139,8 +140,8 @@ for name, r in resp.items():
     C = designs[name]
     S = 1 / (1 + (G * C)(1j * W))
     ax[0, 1].loglog(W, np.abs(S), label=name)
-    ax[1, 0].plot(t, r["step"].y, label=name)
-    ax[1, 1].plot(t, r["dist"].y, label=name)
+    ax[1, 0].plot(t, r["step"].outputs["y"], label=name)
+    ax[1, 1].plot(t, r["dist"].outputs["y"], label=name)
 ax[0, 1].set_xlim(1e-2, 1e3)
 ax[0, 1].set_xlabel("w (rad/s)")
 ax[0, 1].set_ylabel("|S(jw)|")

@@ -126,7 +126,7 @@ def reference(case: Case, dps: int = 40) -> tuple[np.ndarray, np.ndarray]:
 def fracapprox_step(case: Case):
     """fracapprox's step of ``T(s/k)`` at ``t/k`` (values and estimates on the unit scale)."""
     r = fa.step(scaled(case.T, case.k), case.t / case.k)
-    return r.y, r.error_estimate
+    return r.outputs, r.error_estimate
 
 
 def rational_step(num_desc, den_desc, t, dps: int = 40) -> np.ndarray:

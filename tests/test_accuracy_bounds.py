@@ -38,5 +38,5 @@ def test_integer_order_estimate_bounds_the_true_error_at_nonuniform_times():
         T, t, y_ref = integer_case(rng)
         r = fa.step(T, t)
         assert r.method == "python-control"
-        err = np.abs(r.y - y_ref)
+        err = np.abs(r.outputs - y_ref)
         assert np.all(r.error_estimate >= err), (err.max(), r.error_estimate.min())

@@ -18,10 +18,12 @@ def test_integer_loop_against_control_feedback():
     r = loop.step(t)
     y_ref = control.step_response(control.feedback(C * G), T=t).outputs
     u_ref = control.step_response(control.feedback(C, G), T=t).outputs
-    np.testing.assert_allclose(r.y, y_ref, atol=1e-12)
-    np.testing.assert_allclose(r.u, u_ref, atol=1e-12)
+    np.testing.assert_allclose(r.outputs["y"], y_ref, atol=1e-12)
+    np.testing.assert_allclose(r.outputs["u"], u_ref, atol=1e-12)
     tt, y, u = r
-    assert y is r.y and u is r.u and r.impulse_u == 0
+    assert y is r[1] and u is r[2] and r.impulse_u == 0  # the same 1-D views each time
+    np.testing.assert_array_equal(y, r.outputs["y"])
+    np.testing.assert_array_equal(u, r.outputs["u"])
     w = np.logspace(-2, 2, 7)
     S_ref = 1 / (1 + C(1j * w) * G(1j * w))
     np.testing.assert_allclose(loop.S(1j * w), S_ref, rtol=1e-12)
@@ -39,10 +41,10 @@ def test_paper_loop_U_and_T_consistent():
     r = loop.step(t)
     # y = G * u in the time domain: check through T = G U at the transform level by
     # comparing y with fracapprox.step of feedback(C2 P) (a different construction)
-    np.testing.assert_allclose(r.y, fa.step(fa.feedback(fa.pid(0.1, kd=0.5) * P), t).y,
-                               atol=1e-11)
-    assert r.u[0] == np.inf and np.all(np.isfinite(r.u[1:]))
-    assert abs(r.u[-1]) < 1e-2  # plant integrator: u -> 0
+    ref = fa.step(fa.feedback(fa.pid(0.1, kd=0.5) * P), t).outputs
+    np.testing.assert_allclose(r.outputs["y"], ref, atol=1e-11)
+    assert r.outputs["u"][0] == np.inf and np.all(np.isfinite(r.outputs["u"][1:]))
+    assert abs(r.outputs["u"][-1]) < 1e-2  # plant integrator: u -> 0
 
 
 def test_ideal_pd_impulse_split_and_unstable():
@@ -53,7 +55,8 @@ def test_ideal_pd_impulse_split_and_unstable():
     # regular part by hand: U/s = (0.5s^3+2.5s^2+4s+2)/(s(s^2+3.5s+3)) = 0.5 + rest,
     # rest = (0.75s^2+2.5s+2)/(s(s^2+3.5s+3))
     rest = control.tf([0.75, 2.5, 2.0], [1.0, 3.5, 3.0, 0.0])
-    np.testing.assert_allclose(r.u, control.impulse_response(rest, T=r.t).outputs, atol=1e-12)
+    ref = control.impulse_response(rest, T=r.t).outputs
+    np.testing.assert_allclose(r.outputs["u"], ref, atol=1e-12)
     with pytest.raises(UnstableSystemError):
         fa.closed_loop(fa.plants.example1(), fa.pid(0.1, kd=0.5)).step([0, 1])
 
@@ -71,8 +74,8 @@ def test_paper_claims():
         assert loop.stability.stable
         r = loop.step(t1)
         info = fa.step_info(r, final_value=1.0)
-        assert info["undershoot"] < 0.02
-        assert np.isfinite(info["settling_time"]) and info["settling_time"] < 50
+        assert info["Undershoot"] < 2.0  # percent
+        assert np.isfinite(info["SettlingTime"]) and info["SettlingTime"] < 50
         peaks1.append(fa.peak_effort(r)[0])
     assert peaks1[0] > peaks1[1] > peaks1[2]
     G2 = fa.plants.example2()
@@ -82,11 +85,11 @@ def test_paper_claims():
         loop = fa.closed_loop(G2, fa.pid(5, kd=2) * fa.canceller(fa.nmp_zeros(G2), v))
         assert loop.stability.stable
         r = loop.step(t2)
-        infos.append(fa.step_info(r.t, r.y, final_value=1.0))
+        infos.append(fa.step_info(r.t, r.outputs["y"], final_value=1.0))
         peaks2.append(fa.peak_effort(r)[0])
-    rise = [i["rise_time"] for i in infos]
-    under = [i["undershoot"] for i in infos]
-    settle = [i["settling_time"] for i in infos]
+    rise = [i["RiseTime"] for i in infos]
+    under = [i["Undershoot"] for i in infos]
+    settle = [i["SettlingTime"] for i in infos]
     assert rise[0] < rise[1] < rise[2]
     assert settle[0] < settle[1] < settle[2] < 8
     assert under[0] > under[1] > under[2]
@@ -162,8 +165,8 @@ def test_control_effort_against_mpmath(example, v, kp, kd, ts_cut, ts_talbot):
     t = np.array(sorted(ref))
     r = loop.step(t)
     u_ref = np.array([ref[x] for x in t])
-    np.testing.assert_allclose(r.u, u_ref, rtol=0, atol=1e-11)
-    assert np.all(np.abs(r.u - u_ref) <= r.error_u)
+    np.testing.assert_allclose(r.outputs["u"], u_ref, rtol=0, atol=1e-11)
+    assert np.all(np.abs(r.outputs["u"] - u_ref) <= r.error_u)
     assert r.impulse_u == 0.0 and r.method == "contour"
 
 

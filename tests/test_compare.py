@@ -13,7 +13,6 @@ Example 2: v = 5, C2 = 5 + 2 s) are asserted with the automatic band.
 from __future__ import annotations
 
 import warnings
-from types import SimpleNamespace
 
 import control
 import numpy as np
@@ -131,11 +130,11 @@ def test_ex1_against_mpmath_at_small_times(ex1_order14):
 
 def test_step_info_and_poles(ex1_order10):
     a, c = ex1_order10
-    for key in ("undershoot", "overshoot", "rise_time", "settling_time", "peak", "peak_time",
-                "peak_u"):
-        assert key in c.step_info["exact"] and key in c.step_info["approx"]
-    # undershoot of the exact loop, computed directly from y (final value 1)
-    assert c.step_info["exact"]["undershoot"] == pytest.approx(max(0, -c.y_exact.min()), rel=1e-12)
+    # python-control's keys and units (as fa.step_info), plus the effort peak; nothing else
+    keys = set(control.step_info(control.tf([1], [1, 1]))) | {"peak_u", "peak_u_time"}
+    assert set(c.step_info["exact"]) == set(c.step_info["approx"]) == keys
+    # undershoot of the exact loop (percent), computed directly from y (final value 1)
+    assert c.step_info["exact"]["Undershoot"] == pytest.approx(-100 * c.y_exact.min(), rel=1e-12)
     # loop poles: plant (4) + approximant (10) states, all stable
     assert c.poles.size == 4 + a.order
     assert np.all(c.poles.real < 0)
@@ -238,8 +237,8 @@ def test_times_not_starting_at_zero_match_full_grid():
     # the exact response on the sub-grid is the full one sliced (closed_loop(...).step on a grid
     # not starting at 0 takes ~20 s; the approximated loop is what this test is about)
     ex = fa.closed_loop(G, C2 * fa.frac(c1)).step(t)
-    sl = SimpleNamespace(t=ex.t[300:], y=ex.y[300:], u=ex.u[300:], error_y=ex.error_y[300:],
-                         error_u=ex.error_u[300:])
+    sl = fa.ClosedLoopResponse(ex.t[300:], ex.outputs["y"][300:], ex.outputs["u"][300:], 0.0,
+                               ex.error_y[300:], ex.error_u[300:], ex.method)
     part = fa.compare(G, C2, fa.frac(c1), control.ss(c1), t[300:], exact=sl)
     np.testing.assert_allclose(part.y_exact, full.y_exact[300:], rtol=0, atol=0)
     np.testing.assert_allclose(part.y_approx, full.y_approx[300:], rtol=0, atol=1e-12)

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import fracapprox as fa
+from fracapprox.responses._characteristics import step_fractions
 from fracapprox.tuning._objectives import step_metrics, time_grid
 
 H1, H2 = 60.0, 10.0  # the documented horizons of Example 1 and 2
@@ -28,15 +29,16 @@ def _ref_metrics(G, C, horizon):
     cl = fa.closed_loop(G, C)
     assert cl.stability.stable
     r = cl.step(t)
-    e = np.abs(1 - r.y)
-    info = fa.step_info(t, r.y, final_value=1.0)
+    e = np.abs(1 - r.outputs["y"])
+    # the design metrics' definitions (fractions, interpolated crossings), not fa.step_info's
+    info = step_fractions(t, r.outputs["y"], final_value=1.0)
     return {
         "itae": float(np.trapezoid(t * e, t)),
         "iae": float(np.trapezoid(e, t)),
         "undershoot": info["undershoot"],
         "overshoot": info["overshoot"],
         "settling_time": info["settling_time"],
-        "peak_u": fa.peak_effort(t, r.u)[0],
+        "peak_u": fa.peak_effort(t, r.outputs["u"])[0],
     }
 
 
@@ -507,9 +509,9 @@ def test_refine_extrema_closed_form():
 
     t, uni = time_grid(H)
     r = resp(t)
-    m = step_metrics(t, r.y, r.u, uni)
+    m = step_metrics(t, r.outputs["y"], r.outputs["u"], uni)
     assert m["undershoot"] < 0.02 - 1e-4  # the sampled value misses the true minimum
-    refine_extrema(resp, t, r.y, r.u, m)
+    refine_extrema(resp, t, r.outputs["y"], r.outputs["u"], m)
     assert m["undershoot"] == pytest.approx(0.02, abs=2e-6)
     assert m["overshoot"] == 0 and m["peak_u"] == pytest.approx(2 * math.exp(-3 * 0.002),
                                                                  rel=1e-12)
@@ -524,7 +526,7 @@ def test_undershoot_bound_holds_between_samples():
     G = fa.plants.example2()
     p = {"kp": 1.14506, "kd": 0.00295997}
     cl = fa.closed_loop(G, fa.pid(**p) * fa.canceller(fa.nmp_zeros(G), (2, 2, 2)))
-    res = minimize_scalar(lambda x: float(cl.step([x]).y[0]), bounds=(0.05, 0.15),
+    res = minimize_scalar(lambda x: float(cl.step([x]).outputs["y"][0]), bounds=(0.05, 0.15),
                           method="bounded", options={"xatol": 1e-9})
     d = fa.evaluate_design(G, (2, 2, 2), p)
     assert d.metrics["undershoot"] == pytest.approx(-res.fun, rel=2e-5)

@@ -46,7 +46,7 @@ def test_ramp_then_hold_matches_mpmath_to_1e10():
     assert isinstance(r, fa.TimeResponse) and r.method == "contour"
     idx = [0, 3, 20, 21, 37, 80]
     ref = np.array([(_ramp_half(t[k]) - _ramp_half(t[k] - T1)) / T1 for k in idx])
-    err = np.abs(r.y[idx] - ref)
+    err = np.abs(r.outputs[idx] - ref)
     assert np.max(err) <= 1e-10
     assert np.all(err <= r.error_estimate[idx])  # the estimate is a bound here
 
@@ -61,7 +61,7 @@ def test_sine_hold_error_against_step_size():
         t = np.linspace(0.0, 10.0, round(10.0 / dt) + 1)
         r = fa.forced_response(HALF, t, np.sin(t))
         k = np.searchsorted(t, tk - dt / 2)
-        hold[dt] = float(np.max(np.abs(r.y[k] - ref)))
+        hold[dt] = float(np.max(np.abs(r.outputs[k] - ref)))
         assert np.max(r.error_estimate) < 1e-8  # the FOH part itself is exact to this
     print(f"hold error of sin t on 1/(s^0.5+1): dt=1e-2: {hold[1e-2]:.2e}, "
           f"dt=1e-3: {hold[1e-3]:.2e}")
@@ -74,9 +74,9 @@ def test_constant_input_equals_step():
     ref = fa.step(HALF, t)
     for u in (1.0, np.ones_like(t)):
         r = fa.forced_response(HALF, t, u)
-        np.testing.assert_allclose(r.y, ref.y, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(r.outputs, ref.outputs, rtol=0, atol=1e-15)
     r = fa.forced_response(HALF, t, 2.5 * np.ones_like(t))
-    np.testing.assert_allclose(r.y, 2.5 * ref.y, rtol=1e-15, atol=1e-15)
+    np.testing.assert_allclose(r.outputs, 2.5 * ref.outputs, rtol=1e-15, atol=1e-15)
 
 
 def test_fft_and_direct_convolutions_agree(monkeypatch):
@@ -85,7 +85,7 @@ def test_fft_and_direct_convolutions_agree(monkeypatch):
     direct = fa.forced_response(HALF, t, u)
     monkeypatch.setattr(forced, "DIRECT_MAX_WORK", 0)
     fft = fa.forced_response(HALF, t, u)
-    diff = np.abs(fft.y - direct.y)
+    diff = np.abs(fft.outputs - direct.outputs)
     assert np.max(diff) < 1e-12
     assert np.all(diff <= fft.error_estimate + direct.error_estimate)
 
@@ -101,7 +101,7 @@ def test_nonuniform_grid_equals_uniform_on_the_same_hold_input():
     uu = np.interp(tu, tn, un)
     ru = fa.forced_response(HALF, tu, uu)
     rn = fa.forced_response(HALF, tn, un)
-    np.testing.assert_allclose(rn.y, ru.y[keep], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(rn.outputs, ru.outputs[keep], rtol=0, atol=1e-12)
 
 
 def test_integer_order_goes_to_python_control():
@@ -112,23 +112,23 @@ def test_integer_order_goes_to_python_control():
     for sys in (G, fa.frac(G)):
         r = fa.forced_response(sys, t, u)
         assert r.method == "python-control"
-        np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(r.outputs, ref, rtol=0, atol=1e-12)
     # the contour kernels on an integer-order system: the same first-order hold
     rc = fa.forced_response(G, t, u, method="contour")
     assert rc.method == "contour"
-    np.testing.assert_allclose(rc.y, ref, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(rc.outputs, ref, rtol=0, atol=1e-11)
     # non-uniform times: exact kernels (matrix exponential) at t_k - t_i, checked against
     # python-control on a uniform grid carrying the same piecewise-linear input
     keep = np.unique(np.concatenate([[0, 500], np.arange(0, 501, 7)]))
     rn = fa.forced_response(G, t[keep], np.interp(t[keep], t, u))
     ref2 = control.forced_response(G, T=t, U=np.interp(t, t[keep], np.interp(t[keep], t, u)))
-    np.testing.assert_allclose(rn.y, ref2.outputs[keep], rtol=0, atol=1e-11)
+    np.testing.assert_allclose(rn.outputs, ref2.outputs[keep], rtol=0, atol=1e-11)
 
 
 def test_start_time_above_zero_shifts_the_origin():
     t = np.linspace(2.0, 6.0, 201)
     r = fa.forced_response(HALF, t, 1.0)
-    np.testing.assert_allclose(r.y, fa.step(HALF, t - 2.0).y, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(r.outputs, fa.step(HALF, t - 2.0).outputs, rtol=0, atol=1e-14)
 
 
 def test_relative_degree_between_minus_one_and_zero_is_accepted():
@@ -137,7 +137,7 @@ def test_relative_degree_between_minus_one_and_zero_is_accepted():
     t = np.linspace(0.0, 3.0, 31)
     r = fa.forced_response(H, t, t)
     ref = [_talbot(lambda s: s ** mp.mpf(0.75) / (s**2 * (mp.sqrt(s) + 1)), x) for x in t[1::10]]
-    np.testing.assert_allclose(r.y[1::10], ref, rtol=1e-11, atol=0)
+    np.testing.assert_allclose(r.outputs[1::10], ref, rtol=1e-11, atol=0)
 
 
 def test_bad_inputs_are_named():

@@ -59,13 +59,14 @@ def test_reference_step_equals_step_of_T_and_U(ex1):
     t = np.linspace(0.0, 8.0, 401)
     st = loop.step(t)
     rr = loop.response(t, r=np.ones_like(t))
-    np.testing.assert_allclose(rr.y, st.y, rtol=0, atol=1e-14)
-    np.testing.assert_allclose(rr.u[1:], st.u[1:], rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(rr.outputs["y"], st.outputs["y"], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(rr.outputs["u"][1:], st.outputs["u"][1:], rtol=1e-14, atol=1e-14)
     # e = r - y (n = 0), through S rather than T: equal within the two error estimates
-    assert np.all(np.abs(rr.e - (1.0 - st.y)) <= rr.error_e + st.error_y)
+    assert np.all(np.abs(rr.outputs["e"] - (1.0 - st.outputs["y"])) <= rr.error_e + st.error_y)
     assert np.max(rr.error_e) < 1e-10
     t_, y_, u_, e_ = rr
-    assert y_ is rr.y and rr.d_at == "input"
+    assert y_ is rr[1] and rr.d_at == "input"
+    np.testing.assert_array_equal(e_, rr.outputs["e"])
 
 
 def _mp_disturbance(t: float) -> float:
@@ -89,12 +90,12 @@ def test_input_disturbance_step_on_example1(ex1):
     t = np.linspace(0.0, 10.0, 501)
     rd = loop.response(t, d=1.0)
     ref = fa.step(fa.feedback(G, C), t)  # G / (1 + G C), built independently of the loop
-    np.testing.assert_allclose(rd.y, ref.y, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(rd.outputs["y"], ref.outputs, rtol=0, atol=1e-13)
     for tk in (0.4, 1.0):
         k = int(round(tk / 0.02))
-        assert abs(rd.y[k] - _mp_disturbance(tk)) <= 1e-11
+        assert abs(rd.outputs["y"][k] - _mp_disturbance(tk)) <= 1e-11
     # u = -T d: the controller cancels the disturbance at steady state
-    np.testing.assert_allclose(rd.u, -fa.step(loop.T, t).y, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(rd.outputs["u"], -fa.step(loop.T, t).outputs, rtol=0, atol=1e-13)
 
 
 def test_noise_channel_is_minus_T_and_output_disturbance_is_S(ex1):
@@ -102,10 +103,11 @@ def test_noise_channel_is_minus_T_and_output_disturbance_is_S(ex1):
     t = np.linspace(0.0, 6.0, 301)
     st = fa.step(loop.T, t)
     rn = loop.response(t, n=1.0)
-    np.testing.assert_allclose(rn.y, -st.y, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(rn.outputs["y"], -st.outputs, rtol=0, atol=1e-15)
     ro = loop.response(t, d=1.0, d_at="output")
-    assert np.all(np.abs(ro.y - (1.0 - st.y)) <= ro.error_y + st.error_estimate)  # S = 1 - T
-    np.testing.assert_allclose(ro.e, -ro.y, rtol=0, atol=1e-15)
+    # S = 1 - T
+    assert np.all(np.abs(ro.outputs["y"] - (1.0 - st.outputs)) <= ro.error_y + st.error_estimate)
+    np.testing.assert_allclose(ro.outputs["e"], -ro.outputs["y"], rtol=0, atol=1e-15)
 
 
 def test_superposition_of_inputs(ex1):
@@ -128,9 +130,9 @@ def test_integer_order_loop_against_python_control():
     res = fa.closed_loop(P, Cc).response(t, d=d)
     S = control.feedback(1, P * Cc)  # python-control's gang-of-four definitions
     PS, T = P * S, P * Cc * S
-    np.testing.assert_allclose(res.y, control.forced_response(PS, T=t, U=d).outputs,
+    np.testing.assert_allclose(res.outputs["y"], control.forced_response(PS, T=t, U=d).outputs,
                                rtol=0, atol=1e-12)
-    np.testing.assert_allclose(res.u, -control.forced_response(T, T=t, U=d).outputs,
+    np.testing.assert_allclose(res.outputs["u"], -control.forced_response(T, T=t, U=d).outputs,
                                rtol=0, atol=1e-12)
     assert res.method == "python-control"
 

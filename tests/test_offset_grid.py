@@ -39,7 +39,7 @@ def test_fractional_ramp_on_offset_grid_matches_mittag_leffler():
     r = fa.forced_response(G, T_OFF, tau)  # slope 1 exactly: the ramp R(t - t_0)
     ref = np.array([_ramp_half(x) for x in tau])
     assert np.array_equal(r.t, T_OFF)  # the original stamps are reported
-    err = np.abs(r.y - ref)
+    err = np.abs(r.outputs - ref)
     assert np.max(err[1:] / np.abs(ref[1:])) < 1e-10  # was 1.4e-3 (k dt used for t_k - t_0)
     # the estimate is now of the size of the error (was 1e-17 against 1.4e-3); at the first
     # samples (tau ~ 1e-5) it is below the error by about 1.5x, hence the 16 ulps of slack
@@ -64,7 +64,7 @@ def test_integer_order_offset_grid_is_accepted_and_exact():
     with mp.workdps(40):
         ref = np.array([float(mp.mpf(x) - 1 + mp.exp(-mp.mpf(x))) for x in tau])
     assert np.array_equal(r.t, T_OFF)
-    np.testing.assert_allclose(r.y[1:], ref[1:], rtol=1e-9)
+    np.testing.assert_allclose(r.outputs[1:], ref[1:], rtol=1e-9)
 
 
 def test_integer_order_uniform_offset_grid_goes_to_python_control_shifted():
@@ -75,7 +75,7 @@ def test_integer_order_uniform_offset_grid_goes_to_python_control_shifted():
     tau = t - t[0]
     ref = 1 - 2 * np.exp(-tau) + np.exp(-2 * tau)  # step response of 2/((s+1)(s+2))
     assert r.method == "python-control" and np.array_equal(r.t, t)
-    np.testing.assert_allclose(r.y, ref, atol=1e-12)
+    np.testing.assert_allclose(r.outputs, ref, atol=1e-12)
 
 
 def test_loop_response_on_offset_grid():

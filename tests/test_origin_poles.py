@@ -59,7 +59,7 @@ def _scaled(Tf: fa.FracTF, k: float) -> fa.FracTF:
 def test_step_estimate_bounds_the_true_error(references, name, k):
     Tk = _scaled(CASES[name][0], k)
     r = fa.step(Tk, T / k, method="contour", allow_unstable=True)  # y_k(t/k) = y(t)
-    true = np.abs(r.y - references[name])
+    true = np.abs(r.outputs - references[name])
     assert np.all(r.error_estimate >= true), (r.error_estimate, true)
     assert np.all(true <= 1e-11 * np.maximum(1.0, np.abs(references[name])))
 
@@ -68,10 +68,10 @@ def test_response_and_impulse_use_the_same_rule():
     # impulse of 1/s^3 is t^2/2 (transform 1/s^3, order 3 at the origin); response of
     # 1/(s^3 (s + 1)) is the step above
     r = fa.impulse(fa.FracTF(1.0, {3: 1.0}), T, method="contour", allow_unstable=True)
-    true = np.abs(r.y - T**2 / 2)
+    true = np.abs(r.outputs - T**2 / 2)
     assert np.all(r.error_estimate >= true) and np.max(true) < 1e-11
     F = fa.FracTF(1.0, {4: 1.0, 3: 1.0})
     r = fa.response(F, T, method="contour", allow_unstable=True)
     with mp.workdps(40):
         ref = np.array([float(mp.mpf(t) ** 2 / 2 - t + 1 - mp.exp(-mp.mpf(t))) for t in T])
-    assert np.all(r.error_estimate >= np.abs(r.y - ref))
+    assert np.all(r.error_estimate >= np.abs(r.outputs - ref))

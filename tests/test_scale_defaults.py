@@ -72,7 +72,7 @@ def test_peak_effort_of_closed_loop_u_is_scale_invariant(lk):
     pk, tk = fa.peak_effort(rk)
     sel = t >= 0.01
     assert t0 == pytest.approx(0.01, rel=1e-12)  # u ~ t^(-1/20): the peak is the window edge
-    assert abs(pk - p0) <= REL * np.max(np.abs(r0.u[sel]))
+    assert abs(pk - p0) <= REL * np.max(np.abs(r0.outputs["u"][sel]))
     assert tk * k == pytest.approx(t0, rel=1e-12)
 
 
@@ -182,7 +182,7 @@ def test_step_info_window_of_a_system_without_poles_is_scale_invariant(k):
         return fa.FracTF(kk**0.5, {Fraction(1, 2): 1.0, 0: kk**0.5})  # 1/(s^0.5+1) at s/kk
 
     i0, ik = fa.step_info(T(1.0)), fa.step_info(T(k))
-    for key in ("rise_time", "settling_time", "peak_time"):
+    for key in ("RiseTime", "SettlingTime", "PeakTime"):
         assert ik[key] * k == pytest.approx(i0[key], rel=1e-9), key
 
 

@@ -81,16 +81,16 @@ def check_loop(G, C, t, k):
     np.testing.assert_allclose(np.sort_complex(sk.poles / k), np.sort_complex(s0.poles),
                                rtol=1e-10, atol=0)
     r0, rk = L0.step(t), Lk.step(t / k)
-    close(rk.y, r0.y, r0.y)
-    close(rk.u, r0.u, r0.u)
+    close(rk.outputs["y"], r0.outputs["y"], r0.outputs["y"])
+    close(rk.outputs["u"], r0.outputs["u"], r0.outputs["u"])
     y0, yk = fa.step(L0.T, t), fa.step(Lk.T, t / k)
-    close(yk.y, y0.y, y0.y)
+    close(yk.outputs, y0.outputs, y0.outputs)
     # the error estimate is scale-free too, up to the round-off noise of the Newton residuals
     # |D(p)| / |D'(p)| it contains (one factor 10 either way)
     ratio = yk.error_estimate / y0.error_estimate
     assert np.all((ratio > 0.1) & (ratio < 10)), ratio
     h0, hk = fa.impulse(L0.T, t), fa.impulse(Lk.T, t / k)
-    close(hk.y / k, h0.y, h0.y)
+    close(hk.outputs / k, h0.outputs, h0.outputs)
     # gm, pm and their frequencies (sm is not compared here; its refinement was 95 % of the
     # time of this check on the paper's loops)
     m0 = fa.margins(G * C, modulus_margin=False)
@@ -139,7 +139,7 @@ def test_fractional_first_order_at_every_scale(k):
     # mpmath Talbot; the same reference the k = 1 system has, since y_k(t/k) = y(t))
     T = fa.FracTF(1.0, {Fraction(3, 2): 1.0, 0: k**1.5})
     r = fa.step(T, [10.0 / k])
-    assert abs(r.y[0] * k**1.5 - 1.0153005150308994) <= 1e-12
+    assert abs(r.outputs[0] * k**1.5 - 1.0153005150308994) <= 1e-12
 
 
 @settings(max_examples=6, deadline=None)
@@ -152,8 +152,9 @@ def test_plant_gain_moved_into_the_controller(loop, lc):
     Lc = fa.closed_loop(c * G, C * (1.0 / c))
     t = np.geomspace(0.05, 30.0, 7)
     r0, rc = L0.step(t), Lc.step(t)
-    close(rc.y, r0.y, r0.y)
-    close(rc.u * c, r0.u, r0.u)  # u of the scaled controller is u / c
+    close(rc.outputs["y"], r0.outputs["y"], r0.outputs["y"])
+    # u of the scaled controller is u / c
+    close(rc.outputs["u"] * c, r0.outputs["u"], r0.outputs["u"])
     assert fa.stability(Lc.T).margin == pytest.approx(fa.stability(L0.T).margin, rel=REL)
 
 
@@ -263,8 +264,8 @@ def test_random_integer_order_loops_are_scale_invariant(loop, lk):
     ref = L0.step(t, method="contour")
     rk = fa.closed_loop(scaled(G, k), scaled(C, k)).step(t / k)
     assert rk.method == "python-control"
-    close(rk.y, ref.y, ref.y)
-    close(rk.u, ref.u, ref.u)
+    close(rk.outputs["y"], ref.outputs["y"], ref.outputs["y"])
+    close(rk.outputs["u"], ref.outputs["u"], ref.outputs["u"])
     # the estimates bound the error against the reference (within its own estimate) and
     # do not grow with the time unit (3e43 before): they follow the conditioning of the
     # realisation python-control builds for the normalised system, whose remaining scale
@@ -272,7 +273,8 @@ def test_random_integer_order_loops_are_scale_invariant(loop, lk):
     # every k (14x apart between k = 1 and 10 on one drawn loop); 1e3 either way is
     # far from the unnormalised path's growth with k
     r1 = L0.step(t)
-    for est, got, want, e1, eref in ((rk.error_y, rk.y, ref.y, r1.error_y, ref.error_y),
-                                     (rk.error_u, rk.u, ref.u, r1.error_u, ref.error_u)):
+    for est, got, want, e1, eref in (
+            (rk.error_y, rk.outputs["y"], ref.outputs["y"], r1.error_y, ref.error_y),
+            (rk.error_u, rk.outputs["u"], ref.outputs["u"], r1.error_u, ref.error_u)):
         assert np.all(np.abs(got - want) <= est + eref)
         assert np.all((est / e1 > 1e-3) & (est / e1 < 1e3)), est / e1

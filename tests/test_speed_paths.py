@@ -52,9 +52,10 @@ def test_loop_y_and_u_match_separate_inversions_and_closed_form():
     t = np.linspace(0.0, 5.0, 301)
     r = loop.step(t)
     ry = fa.step(loop.T, t)
-    assert np.max(np.abs(r.y - ry.y)) <= np.max(r.error_y + ry.error_estimate)
+    assert np.max(np.abs(r.outputs["y"] - ry.outputs)) <= np.max(r.error_y + ry.error_estimate)
     # u = 2 (1 - y) exactly for a unity loop with C = 2
-    assert np.max(np.abs(r.u[1:] - 2 * (1 - r.y[1:]))) <= np.max(r.error_u[1:] + 2 * r.error_y[1:])
+    _, y, u = r
+    assert np.max(np.abs(u[1:] - 2 * (1 - y[1:]))) <= np.max(r.error_u[1:] + 2 * r.error_y[1:])
 
 
 def test_aberth_from_a_nearby_polynomial_finds_every_root():

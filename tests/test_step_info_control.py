@@ -42,13 +42,30 @@ def test_same_samples_equal_control_step_info(kind):
         assert got[k] == pytest.approx(ref[k], rel=1e-9, abs=1e-12), k
 
 
+@pytest.mark.parametrize("make", ["system", "loop", "response", "closed-loop response",
+                                  "pair", "control response"])
+def test_only_python_control_keys(make):
+    """One set of keys, python-control's names and units: no lower-case duplicates (0.1 had
+    'Undershoot': 0.835 in percent beside 'undershoot': 0.00835, a fraction)."""
+    G, C = ct.tf([1], [1, 1]), ct.tf([2, 1], [1, 0])
+    t = np.linspace(0, 10, 1001)
+    loop = fa.closed_loop(G, C)
+    arg = {"system": loop.T, "loop": loop, "response": fa.step(loop.T, t),
+           "closed-loop response": loop.step(t),
+           "pair": (t, ct.step_response(ct.feedback(G * C), t).outputs),
+           "control response": ct.step_response(ct.feedback(G * C), t)}[make]
+    info = fa.step_info(arg)
+    assert set(info) == set(KEYS)
+    assert set(info) == set(ct.step_info(ct.feedback(G * C), T=t))
+
+
 def test_fractf_final_value_is_dc_gain():
     s = fa.s
     T = 2 / (s ** Fraction(1, 2) + 1)
     info = fa.step_info(T, t_end=200.0)
     # DC gain 2: the window is too short to reach it (algebraic tail) but the final value is exact
     assert info["SteadyStateValue"] == 2.0
-    assert info["undershoot"] == 0.0 and info["Undershoot"] == 0.0
+    assert info["Undershoot"] == 0.0
 
 
 def test_example1_undershoot_in_percent():
@@ -58,8 +75,7 @@ def test_example1_undershoot_in_percent():
     t = np.linspace(0, 40, 4001)
     r = loop.step(t)
     info = fa.step_info(r, final_value=1.0)
-    assert info["Undershoot"] == pytest.approx(-100 * r.y.min(), rel=1e-12)
-    assert info["Undershoot"] == pytest.approx(100 * info["undershoot"], rel=1e-12)
+    assert info["Undershoot"] == pytest.approx(-100 * r.outputs["y"].min(), rel=1e-12)
     assert 0.5 < info["Undershoot"] < 1.5  # percent: about 0.85 %, not 0.0085
 
 
@@ -83,7 +99,7 @@ def test_response_that_never_rises_gets_nan_rise_time():
     t = np.linspace(0, 1, 101)
     y = 1 - np.exp(-t)
     info = fa.step_info(t, y, final_value=1.0)
-    assert np.isnan(info["RiseTime"]) and np.isnan(info["rise_time"])
+    assert np.isnan(info["RiseTime"]) and set(info) == set(KEYS)
     assert np.isnan(info["SettlingTime"]) and info["Overshoot"] == 0.0
     assert info["Peak"] == pytest.approx(y[-1]) and info["PeakTime"] == 1.0
     assert info["Undershoot"] == 0.0 and info["SteadyStateValue"] == 1.0

@@ -1,4 +1,4 @@
-"""step_info against closed forms and control.step_info (percent vs fraction)."""
+"""step_info against closed forms and control.step_info (python-control's keys, percent)."""
 
 from __future__ import annotations
 
@@ -17,14 +17,14 @@ def test_second_order_against_formulas_and_control():
     info = fa.step_info(r)
     # closed form: overshoot exp(-pi zeta / sqrt(1 - zeta^2)), peak time pi / wd
     os_ref = np.exp(-np.pi * zeta / np.sqrt(1 - zeta**2))
-    np.testing.assert_allclose(info["overshoot"], os_ref, rtol=1e-6)
-    np.testing.assert_allclose(info["peak_time"], np.pi / (wn * np.sqrt(1 - zeta**2)), atol=2e-3)
-    np.testing.assert_allclose(info["peak"], 1 + os_ref, rtol=1e-6)
-    assert info["undershoot"] == 0.0
+    np.testing.assert_allclose(info["Overshoot"], 100 * os_ref, rtol=1e-6)  # percent
+    np.testing.assert_allclose(info["PeakTime"], np.pi / (wn * np.sqrt(1 - zeta**2)), atol=2e-3)
+    np.testing.assert_allclose(info["Peak"], 1 + os_ref, rtol=1e-6)
+    assert info["Undershoot"] == 0.0
     ci = control.step_info(G, T=t)  # percent
-    np.testing.assert_allclose(100 * info["overshoot"], ci["Overshoot"], rtol=1e-4)
-    np.testing.assert_allclose(info["rise_time"], ci["RiseTime"], atol=2e-3)
-    np.testing.assert_allclose(info["settling_time"], ci["SettlingTime"], atol=2e-3)
+    np.testing.assert_allclose(info["Overshoot"], ci["Overshoot"], rtol=1e-4)
+    np.testing.assert_allclose(info["RiseTime"], ci["RiseTime"], atol=2e-3)
+    np.testing.assert_allclose(info["SettlingTime"], ci["SettlingTime"], atol=2e-3)
 
 
 def test_nmp_undershoot():
@@ -32,7 +32,7 @@ def test_nmp_undershoot():
     G = control.tf([-1, 1], [1, 2, 1])
     t = np.linspace(0, 20, 20001)
     info = fa.step_info(fa.step(G, t))
-    np.testing.assert_allclose(info["undershoot"], 2 * np.exp(-0.5) - 1, rtol=1e-6)
+    np.testing.assert_allclose(info["Undershoot"], 100 * (2 * np.exp(-0.5) - 1), rtol=1e-6)
 
 
 def test_peak_effort_window_and_errors():
@@ -54,8 +54,8 @@ def test_accepts_closed_loop_response():
     # the response carries its exact final value T(0) = 1 (integrator in G): the same as
     # the samples with final_value=1
     assert r.final_value == 1.0
-    assert fa.step_info(r) == fa.step_info(r.t, r.y, final_value=1.0)
-    assert fa.peak_effort(r) == fa.peak_effort(r.t, r.u)
+    assert fa.step_info(r) == fa.step_info(r.t, r.outputs["y"], final_value=1.0)
+    assert fa.peak_effort(r) == fa.peak_effort(r.t, r.outputs["u"])
 
 
 def test_non_numeric_input_named():
@@ -90,9 +90,9 @@ def test_step_info_of_an_exact_step_response_uses_its_exact_final_value():
     r = L.step(t)
     assert r.final_value == 1.0 and fa.step(L.T, t).final_value == 1.0
     got = fa.step_info(r)
-    ref = control.step_info(r.y, timepts=r.t, final_output=1.0)
+    ref = control.step_info(r.outputs["y"], timepts=r.t, final_output=1.0)
     for key in ("Overshoot", "SettlingTime", "RiseTime", "Undershoot", "SteadyStateValue"):
         assert got[key] == pytest.approx(ref[key], rel=1e-12), key
     assert got["Overshoot"] > 6.8 and got["SettlingTime"] > 30.0
     # samples alone (no final value known) keep python-control's last-sample rule
-    assert fa.step_info(r.t, r.y)["SteadyStateValue"] == r.y[-1]
+    assert fa.step_info(r.t, r.outputs["y"])["SteadyStateValue"] == r.outputs["y"][-1]

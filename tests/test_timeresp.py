@@ -42,10 +42,11 @@ def test_half_order_step_matches_erfcx():
     r = fa.step(T, t)
     ref = 1 - erfcx(np.sqrt(t))
     assert r.method == "contour"
-    np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-13)
-    assert np.all(np.abs(r.y - ref) <= r.error_estimate + 1e-16)
+    np.testing.assert_allclose(r.outputs, ref, rtol=0, atol=1e-13)
+    assert np.all(np.abs(r.outputs - ref) <= r.error_estimate + 1e-16)
     t_, y_ = r  # unpacks
-    assert t_ is r.t and y_ is r.y
+    assert t_ is r.t and y_ is r[1]
+    np.testing.assert_array_equal(y_, r.outputs)
 
 
 def test_lightly_damped_rational_through_contour():
@@ -59,7 +60,7 @@ def test_lightly_damped_rational_through_contour():
     T = fa.FracTF([1.0], [1.0, 0.35, 140.0])
     for method in ("contour", "auto"):
         r = fa.step(T, t, method=method)
-        np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(r.outputs, ref, rtol=0, atol=1e-14)
     assert fa.step(T, t).method == "python-control"
 
 
@@ -70,14 +71,14 @@ def test_impulse_and_response_closed_forms():
     t = np.linspace(0.1, 10, 50)
     r1 = fa.response(fa.FracTF(1.0, {Fraction(1, 2): 1.0, 0: 1.0}) * fa.FracTF(1.0, [1.0, 0.0]),
                      t)  # a FracTF with the step's 1/s: poles at 0 are allowed in response()
-    np.testing.assert_allclose(r1.y, 1 - erfcx(np.sqrt(t)), atol=1e-13, rtol=0)
+    np.testing.assert_allclose(r1.outputs, 1 - erfcx(np.sqrt(t)), atol=1e-13, rtol=0)
     r2 = fa.response(lambda s: 1 / (s * (np.sqrt(s) + 1)), t)
-    np.testing.assert_allclose(r2.y, 1 - erfcx(np.sqrt(t)), atol=1e-13, rtol=0)
+    np.testing.assert_allclose(r2.outputs, 1 - erfcx(np.sqrt(t)), atol=1e-13, rtol=0)
     # impulse of 1/((s^0.5+1)(s+1)) = convolution; check against mpmath Talbot (no poles)
     mp.mp.dps = 30
     ref = [float(mp.invertlaplace(lambda s: 1 / ((mp.sqrt(s) + 1) * (s + 1)), tt,
                                   method="talbot")) for tt in (0.5, 3.0)]
-    np.testing.assert_allclose(fa.impulse(T, [0.5, 3.0]).y, ref, atol=1e-13, rtol=0)
+    np.testing.assert_allclose(fa.impulse(T, [0.5, 3.0]).outputs, ref, atol=1e-13, rtol=0)
 
 
 def test_double_pole_callable():
@@ -93,7 +94,7 @@ def test_double_pole_callable():
     ref = [float(mp.invertlaplace(lambda s: 1 / ((s - pm) ** 2 * (s - mp.conj(pm)) ** 2
                                               * mp.sqrt(s)), tt, method="talbot",
                                   degree=int(1.7 * 4 * tt + 60))) for tt in t]
-    np.testing.assert_allclose(r.y, ref, atol=1e-13, rtol=0)
+    np.testing.assert_allclose(r.outputs, ref, atol=1e-13, rtol=0)
 
 
 @pytest.mark.parametrize("den2", [[1.0, 2.0, 5.0], [1.0, 1.0]])
@@ -108,8 +109,8 @@ def test_double_poles_of_a_fractf(den2):
     ref = [float(mp.invertlaplace(lambda s: 1 / (s * polyval(mpf_list(den2), s) ** 2
                                               * (mp.sqrt(s) + 1)), tt, method="talbot",
                                   degree=int(1.7 * 2 * tt + 60))) for tt in t]
-    np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-13)
-    assert np.all(np.abs(r.y - ref) <= r.error_estimate)
+    np.testing.assert_allclose(r.outputs, ref, rtol=0, atol=1e-13)
+    assert np.all(np.abs(r.outputs - ref) <= r.error_estimate)
 
 
 # ---------------------------------------------------- integer orders: routing
@@ -121,11 +122,11 @@ def test_integer_order_routed_to_python_control_and_agrees():
     r = fa.step(G, t)
     ref = control.step_response(G, T=t).outputs
     assert r.method == "python-control"
-    np.testing.assert_array_equal(r.y, ref)
+    np.testing.assert_array_equal(r.outputs, ref)
     rc = fa.step(G, t, method="contour")
-    np.testing.assert_allclose(rc.y, ref, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(rc.outputs, ref, rtol=0, atol=1e-11)
     ri = fa.impulse(G, t)
-    np.testing.assert_allclose(ri.y, control.impulse_response(G, T=t).outputs, atol=1e-14)
+    np.testing.assert_allclose(ri.outputs, control.impulse_response(G, T=t).outputs, atol=1e-14)
 
 
 def test_integer_order_nonuniform_times():
@@ -133,14 +134,14 @@ def test_integer_order_nonuniform_times():
     t = np.array([0.0, 0.3, 1.1, 4.0])
     # closed form: step of 1/((s+1)^2+4)
     ref = 0.2 * (1 - np.exp(-t) * (np.cos(2 * t) + 0.5 * np.sin(2 * t)))
-    np.testing.assert_allclose(fa.step(G, t).y, ref, atol=1e-13, rtol=0)
+    np.testing.assert_allclose(fa.step(G, t).outputs, ref, atol=1e-13, rtol=0)
 
 
 def test_integer_order_tiny_nonuniform_times_not_taken_as_uniform():
     # regression: np.allclose's atol = 1e-8 called [0, 1e-9, 5e-9, 6e-9] uniform and
     # python-control simulated it on a uniform grid (y(1e-9) reported as 2e-9)
     t = np.array([0.0, 1e-9, 5e-9, 6e-9])
-    np.testing.assert_allclose(fa.step(control.tf([1.0], [1.0, 1.0]), t).y, -np.expm1(-t),
+    np.testing.assert_allclose(fa.step(control.tf([1.0], [1.0, 1.0]), t).outputs, -np.expm1(-t),
                                rtol=1e-12, atol=0)
 
 
@@ -161,9 +162,9 @@ def test_integer_order_arbitrary_times_match_control_grid(num, den):
         ref = ref_fn(G, T=grid).outputs[idx]
         r = fn(G, grid[idx])
         assert r.method == "python-control"
-        np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-12 * max(1, np.max(np.abs(ref))))
+        np.testing.assert_allclose(r.outputs, ref, rtol=0, atol=1e-12 * max(1, np.max(np.abs(ref))))
     r = fa.closed_loop(G, 0.5).step(grid[idx])
-    np.testing.assert_allclose(r.y, control.step_response(control.feedback(0.5 * G), T=grid)
+    np.testing.assert_allclose(r.outputs, control.step_response(control.feedback(0.5 * G), T=grid)
                                .outputs[idx], rtol=0, atol=1e-12)
 
 
@@ -197,7 +198,7 @@ def test_property_contour_matches_python_control(loop):
     ref = control.step_response(G, T=t).outputs
     r = fa.step(G, t, method="contour")
     scale = max(1.0, float(np.max(np.abs(ref))))
-    np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-10 * scale)
+    np.testing.assert_allclose(r.outputs, ref, rtol=0, atol=1e-10 * scale)
 
 
 # ---------------------------------------------------------------- bad input
@@ -215,7 +216,7 @@ def test_bad_times_and_systems():
     t = np.array([0.5, 1.0, 2.0])
     r = fa.step(fa.FracTF(1.0, {Fraction(1, 2): 1.0, 0: -1.0}), t, allow_unstable=True)
     from scipy.special import erfc
-    np.testing.assert_allclose(r.y, np.exp(t) * erfc(-np.sqrt(t)) - 1, rtol=1e-12)
+    np.testing.assert_allclose(r.outputs, np.exp(t) * erfc(-np.sqrt(t)) - 1, rtol=1e-12)
     with pytest.raises(ImproperSystemError):
         fa.step(fa.FracTF({Fraction(3, 2): 1.0}, {Fraction(1, 2): 1.0, 0: 1.0}), [0, 1])
     with pytest.raises(ImproperSystemError):
@@ -228,9 +229,9 @@ def test_bad_times_and_systems():
 
 def test_initial_values_exact():
     T = fa.FracTF({Fraction(1, 2): 2.0, 0: 1.0}, {Fraction(1, 2): 4.0, 0: 1.0})  # biproper
-    assert fa.step(T, [0.0, 1.0]).y[0] == 0.5
+    assert fa.step(T, [0.0, 1.0]).outputs[0] == 0.5
     U = fa.FracTF({Fraction(1, 20): 1.0}, 1.0) * fa.FracTF(1.0, [1.0, 1.0]) * fa.s
-    assert fa.step(U, [0.0, 1.0]).y[0] == np.inf  # ~ t^(-1/20) at 0+
+    assert fa.step(U, [0.0, 1.0]).outputs[0] == np.inf  # ~ t^(-1/20) at 0+
 
 
 # ------------------------------------------- paper loops against mpmath (slow)
@@ -297,13 +298,13 @@ def test_paper_loops_against_mpmath(example, v, kp, kd, ts):
     char, numer = _mp_loop(num, den, v, kp, kd)
     ref = _mp_step(char, numer, fa.stability(T).poles, ts)
     r = fa.step(T, np.array(ts))
-    np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-10)
-    assert np.all(np.abs(r.y - ref) <= r.error_estimate)
+    np.testing.assert_allclose(r.outputs, ref, rtol=0, atol=1e-10)
+    assert np.all(np.abs(r.outputs - ref) <= r.error_estimate)
     # small t: mpmath Talbot, independent of the poles
     char_t = lambda s: numer(s) / char(s) / s  # noqa: E731
     t0 = 0.05 if example == 1 else 0.02
     ref0 = float(mp.invertlaplace(char_t, t0, method="talbot", degree=60))
-    assert abs(fa.step(T, np.array([t0])).y[0] - ref0) <= 1e-10
+    assert abs(fa.step(T, np.array([t0])).outputs[0] - ref0) <= 1e-10
 
 
 def test_response_with_sinusoidal_input_poles_on_axis():
@@ -315,8 +316,8 @@ def test_response_with_sinusoidal_input_poles_on_axis():
     mp.mp.dps = 30
     ref = [float(mp.invertlaplace(lambda s: 1 / ((mp.sqrt(s) + 1) * (s * s + 1)), tt,
                                   method="talbot", degree=int(1.7 * tt + 60))) for tt in t]
-    np.testing.assert_allclose(r.y, ref, atol=1e-13, rtol=0)
-    assert np.all(np.abs(r.y - ref) <= r.error_estimate)
+    np.testing.assert_allclose(r.outputs, ref, atol=1e-13, rtol=0)
+    assert np.all(np.abs(r.outputs - ref) <= r.error_estimate)
 
 
 def test_bad_callable_and_overflow_raise_instead_of_nan():
@@ -339,7 +340,7 @@ def test_zero_fractional_system_has_zero_response():
     Z = fa.FracTF(0.0, {Fraction(1, 2): 1.0, 0: 1.0})
     for fn in (fa.step, fa.impulse, fa.response):
         for m in ("auto", "dehoog", "talbot"):
-            np.testing.assert_array_equal(fn(Z, [0.0, 0.5, 3.0], method=m).y, 0.0)
+            np.testing.assert_array_equal(fn(Z, [0.0, 0.5, 3.0], method=m).outputs, 0.0)
 
 
 def test_python_control_error_estimate_covers_long_recursions():
@@ -357,7 +358,7 @@ def test_python_control_error_estimate_covers_long_recursions():
     ref = np.array([float(1 - mp.exp(-Z * W * tt) * (mp.cos(WD * tt) + Z / mp.sqrt(1 - Z * Z)
                                                       * mp.sin(WD * tt)))
                     for tt in (mp.mpf(x) for x in t[idx])])
-    err = np.abs(r.y[idx] - ref)
+    err = np.abs(r.outputs[idx] - ref)
     assert np.all(err <= r.error_estimate[idx])
     assert np.max(err) < 1e-10
 
@@ -368,11 +369,11 @@ def test_negative_exponents_do_not_hide_a_pole_at_the_origin():
     with pytest.raises(UnstableSystemError):
         fa.step(fa.FracTF({-1: 1.0}, [1.0, 1.0]), [0.0, 1.0])
     t = np.array([0.5, 1.0, 3.0])  # s**-1 / (s + 1) with allow_unstable: t - 1 + e^-t
-    np.testing.assert_allclose(fa.step(fa.FracTF({-1: 1.0}, [1.0, 1.0]), t,
-                                       allow_unstable=True).y, t - 1 + np.exp(-t), atol=1e-13)
+    r = fa.step(fa.FracTF({-1: 1.0}, [1.0, 1.0]), t, allow_unstable=True)
+    np.testing.assert_allclose(r.outputs, t - 1 + np.exp(-t), atol=1e-13)
     # s**(-1/2) / (1 + s**(-1/2)) = 1 / (s**(1/2) + 1): step 1 - erfcx(sqrt t)
     T = fa.FracTF({Fraction(-1, 2): 1.0}, {0: 1.0, Fraction(-1, 2): 1.0})
-    np.testing.assert_allclose(fa.step(T, t).y, 1 - erfcx(np.sqrt(t)), atol=1e-13, rtol=0)
+    np.testing.assert_allclose(fa.step(T, t).outputs, 1 - erfcx(np.sqrt(t)), atol=1e-13, rtol=0)
 
 
 def test_error_estimate_covers_poles_left_to_the_contour_at_small_t():
@@ -391,5 +392,5 @@ def test_error_estimate_covers_poles_left_to_the_contour_at_small_t():
         return mp.mpf(den[0]) / (s * d)
 
     ref = np.array([float(mp.invertlaplace(F, tt, method="talbot", degree=100)) for tt in t])
-    np.testing.assert_allclose(r.y, ref, rtol=0, atol=1e-13)
-    assert np.all(np.abs(r.y - ref) <= r.error_estimate)
+    np.testing.assert_allclose(r.outputs, ref, rtol=0, atol=1e-13)
+    assert np.all(np.abs(r.outputs - ref) <= r.error_estimate)

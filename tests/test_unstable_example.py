@@ -62,11 +62,12 @@ def test_exact_step_against_mpmath(example):
     t = np.array([0.0, 0.5, 2.0, 8.0, 20.0])
     st = loop.step(t)
     ref = np.array([0.0] + [_mp_step(x) for x in t[1:]])
-    err = np.abs(st.y - ref)
+    err = np.abs(st.outputs["y"] - ref)
     assert np.max(err) < 1e-10
     assert np.all(err <= st.error_y + 1e-16)
     # the same through the forced response of the loop
-    np.testing.assert_allclose(loop.response(t, r=1.0).y, st.y, rtol=0, atol=1e-13)
+    lr = loop.response(t, r=1.0)
+    np.testing.assert_allclose(lr.outputs["y"], st.outputs["y"], rtol=0, atol=1e-13)
 
 
 def test_approximated_loop_in_python_control(example, tmp_path):

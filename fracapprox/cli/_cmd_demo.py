@@ -62,14 +62,14 @@ def _table(rows, exact_info, band_columns: bool) -> str:
     for r in rows:
         lines.append(
             f"{r['order']:>6}" + band[1].format(r["max_db"], r["max_deg"])
-            + f" {r['err_y']:>10.2e} {r['err_u']:>10.2e} {r['undershoot']:>10.4f} "
+            + f" {r['err_y']:>10.2e} {r['err_u']:>10.2e} {r['undershoot']:>8.3f} % "
             f"{r['settling_time']:>9.2f} {r['peak_u']:>8.4f}"
         )
     e = exact_info
     blank = f" {'':>9} {'':>9}" if band_columns else ""
     lines.append(
-        f"{'exact':>6}{blank} {'':>10} {'':>10} {e['undershoot']:>10.4f} "
-        f"{e['settling_time']:>9.2f} {e['peak_u']:>8.4f}"
+        f"{'exact':>6}{blank} {'':>10} {'':>10} {e['Undershoot']:>8.3f} % "
+        f"{e['SettlingTime']:>9.2f} {e['peak_u']:>8.4f}"
     )
     return "\n".join(lines)
 
@@ -104,7 +104,7 @@ def run(args) -> int:
         info = c.step_info["approx"]
         rows.append({"order": a.order, "max_db": a.error.max_db, "max_deg": a.error.max_deg,
                      "err_y": c.max_abs_error["y"], "err_u": c.max_abs_error["u"],
-                     "undershoot": info["undershoot"], "settling_time": info["settling_time"],
+                     "undershoot": info["Undershoot"], "settling_time": info["SettlingTime"],
                      "peak_u": info["peak_u"]})
         approxs.append(a)
         comps.append(c)
@@ -128,7 +128,7 @@ def run(args) -> int:
     _bode(C1, [approxs[0], approxs[len(approxs) // 2], approxs[-1]], band, out / "bode.png")
     bar.update(1, stage="export and plots")
     bar.close()
-    exact_info = comparison_step_info(t, exact.y, exact.u, cmp_.u_t_min)
+    exact_info = comparison_step_info(t, exact[1], exact[2], cmp_.u_t_min)  # y, u (1-D)
     report = "\n".join([
         "Example 1 (paper eq. 7), v = 20, C2 = 0.1 + 0.5 s; t in [0, 40] s, dt = 0.01 s",
         (f"automatic fit band: [{band[0]:.3g}, {band[1]:.3g}] rad/s; method 'optimal'; "

@@ -162,8 +162,8 @@ class Problem:
         exact = closed_loop(G, frac(C2) * C1)
         self.ref, self.sel = [], []
         for t in self.grids:
-            ex = exact.step(t)
-            self.ref.append((np.asarray(ex.y, dtype=float), np.asarray(ex.u, dtype=float)))
+            _, ey, eu = exact.step(t)  # the 1-D output and control effort
+            self.ref.append((np.asarray(ey, dtype=float), np.asarray(eu, dtype=float)))
             self.sel.append(t >= u_t_min)
 
     def blocks(self, rows: np.ndarray | None = None):

@@ -1,14 +1,19 @@
 """Step-response characteristics (undershoot, overshoot, rise and settling time, peak).
 
-:func:`step_info` returns python-control's keys in python-control's units
-(``RiseTime``, ``SettlingTime``, ``SettlingMin``, ``SettlingMax``,
+:func:`step_info` returns python-control's keys in python-control's units, and only
+those (``RiseTime``, ``SettlingTime``, ``SettlingMin``, ``SettlingMax``,
 ``Overshoot`` and ``Undershoot`` in **percent**, ``Peak``, ``PeakTime``,
-``SteadyStateValue``), computed by ``control.step_info`` on the same samples,
-and beside them the lower-case keys of fracapprox 0.1 (``undershoot``,
-``overshoot`` as **fractions**, ``rise_time`` and ``settling_time``
-interpolated between samples, ``peak``, ``peak_time``). Given a system, the
-samples are the exact step response on a grid fine enough for 0.1 %
-accuracy (:mod:`fracapprox.responses._step_grid`).
+``SteadyStateValue``), computed by ``control.step_info`` on the same samples. Given a
+system, the samples are the exact step response on a grid fine enough for 0.1 %
+accuracy (:mod:`fracapprox.responses._step_grid`). Release 0.1 also returned
+lower-case duplicates in other units (``undershoot`` as a fraction where
+``Undershoot`` is in percent); they are gone (issue 24): one set of keys. The
+fractions with crossing times interpolated between samples that the design metrics
+use (:mod:`fracapprox.tuning`) are :func:`step_fractions`, not part of
+:func:`step_info`.
+
+:func:`peak_effort` takes the same inputs as :func:`step_info` (a system, a
+:class:`~fracapprox.ClosedLoop`, a response, a pair or the times and values).
 """
 
 from __future__ import annotations
@@ -17,9 +22,9 @@ import control
 import numpy as np
 
 from ._interpolated import fraction_keys
-from ._response_data import ClosedLoopResponse, TimeResponse
 
-__all__ = ["step_info", "peak_effort", "peak_window_start", "PEAK_T_MIN_FRACTION"]
+__all__ = ["step_info", "step_fractions", "peak_effort", "peak_window_start",
+           "PEAK_T_MIN_FRACTION"]
 
 #: Default start of the window for the peak control effort, as a fraction of the last time of
 #: the grid: with an ideal PD and a canceller, u(t) ~ t**(-1/v) is unbounded at t = 0+, so its
@@ -46,24 +51,35 @@ def peak_window_start(t) -> float:
     return PEAK_T_MIN_FRACTION * max(t_end, 0.0)
 
 
-def _as_ty(resp, y=None) -> tuple[np.ndarray, np.ndarray]:
-    if y is None and isinstance(resp, (TimeResponse, ClosedLoopResponse)):
-        t, y = resp.t, resp.y
-    elif y is None and isinstance(resp, control.TimeResponseData):
-        t, y = resp.time, np.asarray(resp.outputs)
-        if y.ndim != 1:
-            raise ValueError(
-                f"resp: a SISO step response is needed, got outputs of shape {y.shape}; "
-                f"pass one channel as (resp.time, resp.outputs[i, j])"
-            )
-    elif y is None and hasattr(resp, "t") and hasattr(resp, "y"):
-        t, y = resp.t, resp.y
+def _channel(resp: control.TimeResponseData, name: str) -> np.ndarray:
+    """The 1-D signal ``name`` of a response: its output ``name`` when it has several
+    outputs with that label (a closed loop's ``"y"`` or ``"u"``), else its only output."""
+    if resp.noutputs > 1 and name in (resp.output_labels or []):
+        out = np.asarray(resp.outputs[name])
+    else:
+        out = np.asarray(resp.outputs)
+    if out.ndim != 1:
+        out = out.reshape(-1) if out.size == resp.t.size else out
+    if out.ndim != 1:
+        raise ValueError(
+            f"resp: a SISO step response (or one with an output {name!r}) is needed, got "
+            f"outputs of shape {np.shape(resp.outputs)}; pass one channel as "
+            f"(resp.time, resp.outputs[i, j])"
+        )
+    return out
+
+
+def _as_ty(resp, y=None, name: str = "y") -> tuple[np.ndarray, np.ndarray]:
+    if y is None and isinstance(resp, control.TimeResponseData):
+        t, y = resp.time, _channel(resp, name)
+    elif y is None and hasattr(resp, "t") and hasattr(resp, name):
+        t, y = resp.t, getattr(resp, name)
     elif y is None:
         try:
             t, y = resp
         except (TypeError, ValueError):
             raise TypeError(
-                "resp: expected a TimeResponse or a pair (t, y) of 1-D arrays"
+                "resp: expected a system, a time response or a pair (t, y) of 1-D arrays"
             ) from None
     else:
         t = resp
@@ -106,8 +122,9 @@ def step_info(resp, y=None, *, final_value: float | None = None,
         for 0.1 % accuracy and the final value is the DC gain ``T(0)``
         (:func:`fracapprox.responses._step_grid.fine_step`). A response
         (:class:`~fracapprox.TimeResponse`, :class:`~fracapprox.ClosedLoopResponse`
-        (its ``y``), a SISO ``control.TimeResponseData``), a pair ``(t, y)``,
-        or the times with ``y`` given as second argument.
+        (its output ``y``), a :class:`~fracapprox.LoopResponse` (its ``y``), a SISO
+        ``control.TimeResponseData``), a pair ``(t, y)``, or the times with ``y``
+        given as second argument.
     y : array_like, optional
         Values when ``resp`` is the time vector.
     final_value : float, optional
@@ -127,23 +144,28 @@ def step_info(resp, y=None, *, final_value: float | None = None,
     Returns
     -------
     dict
-        python-control's keys, equal to ``control.step_info(y, timepts=t,
-        final_output=y_f, SettlingTimeThreshold=settling)`` on the same
+        python-control's keys and units only, equal to ``control.step_info(y,
+        timepts=t, final_output=y_f, SettlingTimeThreshold=settling)`` on the same
         samples: ``RiseTime`` (10 % to 90 %, on the samples), ``SettlingTime``,
         ``SettlingMin``, ``SettlingMax``, ``Overshoot`` and ``Undershoot`` (in
-        **percent** of ``y_f``), ``Peak``, ``PeakTime``, ``SteadyStateValue``.
-
-        And the keys of fracapprox 0.1: ``undershoot``: largest excursion
-        opposite to the final value, ``max(0, -min(y sign(y_f))) / |y_f|``
-        (**fraction**); ``overshoot``: ``max(0, max(y sign(y_f)) - |y_f|) /
-        |y_f|`` (fraction); ``rise_time``: 10 % to 90 % of ``y_f`` (first
-        crossings, linear interpolation); ``settling_time``: the time after
-        which ``|y - y_f| <= settling |y_f|`` for good (interpolated; ``nan``
-        if the last sample is outside the band); ``peak``: ``max |y|``;
-        ``peak_time``.
+        **percent** of ``y_f``), ``Peak``, ``PeakTime``, ``SteadyStateValue``. Where
+        python-control raises (``y`` never reaches 90 % of ``y_f``) the same keys with
+        ``RiseTime``, ``SettlingMin`` and ``SettlingMax`` NaN.
 
         Infinite samples (e.g. ``u(0+) = inf``, an exact initial value) are
         ignored; a NaN sample (a failed computation) raises ``ValueError``.
+
+    Examples
+    --------
+    >>> import numpy as np, control as ct, fracapprox as fa
+    >>> G, C = ct.tf([1], [1, 1]), fa.pid(2.0, ki=1.0)
+    >>> info = fa.step_info(fa.closed_loop(G, C))
+    >>> sorted(info)  # doctest: +NORMALIZE_WHITESPACE
+    ['Overshoot', 'Peak', 'PeakTime', 'RiseTime', 'SettlingMax', 'SettlingMin',
+     'SettlingTime', 'SteadyStateValue', 'Undershoot']
+    >>> r = fa.closed_loop(G, C).step(np.linspace(0, 10, 1001))
+    >>> fa.step_info(r)["Undershoot"]  # percent, as control.step_info
+    0.0
     """
     if not 0 < settling < 1:
         raise ValueError(f"settling must be a fraction in (0, 1), e.g. 0.02; got {settling!r}")
@@ -152,7 +174,7 @@ def step_info(resp, y=None, *, final_value: float | None = None,
     system = as_system(resp) if y is None else None
     if system is not None:
         r, gain = fine_step(system, settling=settling, t_end=t_end)
-        t, yy = r.t, r.y
+        t, yy = r
         final_value = gain if final_value is None else final_value
     else:
         if t_end is not None:
@@ -174,8 +196,44 @@ def step_info(resp, y=None, *, final_value: float | None = None,
         info = control.step_info(yy, timepts=t, final_output=yf, SettlingTimeThreshold=settling)
     except IndexError:  # python-control needs both the 10 % and 90 % levels to be reached
         info = _control_keys_unrisen(t, yy, yf, settling)
-    info.update(fraction_keys(t, yy, yf, settling))
     return info
+
+
+def step_fractions(t, y, *, final_value: float = 1.0, settling: float = 0.02) -> dict:
+    """Undershoot, overshoot (fractions) and interpolated crossing times of a step response.
+
+    The metrics of :mod:`fracapprox.tuning` (``Design.metrics``), not a second set of
+    :func:`step_info` keys: ``undershoot`` ``max(0, -min(y sign(y_f))) / |y_f|``,
+    ``overshoot`` ``max(0, max(y sign(y_f)) - |y_f|) / |y_f|`` (``Undershoot / 100``
+    and ``Overshoot / 100`` of :func:`step_info`); ``rise_time`` (10 % to 90 %) and
+    ``settling_time`` (NaN if the last sample is outside the band) interpolated
+    linearly between samples, where python-control takes sample times; ``peak``,
+    ``peak_time``.
+
+    Parameters
+    ----------
+    t, y : array_like
+        Times and values (1-D); infinite samples are ignored, NaN raises.
+    final_value : float
+        ``y_f``.
+    settling : float
+        Settling band as a fraction of ``|y_f|``.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 10, 1001)
+    >>> round(step_fractions(t, 1 - np.exp(-t))["settling_time"], 2)  # log(50) = 3.912
+    3.91
+    """
+    t, yy = _as_ty(t, y)
+    _reject_nan(t, yy, "y")
+    ok = np.isfinite(yy)
+    return fraction_keys(t[ok], yy[ok], float(final_value), settling)
 
 
 def _control_keys_unrisen(t: np.ndarray, y: np.ndarray, yf: float, settling: float) -> dict:
@@ -204,13 +262,22 @@ def _control_keys_unrisen(t: np.ndarray, y: np.ndarray, yf: float, settling: flo
     }
 
 
-def peak_effort(resp, u=None, *, t_min: float | None = None) -> tuple[float, float]:
+def peak_effort(resp, u=None, *, t_min: float | None = None,
+                t_end: float | None = None) -> tuple[float, float]:
     """Peak control effort ``max |u(t)|`` over ``t >= t_min`` and the time it occurs.
 
     Parameters
     ----------
-    resp : response with ``.t`` and ``.u``, (t, u) pair, or t
-        The control effort.
+    resp : system, response, (t, u) pair, or t
+        The same inputs as :func:`step_info`. A :class:`~fracapprox.ClosedLoop`: the
+        exact step response of its ``U`` on the grid :func:`step_info` uses for its
+        ``T``. Another system (``FracTF``, SISO ``control.TransferFunction`` or
+        ``StateSpace``) is taken as the transfer ``r -> u``: its exact step response
+        on the grid :func:`step_info` would use for it. A response: the control
+        effort of a :class:`~fracapprox.ClosedLoopResponse` or
+        :class:`~fracapprox.LoopResponse` (its output ``u``), the only output of a
+        SISO ``control.TimeResponseData``, or ``.u`` of an object with ``.t`` and
+        ``.u``. A pair ``(t, u)``, or the times with ``u`` as second argument.
     u : array_like, optional
         Values when ``resp`` is the time vector.
     t_min : float, optional
@@ -223,9 +290,26 @@ def peak_effort(resp, u=None, *, t_min: float | None = None) -> tuple[float, flo
         without a loop: a scale-free time (``t / k`` for the loop ``L(s/k)``), and
         the rule :func:`fracapprox.design` uses on ``[0, horizon]``.
 
+    t_end : float, optional
+        Systems only: end of the window (as in :func:`step_info`).
+
     Returns
     -------
     (peak, time) : tuple of float
+
+    Raises
+    ------
+    TypeError
+        ``resp`` is none of the above.
+
+    Examples
+    --------
+    >>> import numpy as np, control as ct, fracapprox as fa
+    >>> loop = fa.closed_loop(ct.tf([1], [1, 1]), fa.pid(2.0, ki=1.0))
+    >>> peak, when = fa.peak_effort(loop)  # as fa.step_info(loop) accepts the loop
+    >>> r = loop.step(np.linspace(0, 10, 1001))
+    >>> fa.peak_effort(r) == fa.peak_effort(r.t, r.outputs["u"])
+    True
 
     Notes
     -----
@@ -234,10 +318,18 @@ def peak_effort(resp, u=None, *, t_min: float | None = None) -> tuple[float, flo
     of a fractional loop costs a frequency scan (seconds on Example 2's loop) that a
     metric evaluated for every candidate of a design cannot pay.
     """
-    if u is None and hasattr(resp, "u"):
-        t, uu = _as_ty(resp.t, resp.u)
+    from ._step_grid import as_system, fine_step
+
+    system = as_system(resp) if u is None else None
+    if system is not None:
+        from ._loop import ClosedLoop
+
+        r, _ = fine_step(system, t_end=t_end)
+        t, uu = (r.t, resp.step(r.t)[2]) if isinstance(resp, ClosedLoop) else r
     else:
-        t, uu = _as_ty(resp, u)
+        if t_end is not None:
+            raise ValueError("t_end is for a system; a response already has its times")
+        t, uu = _as_ty(resp, u, name="u")
     _reject_nan(t, uu, "u")
     if t_min is None:
         t_min = peak_window_start(t)

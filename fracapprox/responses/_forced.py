@@ -119,7 +119,7 @@ class _Kernels:
         for i in range(0, taus.size, _CHUNK):  # bounded memory: _CHUNK contours at a time
             sl = slice(i, i + _CHUNK)
             r = invert_fractf(F, taus[sl], poles=self.poles, cut=self.cut, nodes=n)
-            y[sl], e[sl] = r.y, r.error_estimate
+            y[sl], e[sl] = r.outputs, r.error_estimate
         return y, e
 
     def step(self, taus):
@@ -348,7 +348,8 @@ def forced_with_poles(sys, t, u, *, method: str = "auto", allow_unstable: bool =
                          "fractional exponents (use method='auto')")
     if G.num.is_zero:
         return TimeResponse(t=t, y=np.zeros(t.shape), error_estimate=np.zeros(t.shape),
-                            method="contour" if not G.is_integer_order else "python-control")
+                            method="contour" if not G.is_integer_order else "python-control",
+                            kind="forced", u=u)
     rho = G.relative_degree
     if rho <= -1:
         raise ImproperSystemError(
@@ -375,7 +376,8 @@ def forced_with_poles(sys, t, u, *, method: str = "auto", allow_unstable: bool =
         sim = control.forced_response(ctl, T=grid, U=u, return_x=True)
         y = np.asarray(sim.outputs, dtype=float).reshape(-1)
         err = _simulation_error(ctl, tau, y, u, np.asarray(sim.states, dtype=float))
-        return TimeResponse(t=t, y=y, error_estimate=err, method="python-control")
+        return TimeResponse(t=t, y=y, error_estimate=err, method="python-control",
+                            kind="forced", u=u)
     K = _Kernels(G, method, allow_unstable, poles, cut)
     c, dc = _slopes(tau, u) if t.size > 1 else (np.zeros(0), np.zeros(0))
     want_step = u[0] != 0
@@ -384,5 +386,5 @@ def forced_with_poles(sys, t, u, *, method: str = "auto", allow_unstable: bool =
     else:
         y, err = _nonuniform(K, tau, u, c, dc, want_step)
     return TimeResponse(t=t, y=y, error_estimate=err,
-                        method="python-control" if K.integer else "contour")
+                        method="python-control" if K.integer else "contour", kind="forced", u=u)
 

@@ -147,8 +147,8 @@ class ClosedLoop:
             return ClosedLoopResponse(t, y, u, k, ey, eu, m, final_value=yf)
         ry = invert_fractf(FY, t, method=m, poles=poles, cut=cut)
         ru = invert_fractf(FU, t, method=m, poles=poles, cut=cut)
-        return ClosedLoopResponse(t, ry.y, ru.y, k, ry.error_estimate, ru.error_estimate, m,
-                                  final_value=yf)
+        return ClosedLoopResponse(t, ry.outputs, ru.outputs, k, ry.error_estimate,
+                                  ru.error_estimate, m, final_value=yf)
 
     @cached_property
     def _step_transforms(self) -> tuple[FracTF, FracTF]:

@@ -25,9 +25,8 @@ the reverse) stays a zero of ``D`` and is seen in all four.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+from control import TimeResponseData
 
 from .._shared.checks import check_real, check_times
 from ..exact._fractf import FracTF, frac
@@ -40,16 +39,20 @@ __all__ = ["LoopResponse", "gang_of_four", "loop_response", "D_AT"]
 D_AT = ("input", "output")
 
 
-@dataclass(frozen=True)
-class LoopResponse:
-    """Forced response of the loop to ``r``, ``d`` and ``n``.
+class LoopResponse(TimeResponseData):
+    """Forced response of the loop to ``r``, ``d`` and ``n`` (a ``control.TimeResponseData``).
+
+    Stored as ``control.forced_response`` stores the response of the system
+    ``(r, d, n) -> (y, u, e)``: three outputs labelled ``"y"``, ``"u"``, ``"e"``,
+    three inputs ``"r"``, ``"d"``, ``"n"`` (an input not given is 0), no trace
+    dimension (``.ntraces == 0``, ``trace_types == ["forced"]``). ``.y`` is the raw
+    ``(3, n)`` array of the outputs and ``.u`` the ``(3, n)`` array of the inputs
+    (python-control's names); the signals are ``.outputs["y"]``, ``.outputs["u"]``
+    (controller output), ``.outputs["e"]`` (controller input ``e = r - y - n``) and
+    ``.inputs["d"]`` etc., and unpacking gives ``t, y, u, e`` (1-D).
 
     Attributes
     ----------
-    t : ndarray
-        Times.
-    y, u, e : ndarray
-        Plant output, controller output and controller input ``e = r - y - n``.
     error_y, error_u, error_e : ndarray
         Estimated absolute errors per point (sums of the channels' estimates).
     method : str
@@ -57,21 +60,53 @@ class LoopResponse:
     d_at : str
         ``"input"`` or ``"output"``.
 
-    Unpacks as ``t, y, u, e``.
+    Examples
+    --------
+    >>> import numpy as np, control as ct, fracapprox as fa
+    >>> t = np.linspace(0, 10, 101)
+    >>> lr = fa.closed_loop(ct.tf([1], [1, 1]), fa.pid(2.0, ki=1.0)).response(t, d=1.0)
+    >>> lr.ntraces, lr.y.shape, lr.output_labels, lr.input_labels
+    (0, (3, 101), ['y', 'u', 'e'], ['r', 'd', 'n'])
+    >>> t, y, u, e = lr
+    >>> bool(np.all(lr.outputs["e"] == e))
+    True
     """
 
-    t: np.ndarray
-    y: np.ndarray
-    u: np.ndarray
-    e: np.ndarray
-    error_y: np.ndarray
-    error_u: np.ndarray
-    error_e: np.ndarray
-    method: str
-    d_at: str
+    def __init__(self, t, y, u, e, error_y, error_u, error_e, method: str, d_at: str, *,
+                 r=None, d=None, n=None, title: str | None = None):
+        t = np.asarray(t, dtype=float)
+        outs = np.vstack([np.asarray(x, dtype=float).reshape(-1) for x in (y, u, e)])
+        ins = np.vstack([np.zeros(t.shape) if x is None else np.broadcast_to(
+            np.asarray(x, dtype=float), t.shape) for x in (r, d, n)])
+        super().__init__(t, outs, inputs=ins, output_labels=["y", "u", "e"],
+                         input_labels=["r", "d", "n"], issiso=False,
+                         title=title or "Closed-loop forced response",
+                         trace_types=["forced"])
+        self._signals = tuple(self.y)  # views: t, y, u, e = lr
+        self.error_y = np.asarray(error_y, dtype=float)
+        self.error_u = np.asarray(error_u, dtype=float)
+        self.error_e = np.asarray(error_e, dtype=float)
+        self.method = str(method)
+        self.d_at = str(d_at)
 
     def __iter__(self):
-        return iter((self.t, self.y, self.u, self.e))
+        return iter((self.t, *self._signals))
+
+    def __getitem__(self, index):
+        items = (self.t, *self._signals)
+        if isinstance(index, slice):
+            return items[index]
+        if index in (0, 1, 2, 3):
+            return items[index]
+        raise IndexError(f"index: a loop response has items 0 (t), 1 (y), 2 (u), 3 (e); "
+                         f"got {index!r}")
+
+    def __len__(self) -> int:
+        return 4
+
+    def __repr__(self) -> str:
+        return (f"LoopResponse(n={self.t.size}, t=[{self.t[0]:g}, {self.t[-1]:g}], "
+                f"method={self.method!r}, d_at={self.d_at!r})")
 
 
 def _system(x, name: str) -> FracTF:
@@ -174,10 +209,10 @@ def loop_response(loop, t, r=None, d=None, n=None, d_at: str = "input", *,
                     f"{name}: the transfer from {src} to {name} has relative degree "
                     f"{H.relative_degree} <= -1 ({exc}); filter the derivative of C "
                     f"(pid(..., tau=...))") from None
-            y += res.y
+            y += res.outputs
             e += res.error_estimate
             methods.add(res.method)
         out[name], err[name] = y, e
     m = "contour" if "contour" in methods else "python-control"
-    return LoopResponse(t=t, y=out["y"], u=out["u"], e=out["e"], error_y=err["y"],
-                        error_u=err["u"], error_e=err["e"], method=m, d_at=d_at)
+    return LoopResponse(t, out["y"], out["u"], out["e"], err["y"], err["u"], err["e"], m, d_at,
+                        r=sig["r"], d=sig["d"], n=sig["n"])

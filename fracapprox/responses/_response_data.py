@@ -1,18 +1,36 @@
 """Result classes of the exact time responses: python-control ``TimeResponseData``.
 
-:class:`TimeResponse` (one output) and :class:`ClosedLoopResponse` (output
-``y`` and control effort ``u`` of a loop) are subclasses of
-``control.TimeResponseData``: they index (``r[0]`` is the time, ``r[1]`` the
-output), unpack (``t, y = r``; ``t, y, u = loop_response``), convert with
-``.to_pandas()`` and draw with ``.plot()`` exactly like the results of
-``control.step_response``, and keep what python-control has no field for:
-``.error_estimate`` (the estimated absolute error per point) and ``.method``.
+:class:`TimeResponse` (one output), :class:`ClosedLoopResponse` (output ``y`` and
+control effort ``u`` of a loop, as python-control's step response of the system
+``r -> (y, u)``) and :class:`~fracapprox.LoopResponse`
+(:mod:`fracapprox.responses._loop_inputs`) are subclasses of
+``control.TimeResponseData`` that store their data **exactly as python-control
+does**, so that python-control's own functions (``control.time_response_plot``,
+``control.combine_time_responses``, ``.to_pandas()``, ``.plot()``) work on them:
 
-One difference from python-control's raw attributes: ``.y`` (and ``.u`` of a
-:class:`ClosedLoopResponse`) are 1-D arrays indexed by time (as
-``.outputs`` of a SISO python-control response), because that is what the
-rest of fracapprox reads; python-control's own machinery (``.outputs``,
-``.plot()``, ``.to_pandas()``) sees the 2-D arrays it expects.
+* ``.y`` and ``.u`` are python-control's raw arrays: a step or impulse response
+  has one trace (``.ntraces == 1``, ``.y`` of shape ``(noutputs, 1, n)``, ``.u``
+  the step ``(ninputs, 1, n)``, ``trace_labels == ["From <input>"]``) as from
+  ``control.step_response``; a forced response has ``.ntraces == 0``, ``.y`` of
+  shape ``(noutputs, n)`` and ``.u`` the input ``(ninputs, n)`` as from
+  ``control.forced_response``; the inverse transform of :func:`fracapprox.response`
+  (a signal, not the response of a system to an input) has no input
+  (``.u is None``, ``.ninputs == 0``).
+* the signals themselves are read through python-control's squeezed, named
+  ``.outputs`` and ``.inputs``: ``r.outputs`` (1-D) of a :class:`TimeResponse`,
+  ``cl.outputs["y"]`` and ``cl.outputs["u"]`` (1-D each) of a
+  :class:`ClosedLoopResponse`, ``lr.outputs["e"]`` of a ``LoopResponse``. This is
+  what fracapprox's own code reads. ``u`` of a closed loop is an **output** (the
+  control effort); python-control's ``.u``/``.inputs`` is the step ``r``.
+* unpacking and indexing give the 1-D signals: ``t, y = r``, ``t, y, u = cl``,
+  ``t, y, u, e = lr`` (``r[1]``, ``cl[2]``, ...).
+
+Decision (issue 24): release 0.1 exposed ``.y`` (and ``.u`` of a closed loop) as
+1-D arrays, which python-control's plotting and combining functions read as raw
+arrays of another shape (a 2-output loop failed to plot; ``combine_time_responses``
+put the control effort into the input slot). python-control's layout is kept
+everywhere instead of a fracapprox variant of it. What python-control has no
+field for is kept beside it: ``.error_estimate``, ``.method``, ``.final_value``.
 """
 
 from __future__ import annotations
@@ -20,25 +38,18 @@ from __future__ import annotations
 import numpy as np
 from control import TimeResponseData
 
-__all__ = ["TimeResponse", "ClosedLoopResponse"]
+__all__ = ["TimeResponse", "ClosedLoopResponse", "KINDS"]
+
+#: Kinds of :class:`TimeResponse`: python-control's ``trace_types`` (``None``: an inverse
+#: transform, no input).
+KINDS = ("step", "impulse", "forced", None)
 
 
-class _SisoOutput:
-    """python-control stores outputs as a 2-D array in ``self.y``; keep it in ``_y2`` and
-    expose the 1-D signal that fracapprox code (and SISO users) read as ``.y``."""
-
-    _ready = False  # while python-control's __init__ runs, ``y`` is its raw 2-D array
-
-    @property
-    def y(self) -> np.ndarray:
-        return self._rows[0] if self._ready else self._y2
-
-    @y.setter
-    def y(self, value) -> None:
-        self._y2 = np.asarray(value, dtype=float)
+def _finite(a: np.ndarray) -> np.ndarray:
+    return np.where(np.isfinite(a), a, np.nan)
 
 
-class TimeResponse(_SisoOutput, TimeResponseData):
+class TimeResponse(TimeResponseData):
     """A time response with its error estimate (a ``control.TimeResponseData``).
 
     Parameters
@@ -58,50 +69,82 @@ class TimeResponse(_SisoOutput, TimeResponseData):
     final_value : float, optional
         The exact final value (a step response's ``T(0)``; NaN where not known), what
         :func:`fracapprox.step_info` takes as the steady state.
+    kind : {"step", "impulse", "forced", None}
+        Stored as python-control stores that kind of response (module docstring):
+        ``"step"``/``"impulse"`` one trace, ``"forced"`` no trace dimension and the
+        input ``u``, ``None`` no input.
+    u : ndarray, optional
+        The input samples of a ``"forced"`` response.
+    input_label, output_label : str
+        Signal names (python-control's ``input_labels``/``output_labels``).
 
     Notes
     -----
-    Unpacks as ``t, y = response`` and indexes as ``response[0]`` (times),
-    ``response[1]`` (values), like python-control's results; ``.plot()``
-    draws through ``control.time_response_plot``. ``.y`` is 1-D (see the
-    module docstring).
+    ``.y`` and ``.u`` are python-control's raw arrays (``(1, 1, n)`` for a step
+    response); the 1-D signal is ``.outputs`` (python-control's squeezed output)
+    and what unpacking gives: ``t, y = response``. ``.plot()`` draws through
+    ``control.time_response_plot``.
+
+    Examples
+    --------
+    >>> import numpy as np, control as ct, fracapprox as fa
+    >>> r = fa.step(ct.tf([1], [1, 1]), np.linspace(0, 5, 6))
+    >>> r.ntraces, r.y.shape, r.outputs.shape, r.trace_types
+    (1, (1, 1, 6), (6,), ['step'])
+    >>> t, y = r
+    >>> round(float(y[-1]), 4)
+    0.9933
     """
 
     def __init__(self, t, y, error_estimate, method: str, *, title: str | None = None,
-                 final_value: float = float("nan")):
-        y = np.asarray(y, dtype=float)
-        super().__init__(np.asarray(t, dtype=float), y, issiso=True,
-                         output_labels=["y"], title=title or "Exact time response")
-        self._rows = tuple(self._y2)  # fixed 1-D views: r.y is r.y
-        self._ready = True
+                 final_value: float = float("nan"), kind: str | None = None, u=None,
+                 input_label: str = "u", output_label: str = "y"):
+        if kind not in KINDS:
+            raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+        t = np.asarray(t, dtype=float)
+        sig = np.asarray(y, dtype=float).reshape(-1)
+        kw = dict(issiso=True, output_labels=[output_label],
+                  title=title or _TITLES[kind])
+        if kind in ("step", "impulse"):
+            steps = np.ones if kind == "step" else np.zeros
+            super().__init__(t, sig.reshape(1, 1, -1), inputs=steps((1, 1, t.size)),
+                             input_labels=[input_label], trace_labels=[f"From {input_label}"],
+                             trace_types=[kind], plot_inputs=False, **kw)
+        elif kind == "forced":
+            uu = np.broadcast_to(np.asarray(u, dtype=float), t.shape).reshape(1, -1)
+            super().__init__(t, sig.reshape(1, -1), inputs=uu, input_labels=[input_label],
+                             trace_types=["forced"], **kw)
+        else:
+            super().__init__(t, sig.reshape(1, -1), **kw)
+        self._signal = self.y.reshape(-1)  # a view: t, y = r gives the same array each time
+        self.kind = kind
         self.error_estimate = np.asarray(error_estimate, dtype=float)
         self.method = str(method)
         self.final_value = float(final_value)
 
-    @property
-    def outputs(self):
-        return self._control().outputs
-
-    def _control(self) -> TimeResponseData:
-        return TimeResponseData(
-            self.t, self._y2, output_labels=self.output_labels, issiso=True,
-            title=self.title, sysname=self.sysname, squeeze=self.squeeze,
-            transpose=self.transpose,
-        )
+    def _as(self, kind: str | None, *, u=None, final_value: float | None = None,
+            input_label: str = "u") -> TimeResponse:
+        """The same samples stored as a response of ``kind`` (python-control's layout)."""
+        return TimeResponse(self.t, self._signal, self.error_estimate, self.method,
+                            kind=kind, u=u, input_label=input_label,
+                            final_value=self.final_value if final_value is None
+                            else final_value)
 
     def plot(self, *args, **kwargs):
         """Plot through ``control.time_response_plot``; returns its ``ControlPlot``."""
-        return self._control().plot(*args, **kwargs)
-
-    def to_pandas(self):
-        """``pandas.DataFrame`` with columns ``time`` and ``y`` (python-control's)."""
-        return self._control().to_pandas()
+        if np.all(np.isfinite(self.y)):
+            return super().plot(*args, **kwargs)
+        return TimeResponseData(
+            self.t, _finite(self.y), inputs=self.u, output_labels=self.output_labels,
+            input_labels=self.input_labels if self.u is not None else None, issiso=True,
+            title=self.title, trace_labels=self.trace_labels, trace_types=self.trace_types,
+            plot_inputs=self.plot_inputs).plot(*args, **kwargs)
 
     def __iter__(self):
-        return iter((self.t, self.y))
+        return iter((self.t, self._signal))
 
     def __getitem__(self, index):
-        items = (self.t, self.y)
+        items = (self.t, self._signal)
         if isinstance(index, slice):
             return items[index]
         if index in (0, 1):
@@ -118,14 +161,22 @@ class TimeResponse(_SisoOutput, TimeResponseData):
 
     def __repr__(self) -> str:
         return (f"TimeResponse(n={self.t.size}, t=[{self.t[0]:g}, {self.t[-1]:g}], "
-                f"method={self.method!r}, max_error={self.max_error:.3g})")
+                f"kind={self.kind!r}, method={self.method!r}, max_error={self.max_error:.3g})")
 
 
-class ClosedLoopResponse(_SisoOutput, TimeResponseData):
+_TITLES = {"step": "Exact step response", "impulse": "Exact impulse response",
+           "forced": "Exact forced response", None: "Exact time response"}
+
+
+class ClosedLoopResponse(TimeResponseData):
     """Step response of a closed loop: output and control effort (a ``control.TimeResponseData``).
 
-    As python-control's response of the system ``r -> (y, u)`` to a unit step
-    ``r``: two outputs labelled ``"y"`` and ``"u"``, one input ``"r"``.
+    Stored as ``control.step_response(sys, squeeze=True)`` stores the step response of
+    the system ``r -> (y, u)``: two outputs labelled ``"y"`` and ``"u"``, one input
+    ``"r"`` (the unit step), one trace (``.ntraces == 1``, ``trace_labels ==
+    ["From r"]``); ``.y`` is the raw ``(2, 1, n)`` array, ``.u`` the step
+    ``(1, 1, n)``; ``.outputs`` is ``(2, n)``, the signals are ``.outputs["y"]`` and
+    ``.outputs["u"]`` (1-D).
 
     Parameters
     ----------
@@ -149,21 +200,33 @@ class ClosedLoopResponse(_SisoOutput, TimeResponseData):
 
     Notes
     -----
-    Unpacks as ``t, y, u`` and indexes as ``r[0]``, ``r[1]``, ``r[2]``;
-    ``.y`` and ``.u`` are 1-D. ``.plot()`` draws ``y`` and ``u`` through
+    Unpacks as ``t, y, u`` (1-D: output and control effort) and indexes as
+    ``r[0]``, ``r[1]``, ``r[2]``. ``.plot()`` draws ``y`` and ``u`` through
     ``control.time_response_plot`` (``u(0) = inf`` of an ideal PD with the
     canceller is left out of the plot).
+
+    Examples
+    --------
+    >>> import numpy as np, control as ct, fracapprox as fa
+    >>> cl = fa.closed_loop(ct.tf([1], [1, 1]), fa.pid(2.0, ki=1.0)).step(
+    ...     np.linspace(0, 10, 101))
+    >>> cl.ntraces, cl.y.shape, cl.outputs["u"].shape, cl.input_labels
+    (1, (2, 1, 101), (101,), ['r'])
+    >>> t, y, u = cl
+    >>> list(cl.to_pandas().columns)
+    ['time', 'trace', 'r', 'y', 'u']
     """
 
     def __init__(self, t, y, u, impulse_u, error_y, error_u, method: str, *,
                  title: str | None = None, final_value: float = float("nan")):
         t = np.asarray(t, dtype=float)
-        out = np.vstack([np.asarray(y, dtype=float), np.asarray(u, dtype=float)])
-        self._r = np.ones(t.shape)
-        super().__init__(t, out, output_labels=["y", "u"], issiso=False,
-                         title=title or "Closed-loop step")
-        self._rows = tuple(self._y2)  # fixed 1-D views: r.y is r.y
-        self._ready = True
+        out = np.vstack([np.asarray(y, dtype=float).reshape(-1),
+                         np.asarray(u, dtype=float).reshape(-1)])
+        super().__init__(t, out.reshape(2, 1, -1), inputs=np.ones((1, 1, t.size)),
+                         output_labels=["y", "u"], input_labels=["r"], issiso=False,
+                         squeeze=True, title=title or "Closed-loop step",
+                         trace_labels=["From r"], trace_types=["step"], plot_inputs=False)
+        self._signals = (self.y[0, 0], self.y[1, 0])  # views: t, y, u = cl
         self.impulse_u = float(impulse_u)
         self.error_y = np.asarray(error_y, dtype=float)
         self.error_u = np.asarray(error_u, dtype=float)
@@ -171,49 +234,24 @@ class ClosedLoopResponse(_SisoOutput, TimeResponseData):
         self.final_value = float(final_value)
 
     @property
-    def u(self) -> np.ndarray:
-        """Control effort (1-D); python-control's input slot holds the step ``r``."""
-        return self._rows[1]
-
-    @u.setter
-    def u(self, value) -> None:  # python-control's __init__ assigns its inputs here
-        pass
-
-    @property
-    def outputs(self):
-        return self._control().outputs
-
-    @property
-    def inputs(self):
-        return self._control().inputs
-
-    @property
     def error_estimate(self) -> np.ndarray:
         return np.vstack([self.error_y, self.error_u])
 
-    def _control(self, finite: bool = False) -> TimeResponseData:
-        out = self._y2
-        if finite:
-            out = np.where(np.isfinite(out), out, np.nan)
-        return TimeResponseData(
-            self.t, out, inputs=self._r, output_labels=["y", "u"], input_labels=["r"],
-            title=self.title, sysname=self.sysname, squeeze=self.squeeze,
-            transpose=self.transpose, plot_inputs=False,
-        )
-
     def plot(self, *args, **kwargs):
         """Plot ``y`` and ``u`` through ``control.time_response_plot``."""
-        return self._control(finite=True).plot(*args, **kwargs)
-
-    def to_pandas(self):
-        """``pandas.DataFrame`` with columns ``time``, ``r``, ``y`` and ``u``."""
-        return self._control().to_pandas()
+        if np.all(np.isfinite(self.y)):
+            return super().plot(*args, **kwargs)
+        return TimeResponseData(
+            self.t, _finite(self.y), inputs=self.u, output_labels=self.output_labels,
+            input_labels=self.input_labels, issiso=False, squeeze=True, title=self.title,
+            trace_labels=self.trace_labels, trace_types=self.trace_types,
+            plot_inputs=False).plot(*args, **kwargs)
 
     def __iter__(self):
-        return iter((self.t, self.y, self.u))
+        return iter((self.t, *self._signals))
 
     def __getitem__(self, index):
-        items = (self.t, self.y, self.u)
+        items = (self.t, *self._signals)
         if isinstance(index, slice):
             return items[index]
         if index in (0, 1, 2):

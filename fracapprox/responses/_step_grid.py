@@ -95,7 +95,7 @@ def _window(T: FracTF, gain: float, settling: float):
         poles.real < 0) else 20.0 / _bandwidth(T, gain)
     for _ in range(MAX_DOUBLINGS):
         coarse = step(T, np.linspace(0.0, t_end, COARSE_POINTS))
-        if _settled_at_end(coarse.y, gain, settling):
+        if _settled_at_end(coarse.outputs, gain, settling):
             return t_end, coarse
         t_end *= 2.0
     raise ValueError(
@@ -122,7 +122,7 @@ def settling_time(T, settling: float = 0.02) -> float:
     if not np.isfinite(gain) or gain == 0:
         raise ValueError(f"the system's DC gain is {gain:g}: no settling time")
     _, coarse = _window(T, gain, settling)
-    keys = fraction_keys(coarse.t, np.where(np.isfinite(coarse.y), coarse.y, 0.0), gain,
+    keys = fraction_keys(coarse.t, np.where(np.isfinite(coarse.outputs), coarse.outputs, 0.0), gain,
                          settling)
     return float(keys["settling_time"])
 
@@ -158,7 +158,7 @@ def fine_step(T, *, settling: float = 0.02, t_end: float | None = None):
         if not (np.isfinite(t_end) and t_end > 0):
             raise ValueError(f"t_end must be a positive time, got {t_end!r}")
         coarse = step(T, np.linspace(0.0, t_end, COARSE_POINTS))
-    keys = fraction_keys(coarse.t, np.where(np.isfinite(coarse.y), coarse.y, 0.0), gain,
+    keys = fraction_keys(coarse.t, np.where(np.isfinite(coarse.outputs), coarse.outputs, 0.0), gain,
                           settling)
     rise = keys["rise_time"] if np.isfinite(keys["rise_time"]) and keys["rise_time"] > 0 \
         else t_end / COARSE_POINTS

@@ -254,8 +254,8 @@ def step(T, t, *, method: str = "auto", allow_unstable: bool = False) -> TimeRes
     F = FracTF(T.num, T.den.shift(1))
     r = _route(F, t, method, "step", T.to_control if T.is_integer_order else None,
                "T", T, True, allow_unstable)
-    r.final_value = dc_gain(T)  # exact: the lowest-order terms of T (step_info's y_f)
-    return r
+    # exact final value: the lowest-order terms of T (step_info's y_f)
+    return r._as("step", final_value=dc_gain(T))
 
 
 def impulse(T, t, *, method: str = "auto", allow_unstable: bool = False) -> TimeResponse:
@@ -269,7 +269,7 @@ def impulse(T, t, *, method: str = "auto", allow_unstable: bool = False) -> Time
     T = _clear_negative(frac(T))
     t = check_times(t)
     return _route(T, t, method, "impulse", T.to_control if T.is_integer_order else None,
-                  "T", T, True, allow_unstable)
+                  "T", T, True, allow_unstable)._as("impulse")
 
 
 def response(

@@ -122,11 +122,12 @@ class _Evaluator:
         if r is None:
             cand = Candidate(v, p, "improper", math.inf, False, None, self.level)
         elif r is not False:
-            m = step_metrics(r.t, r.y, r.u, uniform, r.impulse_u)
+            _, ry, ru = r  # the 1-D output and control effort
+            m = step_metrics(r.t, ry, ru, uniform, r.impulse_u)
             if not cl.is_integer_order:  # (integer order: a uniform grid of step <= 2.5 ms)
                 if isinstance(step, _StepY):
                     m["peak_u"] = math.nan  # not computed (not constrained); not refined
-                refine_extrema(step, r.t, r.y, r.u, m)
+                refine_extrema(step, r.t, ry, ru, m)
             m["stability_margin"] = float(cl.stability.margin)
             m["response_error"] = float(max(np.max(r.error_y), np.max(r.error_u[t > 0])))
             if self.constraints.get("phase_margin") is not None:
@@ -209,7 +210,7 @@ class _StepY:
             poles, cut = np.asarray(self.cl.stability.poles, dtype=complex), True
         ry = invert_fractf(FracTF(T.num, T.den.shift(1)), t, poles=poles, cut=cut)
         zero = np.zeros(t.shape)
-        return ClosedLoopResponse(t, ry.y, zero, 0.0, ry.error_estimate, zero, "contour")
+        return ClosedLoopResponse(t, ry.outputs, zero, 0.0, ry.error_estimate, zero, "contour")
 
 
 def _cache_key(v: tuple[int, ...], params: Mapping) -> tuple:

@@ -13,8 +13,10 @@ grid :func:`time_grid` over ``[0, horizon]``, against the reference ``r = 1``
 ``iae``
     ``int_0^H |e(t)| dt``, same rule, ``iae_error``.
 ``undershoot``, ``overshoot``, ``settling_time``
-    :func:`fracapprox.step_info` with ``final_value = 1`` (fractions of the
-    reference, 2 % band). A response still outside the band at ``H`` has
+    :func:`fracapprox.responses._characteristics.step_fractions` with ``final_value = 1``
+    (fractions of the reference, ``Undershoot / 100`` and ``Overshoot / 100`` of
+    :func:`fracapprox.step_info`; the settling time interpolated between samples, 2 %
+    band). A response still outside the band at ``H`` has
     ``settling_time = inf`` (not ``nan``, so that comparisons order it last).
 ``peak_u``
     :func:`fracapprox.peak_effort`: ``max |u(t)|`` over ``t >= t_u``,
@@ -54,7 +56,7 @@ from ..responses._characteristics import (
     PEAK_T_MIN_FRACTION,
     peak_effort,
     peak_window_start,
-    step_info,
+    step_fractions,
 )
 
 __all__ = ["METRIC_KEYS", "OBJECTIVES", "N_UNIFORM", "N_EARLY", "N_REFINE", "time_grid",
@@ -164,7 +166,7 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
     e = np.abs(1.0 - yu)
     itae, itae_err = _trapz_richardson(tu, tu * e)
     iae, iae_err = _trapz_richardson(tu, e)
-    info = step_info(t, y, final_value=1.0)
+    info = step_fractions(t, y, final_value=1.0)  # fractions, interpolated times
     settle = info["settling_time"]
     peak, t_peak = peak_effort(t, u, t_min=t_min)
     if impulse_u != 0:
@@ -227,17 +229,17 @@ def refine_extrema(step, t: np.ndarray, y: np.ndarray, u: np.ndarray, metrics: d
             a = max(a, t_u)
         local[name] = np.linspace(a, b, n)
     tt = np.unique(np.concatenate(list(local.values())))
-    r = step(tt)
+    _, ry, ru = step(tt)  # the 1-D output and control effort
     for name, tl in local.items():
         sel = np.isin(tt, tl)
         if name == "undershoot":
-            metrics[name] = max(metrics[name], float(-np.min(r.y[sel])))
+            metrics[name] = max(metrics[name], float(-np.min(ry[sel])))
         elif name == "overshoot":
-            metrics[name] = max(metrics[name], float(np.max(r.y[sel]) - 1.0))
+            metrics[name] = max(metrics[name], float(np.max(ry[sel]) - 1.0))
         else:
-            k = int(np.argmax(np.abs(r.u[sel])))
-            if abs(r.u[sel][k]) > metrics["peak_u"]:
-                metrics["peak_u"] = float(abs(r.u[sel][k]))
+            k = int(np.argmax(np.abs(ru[sel])))
+            if abs(ru[sel][k]) > metrics["peak_u"]:
+                metrics["peak_u"] = float(abs(ru[sel][k]))
                 metrics["peak_u_time"] = float(tt[sel][k])
     metrics["extrema_refined"] = True
     return metrics

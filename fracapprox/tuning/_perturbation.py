@@ -69,9 +69,10 @@ def _case(job) -> RobustnessCase:
         return RobustnessCase(label, kind, delta, False, float(st.margin), None)
     t, uniform = time_grid(horizon, integer_order=cl.is_integer_order)
     r = cl.step(t)
-    m = step_metrics(r.t, r.y, r.u, uniform, r.impulse_u)
+    _, ry, ru = r  # the 1-D output and control effort
+    m = step_metrics(r.t, ry, ru, uniform, r.impulse_u)
     if not cl.is_integer_order:
-        refine_extrema(cl.step, r.t, r.y, r.u, m)
+        refine_extrema(cl.step, r.t, ry, ru, m)
     return RobustnessCase(label, kind, delta, True, float(st.margin), m)
 
 

@@ -62,8 +62,11 @@ class Comparison:
     max_abs_error : dict
         ``{"y": max |y_a - y|, "u": max |u_a - u| over t >= u_t_min}``.
     step_info : dict
-        ``{"exact": step_info(y), "approx": step_info(y_a)}`` (fractions,
-        keys of :func:`fracapprox.step_info`) plus ``peak_u`` in each.
+        ``{"exact": step_info(y), "approx": step_info(y_a)}``: the keys and units of
+        :func:`fracapprox.step_info`, which are python-control's (``Undershoot``,
+        ``Overshoot`` in percent, ``SettlingTime``, ...), with final value 1, plus
+        ``peak_u`` and ``peak_u_time`` (:func:`fracapprox.peak_effort` over
+        ``t >= u_t_min``; names python-control does not use) in each.
     poles : ndarray
         Closed-loop poles of the approximated loop.
     stable : dict
@@ -220,10 +223,11 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float | No
         y_a = np.full(t.shape, np.nan)
         u_a = np.full(t.shape, np.nan)
     sel = t >= u_t_min
-    ey = float(np.max(np.abs(y_a - exact.y))) if stable_a else float("inf")
-    eu = float(np.max(np.abs(u_a[sel] - exact.u[sel]))) if (stable_a and sel.any()) else float(
+    _, y_e, u_e = exact  # the 1-D output and control effort
+    ey = float(np.max(np.abs(y_a - y_e))) if stable_a else float("inf")
+    eu = float(np.max(np.abs(u_a[sel] - u_e[sel]))) if (stable_a and sel.any()) else float(
         "inf" if not stable_a else "nan")
-    info = {"exact": comparison_step_info(t, exact.y, exact.u, u_t_min)}
+    info = {"exact": comparison_step_info(t, y_e, u_e, u_t_min)}
     info["approx"] = comparison_step_info(t, y_a, u_a, u_t_min) if stable_a else {}
     order = int(approx.order) if hasattr(approx, "order") else approximant_ss(approx).nstates
     exact_err = {
@@ -232,7 +236,7 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float | No
         if sel.any() else float("nan"),
     }
     return Comparison(
-        t=t, y_exact=np.asarray(exact.y), u_exact=np.asarray(exact.u), y_approx=y_a,
+        t=t, y_exact=np.asarray(y_e), u_exact=np.asarray(u_e), y_approx=y_a,
         u_approx=u_a, max_abs_error={"y": ey, "u": eu}, step_info=info, poles=loop.poles,
         stable={"exact": True, "approx": stable_a}, order=order, u_impulse=loop.u_impulse,
         u_t_min=float(u_t_min), exact_error=exact_err,
