@@ -297,7 +297,8 @@ def forced_response(sys, t, u, *, method: str = "auto", allow_unstable: bool = F
     Returns
     -------
     TimeResponse
-        ``.y[k] = y(t_k)`` and ``.error_estimate``: the step/ramp inversion
+        ``.outputs[k] = y(t_k)`` (``.inputs`` the samples ``u``, as
+        ``control.forced_response``) and ``.error_estimate``: the step/ramp inversion
         estimates carried through the superposition with weights ``|u_0|`` and
         ``|c_i|``, the rounding of the slopes ``c_i``, and a rounding bound of
         the convolution (componentwise for the direct sum, normwise for the FFT,

@@ -207,8 +207,10 @@ class ClosedLoop:
         Returns
         -------
         LoopResponse
-            ``.y``, ``.u`` (controller output), ``.e = r - y - n`` (controller
-            input), their error estimates; unpacks as ``t, y, u, e``. Each channel
+            Outputs ``.outputs["y"]``, ``.outputs["u"]`` (controller output),
+            ``.outputs["e"]`` (``e = r - y - n``, controller input), inputs
+            ``.inputs["r"]``, ``["d"]``, ``["n"]`` (python-control's layout of a forced
+            response), their error estimates; unpacks as ``t, y, u, e``. Each channel
             is the sum of exact forced responses of the gang-of-four transfers
             (table in :mod:`fracapprox.responses._loop_inputs`).
 

@@ -1,8 +1,9 @@
 """Exact time responses of fractional-order systems.
 
 :func:`step`, :func:`impulse` and :func:`response` return a
-:class:`TimeResponse` (``.t``, ``.y``, ``.error_estimate``, ``.method``; unpacks
-as ``t, y``).
+:class:`TimeResponse` (``.t``, ``.outputs``, ``.error_estimate``, ``.method``; unpacks
+as ``t, y``; ``.y``/``.u`` are python-control's raw arrays, see
+:mod:`fracapprox.responses._response_data`).
 
 Routing
 -------

@@ -198,7 +198,7 @@ def refine_extrema(step, t: np.ndarray, y: np.ndarray, u: np.ndarray, metrics: d
     Parameters
     ----------
     step : callable
-        ``step(times) -> response`` with ``.y`` and ``.u`` (e.g.
+        ``step(times) -> response`` unpacking as ``t, y, u`` (e.g.
         :meth:`fracapprox.ClosedLoop.step`).
     t, y, u : ndarray
         The grid and the response on it.
