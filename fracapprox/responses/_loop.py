@@ -147,8 +147,8 @@ class ClosedLoop:
             return ClosedLoopResponse(t, y, u, k, ey, eu, m, final_value=yf)
         ry = invert_fractf(FY, t, method=m, poles=poles, cut=cut)
         ru = invert_fractf(FU, t, method=m, poles=poles, cut=cut)
-        return ClosedLoopResponse(t, ry.y, ru.y, k, ry.error_estimate, ru.error_estimate, m,
-                                  final_value=yf)
+        return ClosedLoopResponse(t, ry.outputs, ru.outputs, k, ry.error_estimate,
+                                  ru.error_estimate, m, final_value=yf)
 
     @cached_property
     def _step_transforms(self) -> tuple[FracTF, FracTF]:
@@ -207,8 +207,10 @@ class ClosedLoop:
         Returns
         -------
         LoopResponse
-            ``.y``, ``.u`` (controller output), ``.e = r - y - n`` (controller
-            input), their error estimates; unpacks as ``t, y, u, e``. Each channel
+            Outputs ``.outputs["y"]``, ``.outputs["u"]`` (controller output),
+            ``.outputs["e"]`` (``e = r - y - n``, controller input), inputs
+            ``.inputs["r"]``, ``["d"]``, ``["n"]`` (python-control's layout of a forced
+            response), their error estimates; unpacks as ``t, y, u, e``. Each channel
             is the sum of exact forced responses of the gang-of-four transfers
             (table in :mod:`fracapprox.responses._loop_inputs`).
 
