@@ -44,7 +44,7 @@ def test_integer_forced_estimate_bounds_the_error(sname, iname):
     r = fa.forced_response(_tf(num, den), T, u)
     assert r.method == "python-control"
     ref = np.array(foh_response(num, den, T, u, IDX))
-    assert np.all(r.error_estimate[IDX] >= np.abs(r.y[IDX] - ref))
+    assert np.all(r.error_estimate[IDX] >= np.abs(r.outputs[IDX] - ref))
 
 
 def test_resonant_drive_is_bounded():
@@ -55,6 +55,6 @@ def test_resonant_drive_is_bounded():
     r = fa.forced_response(_tf(num, den), t, u)
     idx = [2000, 4000]
     ref = np.array(foh_response(num, den, t, u, idx))
-    err = np.abs(r.y[idx] - ref)
+    err = np.abs(r.outputs[idx] - ref)
     assert np.max(err) > 5e-10  # the case is a hard one (not a trivially small error)
     assert np.all(r.error_estimate[idx] >= err)
