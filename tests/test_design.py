@@ -496,22 +496,20 @@ def test_refine_extrema_closed_form():
     """A sampled minimum underestimates the undershoot by ~|y''| h^2 / 8; the refinement must
     recover the closed-form value 0.02 (min of -0.02 exp(-((t - ts) / 0.05)^2) at ts, half-way
     between two grid points: sampled error ~2e-4, refined ~8e-7)."""
-    from types import SimpleNamespace
-
     from fracapprox.tuning._objectives import refine_extrema
 
     H = 12.0
     ts = 3.0 + 0.5 * H / 1200  # half-way between uniform samples (no log samples there)
 
-    def resp(t):
+    def resp(t):  # unpacks as t, y, u, as a ClosedLoopResponse
         t = np.asarray(t, dtype=float)
-        return SimpleNamespace(y=-0.02 * np.exp(-(((t - ts) / 0.05) ** 2)), u=2 * np.exp(-3 * t))
+        return t, -0.02 * np.exp(-(((t - ts) / 0.05) ** 2)), 2 * np.exp(-3 * t)
 
     t, uni = time_grid(H)
-    r = resp(t)
-    m = step_metrics(t, r.outputs["y"], r.outputs["u"], uni)
+    _, y, u = resp(t)
+    m = step_metrics(t, y, u, uni)
     assert m["undershoot"] < 0.02 - 1e-4  # the sampled value misses the true minimum
-    refine_extrema(resp, t, r.outputs["y"], r.outputs["u"], m)
+    refine_extrema(resp, t, y, u, m)
     assert m["undershoot"] == pytest.approx(0.02, abs=2e-6)
     assert m["overshoot"] == 0 and m["peak_u"] == pytest.approx(2 * math.exp(-3 * 0.002),
                                                                  rel=1e-12)

@@ -164,8 +164,8 @@ def test_integer_order_arbitrary_times_match_control_grid(num, den):
         assert r.method == "python-control"
         np.testing.assert_allclose(r.outputs, ref, rtol=0, atol=1e-12 * max(1, np.max(np.abs(ref))))
     r = fa.closed_loop(G, 0.5).step(grid[idx])
-    np.testing.assert_allclose(r.outputs["y"], control.step_response(control.feedback(0.5 * G), T=grid)
-                               .outputs[idx], rtol=0, atol=1e-12)
+    ref = control.step_response(control.feedback(0.5 * G), T=grid).outputs[idx]
+    np.testing.assert_allclose(r.outputs["y"], ref, rtol=0, atol=1e-12)
 
 
 @st.composite

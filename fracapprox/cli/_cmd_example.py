@@ -46,7 +46,7 @@ def run(args) -> int:
         for v in tqdm_iter(vs, name, args.quiet):
             C1, _ = partial_cancel(G, v)
             r = closed_loop(G, pid(kp, kd=kd) * C1).step(t)
-            ax.plot(t, r.outputs, label=f"v = {v}")
+            ax.plot(t, r.outputs["y"], label=f"v = {v}")
         ax.set_xlabel("t (s)")
         ax.set_ylabel("y")
         ax.grid(True, alpha=0.3)
