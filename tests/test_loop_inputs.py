@@ -117,8 +117,9 @@ def test_superposition_of_inputs(ex1):
     tot = loop.response(t, r=r, d=d, n=n)
     parts = [loop.response(t, r=r), loop.response(t, d=d), loop.response(t, n=n)]
     for name in ("y", "u", "e"):
-        np.testing.assert_allclose(getattr(tot, name), sum(getattr(p, name) for p in parts),
+        np.testing.assert_allclose(tot.outputs[name], sum(p.outputs[name] for p in parts),
                                    rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(tot.u, sum(p.u for p in parts))  # the inputs r, d, n
     assert np.all(tot.error_y < 1e-8)
 
 
