@@ -7,7 +7,7 @@ those (``RiseTime``, ``SettlingTime``, ``SettlingMin``, ``SettlingMax``,
 system, the samples are the exact step response on a grid fine enough for 0.1 %
 accuracy (:mod:`fracapprox.responses._step_grid`). Release 0.1 also returned
 lower-case duplicates in other units (``undershoot`` as a fraction where
-``Undershoot`` is in percent); they are gone (issue 24): one set of keys. The
+``Undershoot`` is in percent); they are gone: one set of keys. The
 fractions with crossing times interpolated between samples that the design metrics
 use (:mod:`fracapprox.tuning`) are :func:`step_fractions`, not part of
 :func:`step_info`.

@@ -25,7 +25,7 @@ does**, so that python-control's own functions (``control.time_response_plot``,
 * unpacking and indexing give the 1-D signals: ``t, y = r``, ``t, y, u = cl``,
   ``t, y, u, e = lr`` (``r[1]``, ``cl[2]``, ...).
 
-Decision (issue 24): release 0.1 exposed ``.y`` (and ``.u`` of a closed loop) as
+Decision: release 0.1 exposed ``.y`` (and ``.u`` of a closed loop) as
 1-D arrays, which python-control's plotting and combining functions read as raw
 arrays of another shape (a 2-output loop failed to plot; ``combine_time_responses``
 put the control effort into the input slot). python-control's layout is kept
