@@ -158,3 +158,13 @@ def test_bad_precision_and_fit_error(sys_d, tmp_path):
     with pytest.raises(ValueError, match="beyond the range of float"):
         fa.export_c(np.array([[1e39, 0.0, 0.0, 1.0, 0.5, 0.0]]), tmp_path / "x.h",
                     precision="float")
+
+
+def test_precision_error_of_a_model_with_a_negative_real_pole(tmp_path):
+    # a real pole at z < 0 (Tustin of a fast real pole): its log is complex, not nan
+    # (a RuntimeWarning of the log stopped `fracapprox demo`)
+    sys_d = control.ss(control.tf([1.0, 0.2], [1.0, 0.5], 1e-3))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        e = fa.export_c(sys_d, tmp_path / "n.h").precision_error
+    assert np.isfinite(e.freq_max_rel) and e.max_rel < 1e-12

@@ -76,8 +76,7 @@ def precision_error(sos: np.ndarray, sys_d=None, precision: str = "double", band
     y_ref = (ss_step(A, B, C, D, n) if sys_d is not None
              else scipy.signal.sosfilt(sos, np.ones(n)))
     step_abs, step_rel = step_error(y_p, y_ref)
-    with np.errstate(divide="ignore"):
-        poles_s = np.log(poles_z[poles_z != 0]) / dt
+    poles_s = np.log(np.asarray(poles_z, dtype=complex)[poles_z != 0]) / dt  # real z < 0 too
     wb, wh = error_band(band, poles_s, dt)
     w = np.geomspace(wb, wh, 400)
     z = np.exp(1j * w * dt)
