@@ -220,9 +220,14 @@ def test_default_choose_order_is_scale_invariant(lk):
     assert len(rk.table) == len(r0.table)
     for row0, rowk in zip(r0.table, rk.table):
         assert row0["order"] == rowk["order"]
-        assert abs(row0["err_y"] - rowk["err_y"]) <= REL  # max|y| of Example 1's step: ~1
+        # only the order whose bounds meet tol is simulated (the others: NaN, with a note)
+        assert np.isnan(row0["err_y"]) == np.isnan(rowk["err_y"])
+        if not np.isnan(row0["err_y"]):
+            assert abs(row0["err_y"] - rowk["err_y"]) <= REL  # max|y| of Example 1's step: ~1
+            assert rowk["bound_y"] >= rowk["err_y"]
         assert rowk["bound_y"] == pytest.approx(row0["bound_y"], rel=1e-3)
-        assert rowk["bound_y"] >= rowk["err_y"]
+        assert rowk["bound_u"] == pytest.approx(row0["bound_u"], rel=1e-3)
+    assert not np.isnan(r0.table[-1]["err_y"])  # the chosen order was simulated
 
 
 # ------------------------------------------------ integer-order loops: python-control's path
