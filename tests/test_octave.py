@@ -167,7 +167,7 @@ def test_page_loop_in_octave_matches_python_control_and_the_exact_loop(octave, p
         warnings.simplefilter("ignore")
         bound = fa.step_error_bound(G, C2, C1, a).y
     d_pc = float(np.max(np.abs(y_oct - y_pc)))
-    d_exact = float(np.max(np.abs(y_oct - exact.y)))
+    d_exact = float(np.max(np.abs(y_oct - exact.outputs["y"])))
     RESULTS[name] = (d_pc, tol, d_exact, bound)
     print(f"\n{name}: max|y_octave - y_python-control| {d_pc:.2g} (tol {tol:.2g}), "
           f"max|y_octave - y_exact| {d_exact:.3g} (bound {bound:.3g})")
