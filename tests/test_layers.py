@@ -38,6 +38,15 @@ def _modules() -> dict[str, Path]:
     return out
 
 
+def _import_target(node: ast.ImportFrom, package: str) -> str:
+    """Absolute name of the module a ``from ... import`` statement in ``package`` reads."""
+    if node.level:
+        base = package.split(".")
+        base = base[: len(base) - (node.level - 1)]
+        return ".".join(base + ([node.module] if node.module else []))
+    return node.module or ""
+
+
 def _imports(name: str, path: Path) -> set[str]:
     """Absolute names of the fracapprox modules that ``name`` imports (anywhere in the file)."""
     is_pkg = path.name == "__init__.py"
@@ -48,12 +57,7 @@ def _imports(name: str, path: Path) -> set[str]:
         if isinstance(node, ast.Import):
             found |= {a.name for a in node.names if a.name.startswith("fracapprox")}
         elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")
-                base = base[: len(base) - (node.level - 1)]
-                target = ".".join(base + ([node.module] if node.module else []))
-            else:
-                target = node.module or ""
+            target = _import_target(node, package)
             if not target.startswith("fracapprox"):
                 continue
             for a in node.names:  # "from . import contours" imports a module
@@ -136,12 +140,7 @@ def _private_names_imported(name: str, path: Path) -> list[tuple[str, str]]:
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
         if not isinstance(node, ast.ImportFrom):
             continue
-        if node.level:
-            base = package.split(".")
-            base = base[: len(base) - (node.level - 1)]
-            target = ".".join(base + ([node.module] if node.module else []))
-        else:
-            target = node.module or ""
+        target = _import_target(node, package)
         if not target.startswith("fracapprox"):
             continue
         for a in node.names:
