@@ -26,7 +26,7 @@ from .exceptions import (
 from .exact import plants
 from .exact._exponent import exponent
 from .exact._fracpoly import FracPoly
-from .exact._fractf import FracTF, FrequencyResponse, frac, s
+from .exact._fractf import FracTF, FrequencyResponse, delay, frac, s
 from .exact._cancellation import canceller, nmp_zeros, partial_cancel, q_factor
 from .exact._controllers import fopid, pid
 from .exact._interconnect import feedback, series

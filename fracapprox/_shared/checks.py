@@ -14,7 +14,7 @@ from fractions import Fraction
 import numpy as np
 
 __all__ = ["check_order", "check_band", "check_alpha", "check_frequencies", "check_real",
-           "check_times"]
+           "check_times", "check_delay"]
 
 
 def check_order(order, name: str = "order", minimum: int = 1) -> int:
@@ -101,3 +101,22 @@ def check_times(t) -> np.ndarray:
     if arr.size > 1 and np.any(np.diff(arr) <= 0):
         raise ValueError("t: times must be strictly increasing (sort them first: np.sort(t))")
     return arr
+
+
+def check_delay(tau, name: str = "delay") -> float:
+    """A dead time in seconds: a finite real ``>= 0`` (bools, NaN, inf and negatives refused).
+
+    A negative delay ``exp(+s |tau|)`` is a prediction (not causal) and is refused with
+    the reason; ``0`` is no delay.
+    """
+    if isinstance(tau, (bool, np.bool_)) or not isinstance(tau, (numbers.Real, Fraction)):
+        raise TypeError(f"{name} must be a dead time in seconds (a real number >= 0), "
+                        f"got {tau!r}")
+    x = float(tau)
+    if not np.isfinite(x):
+        raise ValueError(f"{name} must be finite, got {tau!r}")
+    if x < 0:
+        raise ValueError(
+            f"{name} = {x!r} < 0: exp(+{-x!r} s) is a prediction, not a dead time (not causal); "
+            f"give the dead time as a positive number of seconds, e.g. delay={-x!r}")
+    return x

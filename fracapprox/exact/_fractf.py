@@ -8,6 +8,13 @@ numbers, other ``FracTF`` and integer-order ``control.TransferFunction``
 through ``+ - * /`` and integer powers, and converts back to python-control
 when every exponent is an integer.
 
+A dead time ``exp(-tau s)`` is a factor of the transfer function
+(``FracTF(num, den, delay=tau)``, :func:`delay`): ``N(s)/D(s) exp(-tau s)``.
+Products add delays; a sum needs equal delays (the common factor); a
+reciprocal or a negative power of a delayed system would be a prediction
+``exp(+tau s)`` and is refused; its exact frequency response carries the phase
+``-omega tau``.
+
 Arithmetic is exact in the exponents and does not cancel common factors
 (``(s+1)/(s+1)`` stays as written): poles are the roots of the denominator
 as built, which is the internal-stability view of an interconnection.
@@ -22,12 +29,13 @@ from fractions import Fraction
 
 import numpy as np
 
+from .._shared.checks import check_delay
 from ..exceptions import NotIntegerOrderError, ZeroDenominatorError
 from ._exponent import exponent
 from ._fracpoly import FracPoly
 from ._freqresp import FrequencyResponse
 
-__all__ = ["FracTF", "FrequencyResponse", "frac", "s"]
+__all__ = ["FracTF", "FrequencyResponse", "frac", "s", "delay"]
 
 
 def _as_poly(x, name: str, exponent_tol: float | None) -> FracPoly:
@@ -64,6 +72,9 @@ class FracTF:
     exponent_tol : float, optional
         Tolerance for float exponents that are not short decimals (see
         :func:`fracapprox.exponent`); by default such exponents are rejected.
+    delay : float, optional
+        Dead time ``tau >= 0`` in seconds: the system is ``N(s)/D(s) exp(-tau s)``
+        (default 0, no delay).
 
     Examples
     --------
@@ -71,24 +82,46 @@ class FracTF:
     >>> from fractions import Fraction
     >>> H = 1 / (s**Fraction(1, 2) + 1)
     >>> G = FracTF({Fraction(1, 2): 2.0, 0: 1.0}, [1, 1])   # (2 s^0.5 + 1)/(s + 1)
+    >>> P = FracTF(1, [1, 1], delay=0.5)                     # exp(-0.5 s)/(s + 1)
+    >>> P.delay
+    0.5
     """
 
-    __slots__ = ("_num", "_den")
+    __slots__ = ("_num", "_den", "_delay")
     __array_ufunc__ = None  # let numpy scalars defer to our reflected operators
 
-    def __init__(self, num=1.0, den=1.0, *, exponent_tol: float | None = None):
+    def __init__(self, num=1.0, den=1.0, *, exponent_tol: float | None = None,
+                 delay: float = 0.0):
         self._num = _as_poly(num, "num", exponent_tol)
         self._den = _as_poly(den, "den", exponent_tol)
+        self._delay = check_delay(delay)
         if self._den.is_zero:
             raise ZeroDenominatorError("den: the denominator of a FracTF must not be zero")
 
     @classmethod
-    def _make(cls, num: FracPoly, den: FracPoly) -> FracTF:
+    def _make(cls, num: FracPoly, den: FracPoly, delay: float = 0.0) -> FracTF:
         obj = cls.__new__(cls)
-        obj._num, obj._den = num, den
+        obj._num, obj._den, obj._delay = num, den, delay
         if den.is_zero:
             raise ZeroDenominatorError("division by a zero transfer function")
         return obj
+
+    @property
+    def delay(self) -> float:
+        """Dead time ``tau`` in seconds (``N(s)/D(s) exp(-tau s)``; 0 without delay)."""
+        return self._delay
+
+    @property
+    def has_delay(self) -> bool:
+        return self._delay > 0
+
+    def without_delay(self) -> FracTF:
+        """The rational part ``N(s)/D(s)`` (this system with its dead time removed)."""
+        return self if self._delay == 0 else FracTF._make(self._num, self._den)
+
+    def with_delay(self, tau: float) -> FracTF:
+        """The same ``N(s)/D(s)`` with the dead time ``tau`` (replacing the present one)."""
+        return FracTF._make(self._num, self._den, check_delay(tau))
 
     # ------------------------------------------------------------- conversion
     @classmethod
@@ -123,8 +156,21 @@ class FracTF:
         NotIntegerOrderError
             If any exponent is fractional (approximate it first with
             :func:`fracapprox.approximate`).
+        ValueError
+            If the system has a dead time: python-control's ``TransferFunction`` has
+            no delay (only the rational ``control.pade`` approximation, whose
+            right-half-plane zeros are not the plant's).
         """
         import control
+
+        if self._delay:
+            raise ValueError(
+                f"this FracTF has the dead time exp(-{self._delay!r} s), which "
+                f"control.TransferFunction cannot represent; convert .without_delay() and "
+                f"keep the delay apart (fracapprox's step, stability and margins take the "
+                f"delayed system exactly), or, knowingly, multiply by a rational "
+                f"control.pade({self._delay!r}, n) model (its right-half-plane zeros are not "
+                f"the plant's)")
 
         if not self.is_integer_order:
             bad = sorted({e for e in self.exponents if e.denominator != 1})
@@ -192,6 +238,8 @@ class FracTF:
             raise TypeError(f"s: expected complex numbers (scalar or array), got {s!r}") from None
         with np.errstate(divide="ignore", invalid="ignore"):
             out = self._num._evaluate(s_arr) / self._den._evaluate(s_arr)
+            if self._delay:
+                out = out * np.exp(-self._delay * s_arr)
         return out[()] if out.ndim == 0 else out
 
     def frequency_response(self, omega) -> FrequencyResponse:
@@ -215,7 +263,7 @@ class FracTF:
             ) from None
         if w.ndim != 1 or not np.all(np.isfinite(w)) or np.any(w < 0):
             raise ValueError("omega: frequencies must be a 1-D array of finite values >= 0")
-        return FrequencyResponse(omega=w, response=np.atleast_1d(self(1j * w)))
+        return FrequencyResponse(omega=w, response=np.atleast_1d(self(1j * w)), delay=self._delay)
 
     # -------------------------------------------------------------- arithmetic
     @staticmethod
@@ -243,14 +291,25 @@ class FracTF:
         o = self._coerce(other)
         if o is None:
             return NotImplemented
+        if self._delay != o._delay:
+            if o._num.is_zero:
+                return self
+            if self._num.is_zero:
+                return o
+            raise ValueError(
+                f"operand: a sum of systems with different dead times ({self._delay!r} s and "
+                f"{o._delay!r} s) is not a FracTF with one delay; factor the common delay out "
+                f"(add the rational parts .without_delay() and multiply by fracapprox.delay), "
+                f"or keep the branches apart")
+        d = self._delay
         if self._den.same_as(o._den):
-            return FracTF._make(self._num + o._num, self._den)
-        return FracTF._make(self._num * o._den + o._num * self._den, self._den * o._den)
+            return FracTF._make(self._num + o._num, self._den, d)
+        return FracTF._make(self._num * o._den + o._num * self._den, self._den * o._den, d)
 
     __radd__ = __add__
 
     def __neg__(self) -> FracTF:
-        return FracTF._make(-self._num, self._den)
+        return FracTF._make(-self._num, self._den, self._delay)
 
     def __pos__(self) -> FracTF:
         return self
@@ -271,13 +330,15 @@ class FracTF:
         o = self._coerce(other)
         if o is None:
             return NotImplemented
-        if len(o._num) == 1 and o._num.exponents[0] == 0 and o._den.same_as(FracPoly.constant(1.0)):
-            return FracTF._make(self._num * float(o._num.coefficients[0]), self._den)
-        if o._den.same_as(FracPoly.constant(1.0)):
-            return FracTF._make(self._num * o._num, self._den)
-        if self._den.same_as(FracPoly.constant(1.0)):
-            return FracTF._make(self._num * o._num, o._den)
-        return FracTF._make(self._num * o._num, self._den * o._den)
+        d = self._delay + o._delay  # products add dead times
+        one = FracPoly.constant(1.0)
+        if len(o._num) == 1 and o._num.exponents[0] == 0 and o._den.same_as(one):
+            return FracTF._make(self._num * float(o._num.coefficients[0]), self._den, d)
+        if o._den.same_as(one):
+            return FracTF._make(self._num * o._num, self._den, d)
+        if self._den.same_as(one):
+            return FracTF._make(self._num * o._num, o._den, d)
+        return FracTF._make(self._num * o._num, self._den * o._den, d)
 
     __rmul__ = __mul__
 
@@ -285,10 +346,12 @@ class FracTF:
         if isinstance(other, numbers.Real) and not isinstance(other, (bool, np.bool_)):
             if other == 0:
                 raise ZeroDenominatorError("division of a FracTF by zero")
-            return FracTF._make(self._num * (1.0 / float(other)), self._den)
+            return FracTF._make(self._num * (1.0 / float(other)), self._den, self._delay)
         o = self._coerce(other)
         if o is None:
             return NotImplemented
+        if o._delay and o._delay <= self._delay:  # exp(-a s)/exp(-b s) = exp(-(a - b) s)
+            return self.with_delay(self._delay - o._delay) * o.without_delay().reciprocal()
         return self * o.reciprocal()
 
     def __rtruediv__(self, other):
@@ -301,6 +364,12 @@ class FracTF:
         """``D(s)/N(s)``."""
         if self._num.is_zero:
             raise ZeroDenominatorError("cannot invert the zero transfer function")
+        if self._delay:
+            raise ValueError(
+                f"cannot invert a system with the dead time exp(-{self._delay!r} s): its "
+                f"inverse exp(+{self._delay!r} s) is a prediction (not causal); invert "
+                f".without_delay(), or for a closed loop use fracapprox.closed_loop(G, C), "
+                f"which keeps the delayed loop exact")
         return FracTF._make(self._den, self._num)
 
     def __pow__(self, n):
@@ -311,9 +380,9 @@ class FracTF:
         if isinstance(n, numbers.Integral) and not isinstance(n, (bool, np.bool_)):
             n = int(n)
             if n >= 0:
-                return FracTF._make(self._num**n, self._den**n)
+                return FracTF._make(self._num**n, self._den**n, self._delay * n)
             return self.reciprocal() ** (-n)
-        mono = self._monomial()
+        mono = self._monomial() if not self._delay else None
         if mono is not None:
             c, e = mono
             a = exponent(n)
@@ -339,27 +408,31 @@ class FracTF:
 
     def is_pure_s(self) -> bool:
         """True when this is exactly the Laplace variable ``s``."""
-        return self._num.same_as(FracPoly({1: 1.0})) and self._den.same_as(FracPoly.constant(1.0))
+        return (not self._delay and self._num.same_as(FracPoly({1: 1.0}))
+                and self._den.same_as(FracPoly.constant(1.0)))
 
     def normalized(self) -> FracTF:
         """Same transfer function with the denominator's leading coefficient scaled to 1."""
         lead = self._den.leading_coefficient
-        return FracTF._make(self._num * (1.0 / lead), self._den * (1.0 / lead))
+        return FracTF._make(self._num * (1.0 / lead), self._den * (1.0 / lead), self._delay)
 
     # --------------------------------------------------------------- printing
     def __str__(self) -> str:
         n = self._num.to_str()
         d = self._den.to_str()
+        e = f" exp(-{self._delay!r} s)" if self._delay else ""  # the dead time, exactly
         if d == "1":
-            return f"\n  {n}\n"
+            return f"\n  {e.strip() if e and n == '1' else n + e}\n"
         width = max(len(n), len(d))
-        return f"\n  {n.center(width)}\n  {'-' * width}\n  {d.center(width)}\n"
+        return f"\n  {n.center(width)}\n  {'-' * width}{e}\n  {d.center(width)}\n"
 
     def __repr__(self) -> str:
-        return f"FracTF({self._num.to_str()!r} / {self._den.to_str()!r})"
+        e = f", delay={self._delay!r}" if self._delay else ""
+        return f"FracTF({self._num.to_str()!r} / {self._den.to_str()!r}{e})"
 
     def _repr_latex_(self) -> str:  # pragma: no cover - notebook display
-        return f"$$\\frac{{{self._num.to_str()}}}{{{self._den.to_str()}}}$$"
+        e = f"\\,e^{{-{self._delay!r} s}}" if self._delay else ""
+        return f"$$\\frac{{{self._num.to_str()}}}{{{self._den.to_str()}}}{e}$$"
 
 
 def commensurate_order(exps) -> Fraction:
@@ -372,15 +445,51 @@ def commensurate_order(exps) -> Fraction:
     return Fraction(num, den)
 
 
-def frac(sys) -> FracTF:
-    """Convert a number, ``control.TransferFunction``/``StateSpace`` or ``FracTF`` to ``FracTF``."""
+def frac(sys, delay: float = 0.0) -> FracTF:
+    """Convert a number, ``control.TransferFunction``/``StateSpace`` or ``FracTF`` to ``FracTF``.
+
+    ``delay`` multiplies the result by the dead time ``exp(-delay s)`` (added to a
+    ``FracTF``'s own delay; python-control systems carry none).
+    """
     out = FracTF._coerce(sys)
     if out is None:
         raise TypeError(
             f"sys: cannot convert {type(sys).__name__} to FracTF; expected a number, "
             f"a control.TransferFunction or a FracTF"
         )
-    return out
+    tau = check_delay(delay)
+    return out.with_delay(out._delay + tau) if tau else out
+
+
+def delay(tau: float) -> FracTF:
+    """The pure dead time ``exp(-tau s)`` as a :class:`FracTF` (exact, no Pade model).
+
+    Parameters
+    ----------
+    tau : float
+        Dead time in seconds, finite and ``>= 0``.
+
+    Returns
+    -------
+    FracTF
+        ``1 exp(-tau s)``; multiply it into a plant or controller (products add
+        dead times). Its frequency response is ``exp(-j omega tau)`` exactly.
+
+    References
+    ----------
+    R. Bellman and K. L. Cooke, *Differential-Difference Equations*, Academic
+    Press, 1963 (systems with a dead time; their characteristic quasi-polynomials).
+
+    Examples
+    --------
+    >>> import fracapprox as fa
+    >>> G = fa.delay(1.0) / (fa.s + 1)      # FOPDT exp(-s)/(s + 1)
+    >>> G.delay
+    1.0
+    >>> abs(complex(G(2j)) - 1 / (2j + 1) * complex(__import__("cmath").exp(-2j))) < 1e-15
+    True
+    """
+    return FracTF._make(FracPoly.constant(1.0), FracPoly.constant(1.0), check_delay(tau))
 
 
 #: The Laplace variable as a FracTF: ``s**Fraction(1, 20)``, ``1/(s+1)`` etc.

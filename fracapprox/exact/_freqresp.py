@@ -19,6 +19,10 @@ class FrequencyResponse:
         Angular frequencies (rad/s).
     response : ndarray
         Complex values ``H(j omega)``.
+    delay : float
+        Dead time ``tau`` of the system (0 without): the phase is that of the
+        rational part, unwrapped, minus ``omega tau`` exactly (an unwrap of the whole
+        phase would lose turns of ``exp(-j omega tau)`` between sparse frequencies).
 
     Unpacks as ``magnitude, phase, omega`` like python-control's
     ``FrequencyResponseData``, but **phase is in degrees** (unwrapped).
@@ -26,6 +30,7 @@ class FrequencyResponse:
 
     omega: np.ndarray
     response: np.ndarray
+    delay: float = 0.0
 
     @property
     def magnitude(self) -> np.ndarray:
@@ -39,7 +44,10 @@ class FrequencyResponse:
     @property
     def phase(self) -> np.ndarray:
         """Unwrapped phase in degrees (continuous along increasing omega)."""
-        return np.degrees(np.unwrap(np.angle(self.response)))
+        if not self.delay:
+            return np.degrees(np.unwrap(np.angle(self.response)))
+        rational = self.response * np.exp(1j * self.delay * self.omega)
+        return np.degrees(np.unwrap(np.angle(rational)) - self.delay * self.omega)
 
     def __iter__(self):
         return iter((self.magnitude, self.phase, self.omega))

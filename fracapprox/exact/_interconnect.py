@@ -33,6 +33,15 @@ def feedback(L, H=1, sign: int = -1) -> FracTF:
     if isinstance(sign, (bool, np.bool_)) or sign not in (-1, 1):
         raise ValueError(f"sign must be -1 (negative feedback) or +1 (positive), got {sign!r}")
     Lf, Hf = frac(L), frac(H)
+    for name, x in (("L", Lf), ("H", Hf)):
+        if x.delay:
+            raise ValueError(
+                f"{name}: has the dead time exp(-{x.delay!r} s); the closed loop "
+                f"L/(1 + L H) of a delayed loop is not a FracTF with a delay (its poles are "
+                f"the infinitely many roots of a quasi-polynomial). Use "
+                f"fracapprox.closed_loop(G, C), which keeps plant and controller (the delay "
+                f"anywhere in the forward path) and computes its step, responses and "
+                f"stability exactly; a delay in a feedback path H is not supported")
     num = Lf.num * Hf.den
     den = Lf.den * Hf.den - float(sign) * (Lf.num * Hf.num)
     if den.is_zero:

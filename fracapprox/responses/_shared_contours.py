@@ -26,7 +26,8 @@ __all__ = ["invert_shared"]
 
 
 def invert_shared(values: Callable, t: np.ndarray, parts_list: Sequence, n: int,
-                  block_ratio: float | None = None) -> list[Inversion]:
+                  block_ratio: float | None = None, *, leave_depth: float = LEAVE_DEPTH
+                  ) -> list[Inversion]:
     """Invert ``m`` transforms on shared blocks of parabolas (times ``t > 0``, ascending).
 
     ``values(s)`` returns ``(F, cond)``: arrays of shape ``(m, s.size)`` with the
@@ -35,7 +36,9 @@ def invert_shared(values: Callable, t: np.ndarray, parts_list: Sequence, n: int,
     ``parts_list[i]`` holds the principal parts of transform ``i``. Method,
     error estimate and parameters: :func:`fracapprox.responses._pole_subtraction.
     invert_subtracted` (``block_ratio=None``: ``contours.BLOCK_RATIO``, read at
-    call time).
+    call time). ``leave_depth=math.inf`` subtracts every principal part on every block
+    (the terms of the dead-time series, whose high-order open-loop poles must never be
+    left to the contour).
     """
     ratio = contours.BLOCK_RATIO if block_ratio is None else block_ratio
     t = np.asarray(t, dtype=float)
@@ -51,13 +54,13 @@ def invert_shared(values: Callable, t: np.ndarray, parts_list: Sequence, n: int,
         sl = slice(start, start + s.size)
         start += s.size
         yb, eb = _invert_block(t[i0:i1], s, w, rate, f_all[:, sl],
-                               None if c_all is None else c_all[:, sl], parts_list)
+                               None if c_all is None else c_all[:, sl], parts_list, leave_depth)
         y[:, i0:i1], err[:, i0:i1] = yb, eb
     evals = -(-s_all.size // max(t.size, 1))
     return [Inversion(y=y[i], error_estimate=err[i], evaluations=evals) for i in range(m)]
 
 
-def _invert_block(tb, s, w, rate, fvals, cond, parts_list):
+def _invert_block(tb, s, w, rate, fvals, cond, parts_list, leave_depth=LEAVE_DEPTH):
     """One block: nodes ``s`` (1-D), weights ``w``, rate ``exp(-c N)``, ``F`` (rows)."""
     mu = s[0].real  # s(0) = mu
     disc = DISCRETISATION_CONSTANT * rate
@@ -71,7 +74,7 @@ def _invert_block(tb, s, w, rate, fvals, cond, parts_list):
     ep = np.zeros((len(parts_list), tb.size))
     for i, parts in enumerate(parts_list):
         for k, c in enumerate(parts.centers):
-            sub = bool(np.real(np.sqrt(c / mu)) > 1.0 - LEAVE_DEPTH)
+            sub = bool(np.real(np.sqrt(c / mu)) > 1.0 - leave_depth)
             yk, ek = parts.time_term(k, tb)
             # a pole left to the contour costs the rate's relative error on its own
             # contribution (at small t it can dwarf the response)

@@ -1,0 +1,169 @@
+"""Exact principal parts of ``A L0**k / s**j`` at the open-loop poles, by power series.
+
+The terms of the dead-time series (:mod:`fracapprox.responses._delay_series`) have the
+open-loop poles with ``k`` times their order. Circle quadrature of their Laurent
+coefficients loses about ``2**k`` to round-off (the values on the circle are dominated
+by the other singularities' ``k``-fold powers, or by the pole's own top order), which
+measured 1e-7 at ``k = 28`` on ``exp(-s)/(s+1)`` under PI. Here every factor is
+expanded instead: at a pole ``p`` and with ``s = p + rho w``,
+
+* a pseudo-polynomial ``sum c s**a`` has the Taylor coefficients
+  ``sum c p**a binom(a, i) (rho / p)**i`` (principal branch; the binomial series
+  converges for ``rho < |p|``), its first ``m`` set to zero at a zero of
+  multiplicity ``m`` (a denominator's, from its clustered roots; a numerator's when
+  they vanish to round-off: an exactly cancelled factor, as ``(s + 1)`` of a PI
+  against the plant's pole);
+* the quotient, the ``k``-th power and the products are truncated power series in
+  ``w``, the coefficients of ``w**-1 .. w**-M`` the principal part (``M`` the pole order
+  of the term).
+
+A rounding-error bound comes from the same operations on the absolute values
+(the majorant series): ``(4 M + 16) eps`` times each majorant coefficient, carried
+as the ``coef_noise`` of :class:`~fracapprox.responses._pole_subtraction.PrincipalParts`.
+
+References
+----------
+D. E. Knuth, *The Art of Computer Programming*, Vol. 2, 3rd ed., Sec. 4.7
+(operations on power series).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..exact._fracpoly import FracPoly
+from ._contours import _EPS
+from ._pole_subtraction import CLUSTER_TOL, PrincipalParts
+
+__all__ = ["series_parts", "pole_centres"]
+
+
+def pole_centres(groups: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct centres of the given root lists and each list's multiplicity at them.
+
+    Roots within ``CLUSTER_TOL |p|`` of each other are one centre (their mean);
+    returns ``centres`` (1-D) and ``mult`` of shape ``(len(groups), centres.size)``.
+    """
+    allp = np.concatenate([np.asarray(g, dtype=complex) for g in groups]) if groups else \
+        np.zeros(0, dtype=complex)
+    allp = allp[allp != 0]
+    centres: list[complex] = []
+    for p in allp:
+        if not any(abs(p - c) <= CLUSTER_TOL * abs(c) for c in centres):
+            near = allp[np.abs(allp - p) <= CLUSTER_TOL * abs(p)]
+            centres.append(complex(np.mean(near)))
+    c = np.array(centres, dtype=complex)
+    mult = np.zeros((len(groups), c.size), dtype=int)
+    for gi, g in enumerate(groups):
+        g = np.asarray(g, dtype=complex)
+        for ci, cc in enumerate(c):
+            mult[gi, ci] = int(np.sum(np.abs(g - cc) <= CLUSTER_TOL * abs(cc)))
+    return c, mult
+
+
+def _taylor(P: FracPoly, p: complex, rho: float, n: int, zeros: int | None):
+    """Taylor coefficients of ``P(p + rho w)`` (and their majorant) up to ``w**(n - 1)``.
+
+    ``zeros``: the multiplicity of the zero at ``p`` (None: detect a round-off zero).
+    Returns ``(coefs, majorant, m)`` with the leading ``m`` zeros removed.
+    """
+    n_all = n + (zeros or 0) + 8
+    co = np.zeros(n_all, dtype=complex)
+    mj = np.zeros(n_all)
+    for c, a in P.terms():
+        pa = complex(p) ** float(a) if a != 0 else 1.0 + 0j
+        b = 1.0
+        ratio = rho / complex(p)
+        for i in range(n_all):
+            v = c * pa * b
+            co[i] += v
+            mj[i] += abs(v)
+            b = b * float(a - i) / (i + 1) * ratio
+            if b == 0:
+                break
+    if zeros is None:
+        m = 0
+        while m < n_all - n and abs(co[m]) <= 64 * _EPS * mj[m]:
+            m += 1
+    else:
+        m = zeros
+    return co[m:m + n], mj[m:m + n], m
+
+
+def _mul(a, b, n):
+    return np.convolve(a, b)[:n]
+
+
+def _inv(a, n):
+    """Reciprocal of a power series with ``a[0] != 0``, truncated to ``n`` terms."""
+    out = np.zeros(n, dtype=a.dtype)
+    out[0] = 1 / a[0]
+    for i in range(1, n):
+        m = min(i, a.size - 1)
+        out[i] = -np.dot(a[1:m + 1], out[i - 1::-1][:m]) / a[0]
+    return out
+
+
+def _pow(a, k, n):
+    out = np.zeros(n, dtype=a.dtype)
+    out[0] = 1
+    base = a[:n].copy()
+    while k:
+        if k & 1:
+            out = _mul(out, base, n)
+        k >>= 1
+        if k:
+            base = _mul(base, base, n)
+    return out
+
+
+def series_parts(An: FracPoly, Ad: FracPoly, N0: FracPoly, D0: FracPoly, k: int, j: int,
+                 centres: np.ndarray, m_ad: np.ndarray, m_d0: np.ndarray) -> PrincipalParts:
+    """Principal parts of ``An / Ad (N0 / D0)**k / s**j`` at ``centres`` (none at 0).
+
+    ``m_ad``, ``m_d0``: multiplicities of the centres as zeros of ``Ad`` and ``D0``.
+    """
+    cs, coefs, noise = [], [], []
+    for ci, p in enumerate(centres):
+        others = np.delete(centres, ci)
+        dist = [abs(p)] + ([float(np.min(np.abs(others - p)))] if others.size else [])
+        rho = 0.5 * min(dist)
+        # the highest possible order: the denominators' zeros (numerator zeros lower it)
+        top = int(m_ad[ci]) + k * int(m_d0[ci])
+        if top == 0:
+            continue
+        n = top + 1
+        an, an_m, z_an = _taylor(An, p, rho, n, None)
+        ad, ad_m, z_ad = _taylor(Ad, p, rho, n, int(m_ad[ci]))
+        n0, n0_m, z_n0 = _taylor(N0, p, rho, n, None) if k else (np.ones(1), np.ones(1), 0)
+        d0, d0_m, z_d0 = _taylor(D0, p, rho, n, int(m_d0[ci])) if k else \
+            (np.ones(1), np.ones(1), 0)
+        order = z_ad - z_an + k * (z_d0 - z_n0)
+        if order <= 0:
+            continue
+        # s**-j = (p + rho w)**-j
+        sj = np.array([complex(p) ** -j * _binom(-j, i) * (rho / complex(p)) ** i
+                       for i in range(order)])
+        f = _mul(_mul(an, _inv(ad, order), order), sj, order)
+        g = _pow(_mul(n0, _inv(d0, order), order), k, order)
+        f = _mul(f, g, order)
+        fm = _mul(_mul(an_m, np.abs(_inv(ad, order)), order), np.abs(sj), order)
+        fm = _mul(fm, _pow(_mul(n0_m, np.abs(_inv(d0, order)), order), k, order), order)
+        # f[i] multiplies w**(i - order) = rho**(i - order) (s - p)**(i - order)
+        jj = order - np.arange(order)  # the power of 1/(s - p)
+        a = f * rho ** jj.astype(float)
+        am = fm * rho ** jj.astype(float)
+        idx = np.argsort(jj)  # coefs[j - 1] for (s - p)**-j, j = 1..order
+        cs.append(p)
+        coefs.append(a[idx])
+        noise.append((4 * order + 16 + 4 * k) * _EPS * am[idx])
+    return PrincipalParts(centers=np.array(cs, dtype=complex), coefs=tuple(coefs),
+                          error=np.zeros(len(cs)), pole_error=np.zeros(len(cs)),
+                          residue_error=np.zeros(len(cs)), coef_noise=tuple(noise))
+
+
+def _binom(a: int, i: int) -> float:
+    out = 1.0
+    for m in range(i):
+        out = out * (a - m) / (m + 1)
+    return out
