@@ -43,7 +43,7 @@ import numpy as np
 
 from ._cancellation import polynomial_roots
 from ._fracpoly import FracPoly
-from ._fractf import frac
+from ._fractf import FracTF, frac
 from ._roots import _polish, aberth_from, newton_refine, principal_zeros_argument_principle
 
 __all__ = ["Stability", "stability", "is_stable", "poles"]
@@ -140,9 +140,15 @@ def stability(T, *, max_degree: int = MAX_DEGREE, method: str = "auto") -> Stabi
 
     Parameters
     ----------
-    T : FracTF or control.TransferFunction
+    T : FracTF, control.TransferFunction or ClosedLoop
         The system (typically a closed loop from :func:`fracapprox.feedback`);
-        its denominator, as built, is the characteristic pseudo-polynomial.
+        its denominator, as built, is the characteristic pseudo-polynomial. A
+        ``FracTF`` with a dead time has the poles of its rational part. A
+        :class:`fracapprox.ClosedLoop` (``fa.closed_loop(G, C)``, the way to close a
+        loop with a dead time) returns its ``.stability``: for a delayed loop a
+        :class:`~fracapprox.exact._delay_roots.DelayStability` (argument principle on
+        the principal sheet and the rightmost roots of ``D0 + N0 exp(-tau s)``, see
+        :mod:`fracapprox.exact._delay_roots`).
     max_degree : int
         Largest degree in ``w = s**q`` handled by the Matignon polynomial
         (default ``MAX_DEGREE`` = 400); larger ones use the argument principle.
@@ -162,7 +168,9 @@ def stability(T, *, max_degree: int = MAX_DEGREE, method: str = "auto") -> Stabi
     if isinstance(max_degree, bool) or not isinstance(max_degree, numbers.Integral) \
             or max_degree < 1:
         raise ValueError(f"max_degree must be a positive integer, got {max_degree!r}")
-    H = frac(T)
+    if not isinstance(T, FracTF) and hasattr(T, "delay_loop") and hasattr(T, "stability"):
+        return T.stability  # a ClosedLoop: its own (delayed or delay-free) test
+    H = frac(T).without_delay()  # a dead time adds no pole: exp(-tau s) is entire
     D0, origin = _split_origin(H.den, H.num)
     if float(D0.degree) > MAX_S_DEGREE:
         raise ValueError(

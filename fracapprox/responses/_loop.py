@@ -92,21 +92,51 @@ class ClosedLoop:
     def __init__(self, G, C):
         self.G = frac(G)
         self.C = frac(C)
+        self.delay_loop = None
+        if self.G.delay or self.C.delay:  # L0 exp(-tau s): kept by its parts, not as FracTF
+            from ..exact._delay import delay_loop
+
+            self.delay_loop = delay_loop(self.G, self.C, check_neutral=False)
+            return
         nc, dc, ng, dg = self.C.num, self.C.den, self.G.num, self.G.den
         D = dc * dg + nc * ng
         self.T = FracTF(nc * ng, D)
         self.U = FracTF(nc * dg, D)
         self.S = FracTF(dc * dg, D)
 
+    def __getattr__(self, name):
+        if name in ("T", "U", "S") and self.__dict__.get("delay_loop") is not None:
+            raise AttributeError(
+                f"{name}: this loop has the dead time exp(-{self.delay_loop.tau!r} s), and its "
+                f"closed-loop transfers (e.g. T = L0 exp(-tau s)/(1 + L0 exp(-tau s))) are not "
+                f"FracTFs; use .step, .response, .stability and gang_of_four's responses, or "
+                f".delay_loop (L0 and tau)")
+        raise AttributeError(f"'ClosedLoop' object has no attribute {name!r}")
+
+    @property
+    def delay(self) -> float:
+        """Total dead time of the loop, ``G.delay + C.delay`` (0 without)."""
+        return self.delay_loop.tau if self.delay_loop is not None else 0.0
+
     @cached_property
     def stability(self):
-        """:func:`fracapprox.stability` of the loop (poles of ``T``, ``U``, ``S``)."""
+        """:func:`fracapprox.stability` of the loop (poles of ``T``, ``U``, ``S``).
+
+        With a dead time: :func:`fracapprox.exact._delay_roots.delay_stability` (the
+        argument principle on the principal sheet and the rightmost characteristic roots).
+        """
+        if self.delay_loop is not None:
+            from ._delay_loop import loop_stability
+
+            return loop_stability(self)
         from ..exact._matignon import stability
 
         return stability(self.T)
 
     @property
     def is_integer_order(self) -> bool:
+        if self.delay_loop is not None:
+            return False
         return self.T.is_integer_order and self.U.is_integer_order
 
     def step(self, t, *, method: str = "auto", allow_unstable: bool = False
@@ -125,6 +155,10 @@ class ClosedLoop:
         """
         _check_method(method)
         t = check_times(t)
+        if self.delay_loop is not None:
+            from ._delay_loop import delayed_step
+
+            return delayed_step(self, t, method, allow_unstable)
         FY, FU = self._step_transforms
         k, FU = _split_direct(FU)
         if self.T.den.is_integer_order:

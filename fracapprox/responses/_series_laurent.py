@@ -17,9 +17,11 @@ expanded instead: at a pole ``p`` and with ``s = p + rho w``,
   ``w``, the coefficients of ``w**-1 .. w**-M`` the principal part (``M`` the pole order
   of the term).
 
-A rounding-error bound comes from the same operations on the absolute values
-(the majorant series): ``(4 M + 16) eps`` times each majorant coefficient, carried
-as the ``coef_noise`` of :class:`~fracapprox.responses._pole_subtraction.PrincipalParts`.
+A first-order rounding-error bound (the coefficient errors of ``A / s**j`` and ``L0``
+from the majorants of their Taylor sums, propagated through ``L0**k`` as
+``k |L0|**(k-1) |dL0|`` on the absolute values, plus ``(4 M + 4 k) eps`` for the
+products) is carried as the ``coef_noise`` of
+:class:`~fracapprox.responses._pole_subtraction.PrincipalParts`.
 
 References
 ----------
@@ -144,11 +146,23 @@ def series_parts(An: FracPoly, Ad: FracPoly, N0: FracPoly, D0: FracPoly, k: int,
         # s**-j = (p + rho w)**-j
         sj = np.array([complex(p) ** -j * _binom(-j, i) * (rho / complex(p)) ** i
                        for i in range(order)])
-        f = _mul(_mul(an, _inv(ad, order), order), sj, order)
-        g = _pow(_mul(n0, _inv(d0, order), order), k, order)
-        f = _mul(f, g, order)
-        fm = _mul(_mul(an_m, np.abs(_inv(ad, order)), order), np.abs(sj), order)
-        fm = _mul(fm, _pow(_mul(n0_m, np.abs(_inv(d0, order)), order), k, order), order)
+        iad, id0 = _inv(ad, order), _inv(d0, order)
+        h = _mul(_mul(an, iad, order), sj, order)  # A / s**j
+        base = _mul(n0, id0, order)  # L0
+        g = _pow(base, k, order)
+        f = _mul(h, g, order)
+        # first-order rounding bounds: absolute coefficient errors of A/s^j and of L0 from
+        # the majorants of their Taylor sums (cancellation in c p**a sums) and the quotients,
+        # then d(L0**k) = k L0**(k-1) dL0 on the absolute values
+        ah, ab = np.abs(h), np.abs(base)
+        dh = 8 * _EPS * (_mul(_mul(an_m, np.abs(iad), order), np.abs(sj), order)
+                         + _mul(ah, _mul(ad_m, np.abs(iad), order), order))
+        db = 8 * _EPS * (_mul(n0_m, np.abs(id0), order)
+                         + _mul(ab, _mul(d0_m, np.abs(id0), order), order))
+        ag = _pow(ab, k, order)
+        dg = (k * _mul(_pow(ab, k - 1, order), db, order) if k else np.zeros(order)) \
+            + (4 * order + 4 * k) * _EPS * ag
+        fm = _mul(ah, dg, order) + _mul(dh, ag, order) + 4 * order * _EPS * _mul(ah, ag, order)
         # f[i] multiplies w**(i - order) = rho**(i - order) (s - p)**(i - order)
         jj = order - np.arange(order)  # the power of 1/(s - p)
         a = f * rho ** jj.astype(float)
@@ -156,7 +170,7 @@ def series_parts(An: FracPoly, Ad: FracPoly, N0: FracPoly, D0: FracPoly, k: int,
         idx = np.argsort(jj)  # coefs[j - 1] for (s - p)**-j, j = 1..order
         cs.append(p)
         coefs.append(a[idx])
-        noise.append((4 * order + 16 + 4 * k) * _EPS * am[idx])
+        noise.append(am[idx])
     return PrincipalParts(centers=np.array(cs, dtype=complex), coefs=tuple(coefs),
                           error=np.zeros(len(cs)), pole_error=np.zeros(len(cs)),
                           residue_error=np.zeros(len(cs)), coef_noise=tuple(noise))
