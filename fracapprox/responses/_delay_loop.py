@@ -39,6 +39,8 @@ __all__ = ["loop_stability", "delayed_step", "open_loop_poles", "check_delayed_s
 #: The series is used while its error estimate stays below this (absolute, relative to the
 #: response's scale ``max(1, |y|)``); beyond, the root residues take over (retarded loops).
 SERIES_TOL = 1e-12
+#: Dead times of overlap in which both methods run (and check each other).
+OVERLAP = 3
 
 
 def open_loop_poles(*systems: FracTF) -> np.ndarray:
@@ -87,17 +89,55 @@ def delayed_step(loop, t: np.ndarray, method: str, allow_unstable: bool) -> Clos
     pG, pC = open_loop_poles(G0), open_loop_poles(C0)
     pL = np.concatenate([pC, pG])
     cut = _has_cut(G0, C0)
-    y, ey = _channel(dl, dl.L0, dl.tau, t, pL, pL, cut, loop)
-    ru = series_response(C0, loop.C.delay, dl, t, 1, pC, pL, cut)
-    u, eu = ru.y, ru.error_estimate
-    k0 = sum(w for tt, w in ru.impulses if tt == 0)
+    y, ey, _ = _channel(dl, dl.L0, dl.tau, t, pL, pL, cut)
+    u, eu, imp = _channel(dl, C0, loop.C.delay, t, pC, pL, cut)
+    k0 = sum(w for tt, w in imp if tt == 0)
     r = ClosedLoopResponse(t, y, u, k0, ey, eu, "delay-series",
                            final_value=dc_gain(FracTF(dl.L0.num, dl.L0.den + dl.L0.num)))
-    r.impulses_u = tuple((tt, w) for tt, w in ru.impulses if tt != 0)
+    r.impulses_u = tuple((tt, w) for tt, w in imp if tt != 0)
     return r
 
 
-def _channel(dl, A, a, t, pA, pL, cut, loop):
-    """One output: the series, then (retarded loops, late times) the root residues."""
-    rs = series_response(A, a, dl, t, 1, pA, pL, cut)
-    return rs.y, rs.error_estimate
+def _channel(dl: DelayLoop, A: FracTF, a: float, t: np.ndarray, pA, pL, cut: bool
+             ) -> tuple[np.ndarray, np.ndarray, tuple]:
+    """One output: the series, then (retarded loops, late times) the root residues.
+
+    The root residues are tried for ``t >= a + 2 tau`` (below, their tail bound is
+    useless); the series runs up to ``OVERLAP`` dead times past the first time where the
+    residues' estimate is below ``SERIES_TOL`` (or to the end). At each time the result
+    with the smaller estimate is kept; where both exist and differ by more than the sum
+    of their estimates an :class:`~fracapprox.AccuracyWarning` is issued.
+    """
+    y = np.zeros(t.shape)
+    err = np.full(t.shape, np.inf)
+    tail = t >= a + 2 * dl.tau
+    if dl.kind == "retarded" and np.any(tail):
+        from ._root_residues import root_residue_response
+
+        yb, eb = root_residue_response(dl, A, a, t[tail])
+        y[tail], err[tail] = yb, eb
+        good = np.nonzero(eb <= SERIES_TOL * np.maximum(1.0, np.abs(yb)))[0]
+        t_s = float(t[tail][good[0]]) + OVERLAP * dl.tau if good.size else np.inf
+    else:
+        t_s = np.inf
+    near = t <= t_s
+    # at least the first time: the impulses of the k = 0 term (a retarded loop has no other)
+    rs = series_response(A, a, dl, t[near] if np.any(near) else t[:1], 1, pA, pL, cut)
+    if not np.any(near):
+        return y, err, rs.impulses
+    both = near & np.isfinite(err)
+    if np.any(both):
+        ys, es = rs.y[both[near]], rs.error_estimate[both[near]]
+        if np.any(np.abs(ys - y[both]) > es + err[both]):
+            import warnings
+
+            from ..exceptions import AccuracyWarning
+
+            warnings.warn("delayed loop: the series in exp(-s tau) and the root residues "
+                          "disagree beyond their error estimates", AccuracyWarning,
+                          stacklevel=3)
+    use = np.zeros(t.shape, dtype=bool)
+    use[near] = rs.error_estimate <= err[near]
+    y[use] = rs.y[use[near]]
+    err[use] = rs.error_estimate[use[near]]
+    return y, err, rs.impulses
