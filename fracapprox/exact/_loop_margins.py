@@ -74,6 +74,10 @@ MAX_POINTS = 400_000
 #: mean ``w0`` (relative, so the scan is the same at every time scale; the asymptotic gain
 #: crossovers are added even outside it).
 SPAN = 1e12
+#: With a dead time the default scan stops at ``DELAY_SPAN / tau`` rad/s (the phase
+#: ``-omega tau`` needs ``omega tau / 5 deg`` samples; the crossovers beyond, with
+#: ``|L|`` below its asymptote there, give larger gain margins).
+DELAY_SPAN = 1e4
 #: Range scanned for ``L = 0`` (no crossing exists; reported only).
 OMEGA_FLOOR, OMEGA_CEIL = 1e-12, 1e12
 
@@ -150,6 +154,19 @@ class Margins:
     def gm(self) -> float:
         """Gain margin as an absolute factor (python-control's ``gm``)."""
         return 10.0 ** (self.gm_db / 20.0)
+
+    @property
+    def dm(self) -> float:
+        """Delay margin (s): the smallest extra dead time that puts a gain crossover on -1.
+
+        ``min (pm_c mod 360 deg, in rad) / omega_c`` over the gain crossovers (``pm / wc``
+        for a loop with one crossover); ``inf`` without a gain crossover. It adds to a dead
+        time already in ``L`` (whose phase ``-omega tau`` is in ``pm``).
+        """
+        gains = [c for c in self.crossings if c.kind == "gain" and c.omega > 0]
+        if not gains:
+            return math.inf
+        return min(math.radians(c.margin % 360.0) / c.omega for c in gains)
 
     def __iter__(self):
         return iter((self.gm_db, self.pm_deg, self.w_pc, self.w_gc))
@@ -281,7 +298,9 @@ def margins(L, *, omega_range: tuple[float, float] | None = None,
     Parameters
     ----------
     L : FracTF, control.TransferFunction or control.StateSpace
-        Open-loop transfer function (negative unity feedback around it).
+        Open-loop transfer function (negative unity feedback around it), possibly with
+        a dead time (``L0 exp(-tau s)``: its exact phase ``-omega tau``; phase
+        crossovers scanned up to ``DELAY_SPAN / tau``). ``.dm`` is the delay margin.
     omega_range : (float, float), optional
         Frequencies to scan (rad/s). Default: from the system's scales (see
         the module docstring), at least 3 decades beyond them.
@@ -323,11 +342,17 @@ def margins(L, *, omega_range: tuple[float, float] | None = None,
         lo, hi = OMEGA_FLOOR, OMEGA_CEIL
     else:
         lo, hi = frequency_range(H)
+        if H.delay:  # exp(-j omega tau) turns forever: phase crossovers up to DELAY_SPAN / tau
+            hi = max(min(hi, DELAY_SPAN / H.delay), 10.0 * lo)
     if H.num.is_zero:  # L = 0: no crossing of either kind
         return Margins(math.inf, math.inf, math.nan, math.nan, (), (lo, hi),
                        sm=1.0 if modulus_margin else math.nan)
     n = max(int(math.ceil(math.log10(hi / lo) * points_per_decade)) + 1, 2)
-    w, h, resolved = _refine(H, np.geomspace(lo, hi, n))
+    grid = np.geomspace(lo, hi, n)
+    if H.delay:  # a step of 2 pi in omega tau would alias to none: steps below 1/(4 tau)
+        lin = np.arange(lo, hi, 0.25 / H.delay)
+        grid = np.unique(np.concatenate([grid, lin[lin > lo]]))
+    w, h, resolved = _refine(H, grid)
     if not resolved:
         warnings.warn(
             f"margins: the frequency grid was not fully resolved ({w.size} points, limits "

@@ -129,6 +129,28 @@ class _Kernels:
         return self._eval(self.F2, taus)
 
 
+class ShiftedKernels:
+    """The kernels of ``exp(-delay s) G0`` from those of ``G0`` (``kernels``), or of any
+    source with ``.step(taus)`` / ``.ramp(taus)``: 0 before ``delay``, shifted after (exact)."""
+
+    def __init__(self, kernels, delay: float):
+        self.kernels, self.delay = kernels, float(delay)
+        self.integer = getattr(kernels, "integer", False)
+
+    def _shift(self, fun, taus):
+        y, e = np.zeros(taus.shape), np.zeros(taus.shape)
+        live = taus >= self.delay
+        if np.any(live):
+            y[live], e[live] = fun(taus[live] - self.delay)
+        return y, e
+
+    def step(self, taus):
+        return self._shift(self.kernels.step, taus)
+
+    def ramp(self, taus):
+        return self._shift(self.kernels.ramp, taus)
+
+
 def _slopes(t: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``c_i = m_i - m_{i-1}`` (``i = 0..n-2``) and a bound on their rounding error."""
     m = np.diff(u) / np.diff(t)
@@ -350,6 +372,9 @@ def forced_with_poles(sys, t, u, *, method: str = "auto", allow_unstable: bool =
         return TimeResponse(t=t, y=np.zeros(t.shape), error_estimate=np.zeros(t.shape),
                             method="contour" if not G.is_integer_order else "python-control")
     rho = G.relative_degree
+    if G.delay and method == "python-control":
+        raise ValueError("method='python-control': python-control has no dead time; use "
+                         "method='auto' (the exact kernels of the rational part, shifted)")
     if rho <= -1:
         raise ImproperSystemError(
             f"sys: relative degree {rho} <= -1; its response to a first-order-hold input has "
@@ -360,6 +385,10 @@ def forced_with_poles(sys, t, u, *, method: str = "auto", allow_unstable: bool =
     # and the kernels need; the result reports the original stamps
     tau = t - t[0]
     uniform = _is_uniform(tau)
+    if G.delay:  # the kernels of the rational part, shifted by the dead time (exact)
+        K = ShiftedKernels(_Kernels(G.without_delay(), method, allow_unstable, poles, cut),
+                           G.delay)
+        return _superpose(K, tau, u, t, uniform)
     if G.is_integer_order and method in ("auto", "python-control") and uniform and t.size > 1:
         if not G.is_proper:
             raise ImproperSystemError(
@@ -377,6 +406,12 @@ def forced_with_poles(sys, t, u, *, method: str = "auto", allow_unstable: bool =
         err = _simulation_error(ctl, tau, y, u, np.asarray(sim.states, dtype=float))
         return TimeResponse(t=t, y=y, error_estimate=err, method="python-control")
     K = _Kernels(G, method, allow_unstable, poles, cut)
+    return _superpose(K, tau, u, t, uniform)
+
+
+def _superpose(K, tau: np.ndarray, u: np.ndarray, t: np.ndarray, uniform: bool
+               ) -> TimeResponse:
+    """``y = u_0 s + sum (m_i - m_{i-1}) r`` from the kernels ``K`` (step ``s``, ramp ``r``)."""
     c, dc = _slopes(tau, u) if t.size > 1 else (np.zeros(0), np.zeros(0))
     want_step = u[0] != 0
     if uniform:

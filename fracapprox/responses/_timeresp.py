@@ -49,7 +49,7 @@ from ._dc import dc_gain
 from ._integer_order import simulate
 from ._response_data import TimeResponse
 
-__all__ = ["TimeResponse", "step", "impulse", "response", "METHODS", "nodes_for"]
+__all__ = ["TimeResponse", "step", "impulse", "response", "METHODS", "nodes_for", "shifted"]
 
 #: Accepted values of ``method``.
 METHODS = ("auto", "contour", "python-control", "dehoog", "talbot")
@@ -159,12 +159,26 @@ def invert_fractf(
     return TimeResponse(t=t, y=y, error_estimate=err, method=method)
 
 
+def shifted(compute: Callable, t: np.ndarray, tau: float) -> TimeResponse:
+    """The response ``x(t - tau)`` (0 before ``tau``) of a delayed system from that of its
+    rational part, ``compute(times) -> TimeResponse`` (exact: the delay is a time shift).
+    With no time past ``tau`` the rational part is still checked (``compute`` at ``t = 0``).
+    """
+    live = t >= tau
+    y = np.zeros(t.shape)
+    err = np.zeros(t.shape)
+    r = compute(t[live] - tau if np.any(live) else np.zeros(1))
+    if np.any(live):
+        y[live], err[live] = r.y, r.error_estimate
+    return TimeResponse(t=t, y=y, error_estimate=err, method=r.method)
+
+
 def _clear_negative(T: FracTF) -> FracTF:
     """``T`` with negative exponents cleared by ``s**k`` (``s**-1 / (s + 1)`` has a pole at 0)."""
     if T.num.is_zero:
         return T
     k = max(0, -T.num.lowest, -T.den.lowest)
-    return FracTF(T.num.shift(k), T.den.shift(k)) if k > 0 else T
+    return FracTF(T.num.shift(k), T.den.shift(k), delay=T.delay) if k > 0 else T
 
 
 #: Parabola nodes for a transform that has a pole of order ``k`` at the origin:
@@ -227,7 +241,9 @@ def step(T, t, *, method: str = "auto", allow_unstable: bool = False) -> TimeRes
     Parameters
     ----------
     T : FracTF or control.TransferFunction
-        Stable, proper system (typically a closed loop).
+        Stable, proper system (typically a closed loop). A dead time
+        ``exp(-tau s)`` shifts the response of the rational part by ``tau`` (exactly);
+        a loop closed around a dead time is :func:`fracapprox.closed_loop` (``.step``).
     t : array_like
         Times (1-D, finite, ``>= 0``, strictly increasing).
     method : {"auto", "contour", "python-control", "dehoog", "talbot"}
@@ -251,6 +267,11 @@ def step(T, t, *, method: str = "auto", allow_unstable: bool = False) -> TimeRes
     """
     T = _clear_negative(frac(T))
     t = check_times(t)
+    if T.delay:  # exp(-tau s) T0: the response of T0, tau later (exact)
+        r = shifted(lambda tt: step(T.without_delay(), tt, method=method,
+                                    allow_unstable=allow_unstable), t, T.delay)
+        r.final_value = dc_gain(T.without_delay())
+        return r
     F = FracTF(T.num, T.den.shift(1))
     r = _route(F, t, method, "step", T.to_control if T.is_integer_order else None,
                "T", T, True, allow_unstable)
@@ -268,6 +289,9 @@ def impulse(T, t, *, method: str = "auto", allow_unstable: bool = False) -> Time
     """
     T = _clear_negative(frac(T))
     t = check_times(t)
+    if T.delay:
+        return shifted(lambda tt: impulse(T.without_delay(), tt, method=method,
+                                          allow_unstable=allow_unstable), t, T.delay)
     return _route(T, t, method, "impulse", T.to_control if T.is_integer_order else None,
                   "T", T, True, allow_unstable)
 
@@ -321,6 +345,9 @@ def response(
                 "poles/residues/initial_value are for a callable F only; a FracTF's are exact"
             )
         H = _clear_negative(frac(F))
+        if H.delay:
+            return shifted(lambda tt: response(H.without_delay(), tt, method=method,
+                                               allow_unstable=allow_unstable), t, H.delay)
         return _route(H, t, method, "impulse", H.to_control if H.is_integer_order else None,
                       "F", H, False, allow_unstable)
     return _response_callable(F, t, method, poles, residues, initial_value, allow_unstable)
