@@ -29,10 +29,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..exceptions import ImproperSystemError, UnstableSystemError
 from ._fractf import FracTF, frac
 
-__all__ = ["DelayLoop", "delay_loop", "no_delay"]
+__all__ = ["DelayLoop", "LoopTransfer", "delay_loop", "no_delay"]
 
 
 @dataclass(frozen=True)
@@ -116,3 +118,71 @@ def no_delay(H: FracTF, name: str, what: str) -> FracTF:
             f"would be dropped silently); pass {name}.without_delay() and keep the delay apart "
             f"(fracapprox.closed_loop, step, stability and margins take it exactly)")
     return H
+
+
+@dataclass(frozen=True)
+class LoopTransfer:
+    """One closed-loop transfer of a delayed loop: ``A(s) exp(-a s) / (1 + L0(s) exp(-tau s))``.
+
+    What :func:`fracapprox.gang_of_four` returns for a loop with a dead time (``S``:
+    ``A = 1``; ``PS``: ``G0``, ``a = tau_G``; ``CS``: ``C0``, ``a = tau_C``; ``T``: ``L0``,
+    ``a = tau``): not a :class:`FracTF` (its poles are the infinitely many roots of a
+    quasi-polynomial), but exact to evaluate (callable, ``fa.frd``) and accepted by
+    :func:`fracapprox.step`, :func:`fracapprox.impulse`,
+    :func:`fracapprox.forced_response` and :func:`fracapprox.stability`.
+
+    Attributes
+    ----------
+    A : FracTF
+        Rational numerator (no delay).
+    a : float
+        Its dead time, ``0 <= a <= loop.tau``.
+    loop : DelayLoop
+        ``L0`` and ``tau``.
+    name : str
+        ``"S"``, ``"PS"``, ``"CS"`` or ``"T"`` (with a ``-`` when negated).
+
+    Examples
+    --------
+    >>> import fracapprox as fa
+    >>> S, PS, CS, T = fa.gang_of_four(fa.delay(1.0) / (fa.s + 1), 1 + 1 / fa.s)
+    >>> abs(complex(S(1j)) + complex(T(1j)) - 1) < 1e-15
+    True
+    """
+
+    A: FracTF
+    a: float
+    loop: DelayLoop
+    name: str = ""
+
+    def __call__(self, s):
+        """Exact value at complex ``s`` (vectorised), without overflow left of the axis."""
+        s_arr = np.asarray(s, dtype=complex)
+        L0, tau = self.loop.L0, self.loop.tau
+        with np.errstate(all="ignore"):
+            left = s_arr.real < 0
+            sl = np.where(left, s_arr, 0)
+            sr = np.where(left, 0, s_arr)
+            av, lv = self.A.without_delay()(s_arr), L0(s_arr)
+            right = av * np.exp(-self.a * sr) / (1 + lv * np.exp(-tau * sr))
+            leftv = av * np.exp((tau - self.a) * sl) / (np.exp(tau * sl) + lv)
+            out = np.where(left, leftv, right)
+        return out[()] if out.ndim == 0 else out
+
+    def __neg__(self) -> LoopTransfer:
+        name = self.name[1:] if self.name.startswith("-") else "-" + self.name
+        return LoopTransfer(-self.A, self.a, self.loop, name)
+
+    @property
+    def num(self):
+        """``A``'s numerator (``.num.is_zero``: the zero transfer)."""
+        return self.A.num
+
+    @property
+    def relative_degree(self):
+        """That of ``A`` (``1 + L0 exp(-tau s)`` tends to 1 in ``Re s >= 0``, retarded)."""
+        return self.A.relative_degree
+
+    def __repr__(self) -> str:
+        return (f"LoopTransfer({self.name or 'X'} = {self.A!r} exp(-{self.a!r} s) / "
+                f"(1 + L0 exp(-{self.loop.tau!r} s)))")

@@ -170,6 +170,12 @@ def stability(T, *, max_degree: int = MAX_DEGREE, method: str = "auto") -> Stabi
         raise ValueError(f"max_degree must be a positive integer, got {max_degree!r}")
     if not isinstance(T, FracTF) and hasattr(T, "delay_loop") and hasattr(T, "stability"):
         return T.stability  # a ClosedLoop: its own (delayed or delay-free) test
+    from ._delay import LoopTransfer
+
+    if isinstance(T, LoopTransfer):  # one transfer of a delayed loop: the loop's roots
+        from ._delay_roots import delay_stability
+
+        return delay_stability(T.loop, stability(FracTF(1.0, T.loop.L0.den)).poles)
     H = frac(T).without_delay()  # a dead time adds no pole: exp(-tau s) is entire
     D0, origin = _split_origin(H.den, H.num)
     if float(D0.degree) > MAX_S_DEGREE:

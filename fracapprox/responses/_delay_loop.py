@@ -31,10 +31,9 @@ from ..exceptions import UnstableSystemError
 from ._dc import dc_gain
 from ._delay_series import series_response
 from ._response_data import ClosedLoopResponse
-from ._timeresp import principal_poles
 
 __all__ = ["loop_stability", "delayed_step", "open_loop_poles", "check_delayed_stable",
-           "SERIES_TOL"]
+           "SERIES_TOL", "transfer_response", "transfer_stability", "LoopKernels"]
 
 #: The series is used while its error estimate stays below this (absolute, relative to the
 #: response's scale ``max(1, |y|)``); beyond, the root residues take over (retarded loops).
@@ -43,9 +42,26 @@ SERIES_TOL = 1e-12
 OVERLAP = 3
 
 
+def _poles(den) -> np.ndarray:
+    """Principal-sheet zeros of a pseudo-polynomial (as ``_timeresp.principal_poles``)."""
+    if den.is_integer_order:
+        from ..exact._cancellation import polynomial_roots
+
+        low = int(den.lowest)
+        d = den.shift(-low)
+        coefs = np.zeros(int(d.degree) + 1)
+        for c, e in d.terms():
+            coefs[int(d.degree) - int(e)] = c
+        roots = polynomial_roots(coefs) if coefs.size > 1 else np.zeros(0, dtype=complex)
+        return np.concatenate([roots, np.zeros(max(low, 0), dtype=complex)])
+    from ..exact._matignon import stability
+
+    return np.asarray(stability(FracTF(1.0, den)).poles, dtype=complex)
+
+
 def open_loop_poles(*systems: FracTF) -> np.ndarray:
     """Principal-sheet zeros of the denominators (each found on its own, then joined)."""
-    out = [principal_poles(H.den)[0] for H in systems]
+    out = [_poles(H.den) for H in systems]
     return np.concatenate(out) if out else np.zeros(0, dtype=complex)
 
 
@@ -98,8 +114,8 @@ def delayed_step(loop, t: np.ndarray, method: str, allow_unstable: bool) -> Clos
     return r
 
 
-def _channel(dl: DelayLoop, A: FracTF, a: float, t: np.ndarray, pA, pL, cut: bool
-             ) -> tuple[np.ndarray, np.ndarray, tuple]:
+def _channel(dl: DelayLoop, A: FracTF, a: float, t: np.ndarray, pA, pL, cut: bool,
+             j: int = 1) -> tuple[np.ndarray, np.ndarray, tuple]:
     """One output: the series, then (retarded loops, late times) the root residues.
 
     The root residues are tried for ``t >= a + 2 tau`` (below, their tail bound is
@@ -114,7 +130,7 @@ def _channel(dl: DelayLoop, A: FracTF, a: float, t: np.ndarray, pA, pL, cut: boo
     if dl.kind == "retarded" and np.any(tail):
         from ._root_residues import root_residue_response
 
-        yb, eb = root_residue_response(dl, A, a, t[tail])
+        yb, eb = root_residue_response(dl, A, a, t[tail], j)
         y[tail], err[tail] = yb, eb
         good = np.nonzero(eb <= SERIES_TOL * np.maximum(1.0, np.abs(yb)))[0]
         t_s = float(t[tail][good[0]]) + OVERLAP * dl.tau if good.size else np.inf
@@ -122,7 +138,7 @@ def _channel(dl: DelayLoop, A: FracTF, a: float, t: np.ndarray, pA, pL, cut: boo
         t_s = np.inf
     near = t <= t_s
     # at least the first time: the impulses of the k = 0 term (a retarded loop has no other)
-    rs = series_response(A, a, dl, t[near] if np.any(near) else t[:1], 1, pA, pL, cut)
+    rs = series_response(A, a, dl, t[near] if np.any(near) else t[:1], j, pA, pL, cut)
     if not np.any(near):
         return y, err, rs.impulses
     both = near & np.isfinite(err)
@@ -141,3 +157,78 @@ def _channel(dl: DelayLoop, A: FracTF, a: float, t: np.ndarray, pA, pL, cut: boo
     y[use] = rs.y[use[near]]
     err[use] = rs.error_estimate[use[near]]
     return y, err, rs.impulses
+
+
+def transfer_response(X, t: np.ndarray, j: int, allow_unstable: bool, what: str = "X"):
+    """``x(t)`` of a :class:`~fracapprox.exact._delay.LoopTransfer` times ``1/s**j`` (1: step,
+    0: impulse, 2: ramp), with its error estimate; checks stability (``allow_unstable``)."""
+    from ..exceptions import ImproperSystemError
+    from ._response_data import TimeResponse
+
+    dl: DelayLoop = X.loop
+    _check_transfer_stable(X, allow_unstable)
+    pA, pL = open_loop_poles(X.A), open_loop_poles(dl.L0)
+    cut = _has_cut(X.A, dl.L0)
+    y, e, imp = _channel(dl, X.A, X.a, t, pA, pL, cut, j)
+    live = [(tt, w) for tt, w in imp if tt <= t[-1]]
+    if live:
+        raise ImproperSystemError(
+            f"{what}: the response has Dirac impulses at t = {[tt for tt, _ in live][:4]} "
+            f"(a neutral loop passes the jump of each round trip on); use the step "
+            f"(fracapprox.step) or filter the derivative action")
+    return TimeResponse(t=t, y=y, error_estimate=e, method="delay-series")
+
+
+def _check_transfer_stable(X, allow_unstable: bool) -> None:
+    dl: DelayLoop = X.loop
+    if dl.kind == "neutral" and abs(dl.c) >= 1:
+        raise UnstableSystemError(
+            f"{X.name or 'X'}: the delayed loop is neutral with |L0(inf)| = {abs(dl.c):.6g} "
+            f">= 1: unstable for every delay (Bonnet and Partington 2002)")
+    if allow_unstable:
+        return
+    st = transfer_stability(X)
+    if not st.stable:
+        raise UnstableSystemError(
+            f"{X.name or 'X'}: the delayed loop is unstable ({st.unstable_count} roots with "
+            f"Re s > 0); pass allow_unstable=True for the growing response",
+            poles=st.unstable_poles)
+
+
+def transfer_stability(X):
+    """:class:`~fracapprox.exact._delay_roots.DelayStability` of a LoopTransfer's loop."""
+    return delay_stability(X.loop, open_loop_poles(X.loop.L0))
+
+
+class LoopKernels:
+    """Step and ramp kernels of a LoopTransfer (for :func:`fracapprox.forced_response`)."""
+
+    integer = False
+
+    def __init__(self, X, allow_unstable: bool):
+        _check_transfer_stable(X, allow_unstable)
+        self.X = X
+        self.pA, self.pL = open_loop_poles(X.A), open_loop_poles(X.loop.L0)
+        self.cut = _has_cut(X.A, X.loop.L0)
+
+    def _eval(self, taus, j):
+        y, e = np.zeros(taus.shape), np.zeros(taus.shape)
+        if taus.size == 0:
+            return y, e
+        order = np.argsort(taus, kind="stable")
+        ts = taus[order]
+        uniq, inv = np.unique(ts, return_inverse=True)
+        yy, ee, imp = _channel(self.X.loop, self.X.A, self.X.a, uniq, self.pA, self.pL,
+                               self.cut, j)
+        if j == 1 and [w for tt, w in imp if tt <= uniq[-1]] and self.X.A.relative_degree < 0:
+            from ..exceptions import ImproperSystemError
+
+            raise ImproperSystemError(f"{self.X.name}: impulses in the step kernel")
+        y[order], e[order] = yy[inv], ee[inv]
+        return y, e
+
+    def step(self, taus):
+        return self._eval(taus, 1)
+
+    def ramp(self, taus):
+        return self._eval(taus, 2)

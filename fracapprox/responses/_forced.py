@@ -31,6 +31,7 @@ import math
 import numpy as np
 
 from .._shared.checks import check_real, check_times
+from ..exact._delay import LoopTransfer
 from ..exact._fractf import FracTF, frac
 from ..exceptions import ImproperSystemError
 from ._integer_order import NORM_SAMPLES, expm_times, simulate, simulation_error
@@ -361,6 +362,16 @@ def forced_with_poles(sys, t, u, *, method: str = "auto", allow_unstable: bool =
         raise ValueError(f"method must be one of {FORCED_METHODS}, got {method!r}")
     t = check_times(t)
     u = _check_input(u, t)
+    if isinstance(sys, LoopTransfer):  # a transfer of a delayed loop: its exact kernels
+        from ._delay_loop import LoopKernels
+
+        if method == "python-control":
+            raise ValueError("method='python-control': python-control has no dead time")
+        if sys.num.is_zero:
+            return TimeResponse(t=t, y=np.zeros(t.shape), error_estimate=np.zeros(t.shape),
+                                method="delay-series")
+        return _superpose(LoopKernels(sys, allow_unstable), t - t[0], u, t,
+                          _is_uniform(t - t[0]))
     is_control = isinstance(sys, (control.TransferFunction, control.StateSpace))
     if isinstance(sys, control.StateSpace):
         sys = control.ss2tf(sys)

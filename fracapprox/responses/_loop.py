@@ -197,6 +197,10 @@ class ClosedLoop:
         ``T = G C/(1 + G C)``, all over the same characteristic pseudo-polynomial
         ``D = D_C D_G + N_C N_G`` (nothing cancelled); see :mod:`fracapprox.responses._loop_inputs`.
         """
+        if self.delay_loop is not None:
+            from ._loop_inputs import gang_of_four
+
+            return gang_of_four(self.G, self.C)
         PS = FracTF(self.C.den * self.G.num, self.T.den)  # the same D object as S, U, T
         return self.S, PS, self.U, self.T
 
@@ -212,6 +216,8 @@ class ClosedLoop:
         """
         from ..exact._matignon import stability
 
+        if self.delay_loop is not None:  # D0 + N0 exp(-tau s) keeps every cancelled factor
+            return bool(self.stability.stable)
         verdicts: dict[int, bool] = {}  # one test per distinct denominator object
         for H in self.gang_of_four():
             if id(H.den) not in verdicts:

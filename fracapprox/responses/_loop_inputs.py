@@ -97,7 +97,10 @@ def gang_of_four(G, C) -> tuple[FracTF, FracTF, FracTF, FracTF]:
     Returns
     -------
     tuple of FracTF
-        ``S, PS, CS, T`` over the common ``D = D_C D_G + N_C N_G``.
+        ``S, PS, CS, T`` over the common ``D = D_C D_G + N_C N_G``. With a dead time in
+        ``G`` or ``C``: four :class:`~fracapprox.exact._delay.LoopTransfer` (exact to
+        evaluate; accepted by ``step``, ``impulse``, ``forced_response``, ``frd``,
+        ``stability``), since ``A exp(-a s)/(1 + L0 exp(-tau s))`` is not a FracTF.
 
     Raises
     ------
@@ -105,6 +108,13 @@ def gang_of_four(G, C) -> tuple[FracTF, FracTF, FracTF, FracTF]:
         ``G`` or ``C`` is not a system (named in the message).
     """
     G, C = _system(G, "G"), _system(C, "C")
+    if G.delay or C.delay:  # a delayed loop: A exp(-a s) / (1 + L0 exp(-tau s)) each
+        from ..exact._delay import LoopTransfer, delay_loop
+
+        dl = delay_loop(G, C, check_neutral=False)
+        G0, C0 = G.without_delay(), C.without_delay()
+        return (LoopTransfer(FracTF(1.0), 0.0, dl, "S"), LoopTransfer(G0, G.delay, dl, "PS"),
+                LoopTransfer(C0, C.delay, dl, "CS"), LoopTransfer(dl.L0, dl.tau, dl, "T"))
     nc, dc, ng, dg = C.num, C.den, G.num, G.den
     D = dc * dg + nc * ng
     return FracTF(dc * dg, D), FracTF(dc * ng, D), FracTF(nc * dg, D), FracTF(nc * ng, D)
@@ -156,7 +166,7 @@ def loop_response(loop, t, r=None, d=None, n=None, d_at: str = "input", *,
             f"the closed loop is not internally stable: poles {np.round(bad, 6).tolist()} "
             f"have Re s >= 0 (shared by S, PS, CS and T); its responses grow or do not settle. "
             f"Retune C (check closed_loop(G, C).internally_stable first)", poles=bad)
-    cut = not T.den.is_integer_order
+    cut = True if loop.delay else not T.den.is_integer_order
     out, err = {}, {}
     methods = set()
     for name, terms in channels.items():

@@ -47,7 +47,7 @@ ROOT_BRANCHES = 40
 
 
 def _tail(loop: DelayLoop, A: FracTF, a: float, t: np.ndarray, kmin: int,
-          pmax: float) -> np.ndarray:
+          pmax: float, j: int = 1) -> np.ndarray:
     """``2 sum |r_k exp(p_k t)|`` over the asymptotic roots with ``|Im p| > pmax``."""
     L0, tau = loop.L0, loop.tau
     c = L0.num.leading_coefficient / L0.den.leading_coefficient
@@ -67,7 +67,7 @@ def _tail(loop: DelayLoop, A: FracTF, a: float, t: np.ndarray, kmin: int,
         for p in terms:
             l0 = complex(L0(p))
             ld = complex(dL(p)) / complex(L0.den(p)) ** 2
-            res = abs(complex(A(p)) * cmath.exp(-a * p) / (p * (ld / l0 - tau)))
+            res = abs(complex(A(p)) * cmath.exp(-a * p) / (p**j * (ld / l0 - tau)))
             contrib = 2 * res * np.exp(p.real * t)
             out += contrib
             last = contrib
@@ -79,9 +79,9 @@ def _tail(loop: DelayLoop, A: FracTF, a: float, t: np.ndarray, kmin: int,
     return 2 * out  # twice the asymptotic sum
 
 
-def root_residue_response(loop: DelayLoop, A: FracTF, a: float, t: np.ndarray
+def root_residue_response(loop: DelayLoop, A: FracTF, a: float, t: np.ndarray, j: int = 1
                           ) -> tuple[np.ndarray, np.ndarray]:
-    """Inverse transform of ``A exp(-a s) / (s (1 + L0 exp(-tau s)))`` at ``t > 0``.
+    """Inverse transform of ``A exp(-a s) / (s**j (1 + L0 exp(-tau s)))`` at ``t > 0``.
 
     Returns the values and the error estimate (module docstring). Retarded loops only.
     """
@@ -93,7 +93,7 @@ def root_residue_response(loop: DelayLoop, A: FracTF, a: float, t: np.ndarray
     with np.errstate(all="ignore"):
         l0 = N0(roots) / D0(roots)
         dl = (dN(roots) * D0(roots) - N0(roots) * dD(roots)) / D0(roots) ** 2
-        res = -A(roots) * np.exp(-a * roots) / (roots * (dl / l0 - tau))
+        res = -A(roots) * np.exp(-a * roots) / (roots**j * (dl / l0 - tau))
     ok = np.isfinite(res)
     roots, res = roots[ok], res[ok]
     pmax = float(np.max(np.abs(roots.imag))) if roots.size else 0.0
@@ -110,9 +110,9 @@ def root_residue_response(loop: DelayLoop, A: FracTF, a: float, t: np.ndarray
             a_v = An(s) / Ad(s)
             l_v = N0(s) / D0(s)
             e_r = np.exp(-tau * np.where(left, 0, s))
-            right_val = a_v * np.exp(-a * np.where(left, 0, s)) / (s * (1 + l_v * e_r))
+            right_val = a_v * np.exp(-a * np.where(left, 0, s)) / (s**j * (1 + l_v * e_r))
             e_l = np.exp(np.where(left, s, 0) * tau)
-            left_val = a_v * np.exp((tau - a) * np.where(left, s, 0)) / (s * (e_l + l_v))
+            left_val = a_v * np.exp((tau - a) * np.where(left, s, 0)) / (s**j * (e_l + l_v))
             f = np.where(left, left_val, right_val)
             r = np.abs(s)
             cond = (An.abs_evaluate(r) / np.abs(An(s)) + Ad.abs_evaluate(r) / np.abs(Ad(s))
@@ -122,6 +122,8 @@ def root_residue_response(loop: DelayLoop, A: FracTF, a: float, t: np.ndarray
             cond = np.where(np.isfinite(cond), cond, 1e16)
         return evaluate(lambda _s: f, s)[None, :], cond[None, :]
 
-    inv = invert_shared(values, t, [parts], 16, leave_depth=math.inf)[0]
-    tail = _tail(loop, A, a, t, ROOT_BRANCHES, pmax)
+    order = float(A.den.lowest - A.num.lowest) + j + float(min(N0.lowest - D0.lowest, 0))
+    n = max(16, 12 + 4 * math.ceil(order)) if order > 0 else 16
+    inv = invert_shared(values, t, [parts], n, leave_depth=math.inf)[0]
+    tail = _tail(loop, A, a, t, ROOT_BRANCHES, pmax, j)
     return inv.y, inv.error_estimate + tail

@@ -39,6 +39,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .._shared.checks import check_times
+from ..exact._delay import LoopTransfer
 from ..exact._fracpoly import FracPoly
 from ..exact._fractf import FracTF, frac
 from ..exceptions import ImproperSystemError, UnstableSystemError
@@ -265,6 +266,13 @@ def step(T, t, *, method: str = "auto", allow_unstable: bool = False) -> TimeRes
     ImproperSystemError
         ``T`` is improper (its step response would contain impulses).
     """
+    if isinstance(T, LoopTransfer):  # a transfer of a delayed loop (gang_of_four)
+        from ._delay_loop import transfer_response
+
+        r = transfer_response(T, check_times(t), 1, allow_unstable, T.name)
+        r.final_value = dc_gain(FracTF(T.A.num * T.loop.L0.den,
+                                       T.A.den * (T.loop.L0.den + T.loop.L0.num)))
+        return r
     T = _clear_negative(frac(T))
     t = check_times(t)
     if T.delay:  # exp(-tau s) T0: the response of T0, tau later (exact)
@@ -287,6 +295,10 @@ def impulse(T, t, *, method: str = "auto", allow_unstable: bool = False) -> Time
     :class:`ImproperSystemError`). At ``t = 0`` the value is
     ``lim s T(s)`` (``inf`` when the relative degree is below 1).
     """
+    if isinstance(T, LoopTransfer):
+        from ._delay_loop import transfer_response
+
+        return transfer_response(T, check_times(t), 0, allow_unstable, T.name)
     T = _clear_negative(frac(T))
     t = check_times(t)
     if T.delay:
