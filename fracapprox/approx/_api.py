@@ -196,6 +196,10 @@ def approximate(H: FracTF | Callable, method: str = "optimal", order: int | None
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     H = _as_target(H)
+    if isinstance(H, FracTF) and H.delay:
+        from ..exact._delay import no_delay
+
+        no_delay(H, "H", "approximate (a rational fit of a dead time is a Pade-like model)")
     band = default_band(H) if band is None else check_band(band)
     if not callable(H):
         raise TypeError("H must be a FracTF or a callable H(s) of complex s")

@@ -33,6 +33,10 @@ def _desc(p) -> np.ndarray:
 
 def num_den(sys) -> tuple[np.ndarray, np.ndarray]:
     H = frac(sys)
+    if H.delay:
+        from ..exact._delay import no_delay
+
+        no_delay(H, "sys", "a state-space realisation (python-control has no dead time)")
     if not H.is_integer_order:
         raise NotIntegerOrderError(
             "this system has fractional exponents; approximate it first with "

@@ -209,8 +209,12 @@ def fit_in_loop(C1, G, C2, order: int, *, outputs=("y", "u"), horizon: float | N
     >>> fit.bound_y < 1e-3
     True
     """
-    from ..exact._fractf import FracTF
+    from ..exact._delay import no_delay
+    from ..exact._fractf import FracTF, frac
 
+    for _name, _x in (("C1", C1), ("G", G), ("C2", C2)):
+        if isinstance(_x, FracTF):
+            no_delay(frac(_x), _name, "fit_in_loop")
     if not isinstance(C1, FracTF):
         raise TypeError(f"C1 must be the exact canceller as a FracTF, got "
                         f"{type(C1).__name__}")

@@ -42,6 +42,7 @@ from ..approx._improper_factors import (
     split_c2,
     times_polynomial,
 )
+from ..exact._delay import no_delay
 from ..exact._fractf import FracTF, frac
 from ..exceptions import ImproperSystemError
 
@@ -188,6 +189,7 @@ def realize_controller(
     """
     c1 = approximant_ss(approx, form=form)
     H2 = frac(C2)
+    no_delay(H2, "C2", "realize_controller")
     c2_approx = None
     if not H2.is_integer_order:
         from ..approx import approximate

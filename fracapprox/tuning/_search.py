@@ -90,6 +90,7 @@ import numpy as np
 from .._shared.blas import single_thread_blas
 from .._shared.progress import Reporter, check_progress
 from ..exact._cancellation import check_v
+from ..exact._delay import no_delay
 from ..exact._matignon import warm_roots
 from ._candidates import (
     DEFAULT_V_VALUES,
@@ -176,6 +177,7 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
         ``horizon``).
     """
     H, zeros = _check_plant(G, controller)
+    no_delay(H, "G", "design")
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
     cons = _check_constraints(constraints)

@@ -177,7 +177,11 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float | No
         ``[0, t[-1]]``; ``exact`` computed on other times.
     """
     from .._shared.checks import check_times
+    from ..exact._delay import no_delay
     from ..responses._loop import closed_loop
+
+    for _name, _x in (("G", G), ("C2", C2), ("C1", C1)):
+        no_delay(frac(_x), _name, "compare")
 
     t = check_times(t)
     if t.size < 2:

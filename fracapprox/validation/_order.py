@@ -166,7 +166,11 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     """
     from .._shared.checks import check_times
     from ..approx import approximate
+    from ..exact._delay import no_delay
     from ..responses._loop import closed_loop
+
+    for _name, _x in (("G", G), ("C2", C2), ("C1", C1)):
+        no_delay(frac(_x), _name, "choose_order")
 
     if not (isinstance(tol, (int, float, np.integer, np.floating)) and not isinstance(tol, bool)
             and np.isfinite(tol) and tol > 0):

@@ -119,6 +119,10 @@ def step_error_bound(G, C2, C1, approx, *, u_t_min: float | None = None,
     ``t >= 0`` (or ``t <= horizon``), so it may exceed the maximum error over a shorter
     simulation window.
     """
+    from ..exact._delay import no_delay
+
+    for _name, _x in (("G", G), ("C2", C2), ("C1", C1)):
+        no_delay(frac(_x), _name, "step_error_bound")
     if horizon is not None:
         horizon = float(horizon)
         if not (np.isfinite(horizon) and horizon > 0):
