@@ -71,6 +71,8 @@ from .loopfit import FitProgress, LoopErrorBound, LoopFit, approximate, fit_in_l
 from .validation._step_bound import step_error_bound
 from .exact._frequency_data import frd
 from .validation._plots import bode_plot
+from .exact._delay import DelayLoop, LoopTransfer
+from .exact._delay_roots import DelayStability
 
 
 def __getattr__(name: str):
