@@ -486,7 +486,7 @@ def delay(tau: float) -> FracTF:
     >>> G = fa.delay(1.0) / (fa.s + 1)      # FOPDT exp(-s)/(s + 1)
     >>> G.delay
     1.0
-    >>> abs(complex(G(2j)) - 1 / (2j + 1) * complex(__import__("cmath").exp(-2j))) < 1e-15
+    >>> fa.closed_loop(G, 1 + 1 / fa.s).stability.stable     # exact, no Pade model
     True
     """
     return FracTF._make(FracPoly.constant(1.0), FracPoly.constant(1.0), check_delay(tau))
