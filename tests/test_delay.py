@@ -135,3 +135,15 @@ def test_delay_margin_is_where_the_loop_loses_stability():
     ok = fa.closed_loop(fa.frac(G0, delay=0.2 + 0.98 * m.dm), C).stability
     bad = fa.closed_loop(fa.frac(G0, delay=0.2 + 1.02 * m.dm), C).stability
     assert ok.stable and not bad.stable and bad.unstable_count == 2
+
+
+def test_rational_only_tools_refuse_a_delay_instead_of_dropping_it(tmp_path):
+    G = fa.delay(1.0) / (s + 1)
+    with pytest.raises(ValueError, match="dead time"):
+        fa.approximate(fa.frac(s**0.5, delay=1.0), order=3, band=(0.1, 10.0))
+    with pytest.raises(ValueError, match="dead time"):
+        fa.to_ss(G)
+    with pytest.raises(ValueError, match="dead time"):
+        fa.save(G, tmp_path / "g.json")
+    # the stability of a delayed FracTF is that of its rational part (exp(-tau s) is entire)
+    np.testing.assert_array_equal(fa.stability(G).poles, fa.stability(1 / (s + 1)).poles)

@@ -146,6 +146,9 @@ def save(obj, path, *, target: str | None = None) -> Path:
     """
     path = Path(path)
     if isinstance(obj, FracTF):  # exact, with fractional exponents (realize/_exact_files.py)
+        from ..exact._delay import no_delay
+
+        no_delay(obj, "obj", "save (the exact file format has no dead-time field)")
         return save_fractf(obj, path, target)
     suffix = path.suffix.lower()
     if suffix not in (".json", ".mat"):
