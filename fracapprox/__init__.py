@@ -32,7 +32,7 @@ _LAZY = (
     (".exact", ("plants",)),
     (".exact._exponent", ("exponent",)),
     (".exact._fracpoly", ("FracPoly",)),
-    (".exact._fractf", ("FracTF", "FrequencyResponse", "frac", "s")),
+    (".exact._fractf", ("FracTF", "FrequencyResponse", "delay", "frac", "s")),
     (".exact._cancellation", ("canceller", "nmp_zeros", "partial_cancel", "q_factor")),
     (".exact._controllers", ("fopid", "pid")),
     (".exact._interconnect", ("feedback", "series")),
@@ -73,6 +73,8 @@ _LAZY = (
     (".exact._frequency_data", ("frd",)),
     (".validation._plots", ("bode_plot",)),
     (".realize._discrete_error", ("DiscretizationError", "PrecisionError")),
+    (".exact._delay", ("DelayLoop", "LoopTransfer")),
+    (".exact._delay_roots", ("DelayStability",)),
 )
 #: public name -> its module.
 _WHERE = {name: mod for mod, names in _LAZY for name in names}
