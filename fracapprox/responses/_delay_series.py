@@ -86,6 +86,11 @@ class SeriesResponse:
     terms: int
 
 
+def _on_cut(p: np.ndarray) -> np.ndarray:
+    """Which of the poles ``p`` lie on the branch cut ``(-inf, 0)`` of fractional powers."""
+    return (p.real < 0) & (np.abs(p.imag) <= 1e-6 * np.abs(p))
+
+
 def _leading_ratio(num: FracPoly, den: FracPoly) -> float:
     return float(num.leading_coefficient / den.leading_coefficient)
 
@@ -147,6 +152,9 @@ def series_response(A: FracTF, a: float, loop: DelayLoop, t: np.ndarray, j: int,
     pa = np.asarray(poles_A, dtype=complex)
     pl = np.asarray(poles_L0, dtype=complex)
     pa, pl = pa[pa != 0], pl[pl != 0]
+    if cut:  # poles on the branch cut (-inf, 0): no Laurent expansion there; the
+        # contour encloses them (as in the delay-free pole subtraction)
+        pa, pl = pa[~_on_cut(pa)], pl[~_on_cut(pl)]
     centres, mult = pole_centres([pa, pl])
     tmax = float(t[-1])
     k = 0
