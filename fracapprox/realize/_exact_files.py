@@ -2,9 +2,22 @@
 
 Layout (``"kind": "fractf"``)::
 
-    {"kind": "fractf", "format_version": 1, "fracapprox_version": "...",
+    {"kind": "fractf", "format_version": 2, "fracapprox_version": "...",
      "target": "...",
-     "num": [[coefficient, "p/q"], ...], "den": [[coefficient, "p/q"], ...]}
+     "num": [[coefficient, "p/q"], ...], "den": [[coefficient, "p/q"], ...],
+     "delay": tau}
+
+``delay`` is the dead time ``tau`` of ``N(s)/D(s) exp(-tau s)`` in seconds (a JSON float
+written with ``repr``). A file with a delay is layout 2, so that a release that does not
+know the field refuses it ("newer than this fracapprox reads") instead of dropping the
+delay; a file without one is written as layout 1, as before (no ``delay`` field), and
+layout-1 files load with no delay.
+
+An integer-order ``FracTF`` may also be saved as ``.mat`` for MATLAB: the variables
+``num`` and ``den`` (descending powers of ``s``, ``tf(num, den)``) and ``InputDelay``
+(seconds, MATLAB's property of that name: ``tf(num, den, 'InputDelay', InputDelay)``),
+next to ``kind`` and ``metadata``, the JSON layout above (which :func:`fracapprox.load`
+reads; the MATLAB variables must equal it bit for bit).
 
 Each term is a coefficient (a JSON float written with ``repr``, which
 round-trips exactly) and its exponent as the exact fraction ``"p/q"`` (a
@@ -23,16 +36,18 @@ import re
 from fractions import Fraction
 from pathlib import Path
 
+import numpy as np
+
 from .._version import __version__
 from ..exact._fracpoly import FracPoly
 from ..exact._fractf import FracTF
 from ._file_checks import FileFields, _brief
 
 __all__ = ["save_fractf", "read_fractf", "fractf_dict", "FRACTF_FORMAT_VERSION", "MAX_EXPONENT",
-           "MAX_EXPONENT_DENOMINATOR"]
+           "MAX_EXPONENT_DENOMINATOR", "matlab_tf", "check_matlab_tf"]
 
-#: Version of the ``"fractf"`` layout.
-FRACTF_FORMAT_VERSION = 1
+#: Newest version of the ``"fractf"`` layout (2: the ``delay`` field).
+FRACTF_FORMAT_VERSION = 2
 #: Largest ``|exponent|`` a file may hold (far above any plant or canceller; ``"1e1000"``
 #: made ``T(1j)`` run for minutes and ``stability`` raise ``OverflowError``).
 MAX_EXPONENT = 1000
@@ -104,36 +119,86 @@ def fractf_dict(T: FracTF) -> dict:
     return {"num": _terms(T.num), "den": _terms(T.den)}
 
 
+def matlab_tf(T: FracTF) -> tuple[np.ndarray, np.ndarray]:
+    """``num`` and ``den`` of an integer-order ``T`` in descending powers of ``s`` (MATLAB's
+    ``tf``), of equal length; negative powers are cleared by one common factor ``s**k``."""
+    terms = [{int(e): float(c) for e, c in p.as_dict().items()} for p in (T.num, T.den)]
+    low = min(0, *(min(d) for d in terms if d))
+    deg = max(max(d) for d in terms if d) - low
+    rows = []
+    for d in terms:
+        row = np.zeros(deg + 1)
+        for e, c in d.items():
+            row[deg - (e - low)] = c
+        rows.append(row)
+    return rows[0], rows[1]
+
+
+def _layout(T: FracTF, target: str | None) -> dict:
+    data = {"kind": "fractf", "format_version": 2 if T.delay else 1,
+            "fracapprox_version": __version__,
+            "target": None if target is None else str(target),
+            "num": _terms(T.num), "den": _terms(T.den)}
+    if T.delay:
+        data["delay"] = float(T.delay)
+    return data
+
+
 def save_fractf(T: FracTF, path: Path, target: str | None = None) -> Path:
-    """Write ``T`` to a ``.json`` file with exact exponents (module docstring)."""
-    if path.suffix.lower() != ".json":
+    """Write ``T`` to a ``.json`` file with exact exponents and its delay, or an integer-order
+    ``T`` to a ``.mat`` file for MATLAB (module docstring)."""
+    suffix = path.suffix.lower()
+    if suffix not in (".json", ".mat") or (suffix == ".mat" and not T.is_integer_order):
         raise ValueError(f"path: an exact FracTF is saved as .json (exact fractional "
-                         f"exponents), got {str(path)!r}")
+                         f"exponents; an integer-order one also as .mat), got {str(path)!r}")
     big = [e for e in T.exponents
            if abs(e) > MAX_EXPONENT or e.denominator > MAX_EXPONENT_DENOMINATOR]
     if big:  # load would refuse the file: refuse it here, before writing
         raise ValueError(f"obj: exponent {big[0]} is outside what a file holds (|exponent| <= "
                          f"{MAX_EXPONENT}, denominator <= {MAX_EXPONENT_DENOMINATOR}); "
                          f"approximate the FracTF and save the approximation")
-    data = {"kind": "fractf", "format_version": FRACTF_FORMAT_VERSION,
-            "fracapprox_version": __version__,
-            "target": None if target is None else str(target),
-            "num": _terms(T.num), "den": _terms(T.den)}
-    path.write_text(json.dumps(data, indent=1))
+    data = _layout(T, target)
+    if suffix == ".json":
+        path.write_text(json.dumps(data, indent=1))
+        return path
+    import scipy.io
+
+    num, den = matlab_tf(T)
+    scipy.io.savemat(path, {"num": num.reshape(1, -1), "den": den.reshape(1, -1),
+                            "InputDelay": float(T.delay), "kind": "fractf",
+                            "metadata": json.dumps(data)}, oned_as="row")
     return path
+
+
+def check_matlab_tf(T: FracTF, mat: dict, fields: FileFields) -> None:
+    """The ``.mat`` variables ``num``, ``den``, ``InputDelay`` equal the metadata's ``T``."""
+    num, den = matlab_tf(T)
+    for name, value in (("num", num), ("den", den), ("InputDelay", np.array([T.delay]))):
+        stored = fields.array(name, fields.require(mat, name))
+        fields.same(name, stored, value)
+
+
+def _delay(fields: FileFields, value) -> float:
+    """A JSON number, finite and ``>= 0`` (seconds)."""
+    if type(value) not in (int, float) or not math.isfinite(float(value)) or value < 0:
+        raise fields.error("delay", f"got {_brief(value)}; expected the dead time in seconds, "
+                                    f"a finite JSON number >= 0")
+    return float(value)
 
 
 def read_fractf(data: dict, path: Path) -> FracTF:
     """The ``FracTF`` of a parsed ``"kind": "fractf"`` file.
 
     Each coefficient must be a finite JSON number, each exponent a string ``"p/q"`` with
-    ``|p/q| <=`` :data:`MAX_EXPONENT` and ``q <=`` :data:`MAX_EXPONENT_DENOMINATOR`;
-    otherwise a ``FracApproxError`` names the file and the term (``den[1]``).
+    ``|p/q| <=`` :data:`MAX_EXPONENT` and ``q <=`` :data:`MAX_EXPONENT_DENOMINATOR`, the
+    optional ``delay`` a finite JSON number ``>= 0``; otherwise a ``FracApproxError`` names
+    the file and the term (``den[1]``).
     """
     fields = FileFields(path)
     num = _poly(fields.require(data, "num"), fields, "num")
     den = _poly(fields.require(data, "den"), fields, "den")
+    tau = _delay(fields, data["delay"]) if "delay" in data else 0.0
     try:
-        return FracTF(num, den)
+        return FracTF(num, den, delay=tau)
     except ValueError as exc:  # e.g. a zero denominator
         raise fields.error("den", f"{exc}; expected a non-zero denominator") from None

@@ -24,7 +24,7 @@ from .._version import __version__
 from ..approx._improper_factors import approximant_ss, check_finite_ss
 from ..exact._fractf import FracTF
 from ..exceptions import FracApproxError
-from ._exact_files import read_fractf, save_fractf
+from ._exact_files import FRACTF_FORMAT_VERSION, check_matlab_tf, read_fractf, save_fractf
 from ._file_checks import ERROR_FIELDS, LOOP_ERROR_FIELDS, FileFields
 from ._matlab_files import is_plain_mat, read_mat, read_matlab_ss
 from ._sections import to_sos
@@ -127,7 +127,9 @@ def save(obj, path, *, target: str | None = None) -> Path:
     Parameters
     ----------
     obj : Approximation, control.StateSpace or FracTF
-        What to save (a FracTF: .json, exact exponents). Approximations keep
+        What to save. A FracTF: .json, exact exponents and its dead time (``delay``); an
+        integer-order one also .mat, as MATLAB's ``num``, ``den`` and ``InputDelay``
+        (``tf(num, den, 'InputDelay', InputDelay)``). Approximations keep
         poles, residues, direct term, band, method, order, error (a loop-weighted
         fit's ``LoopFitError`` with ``bound_y``, ``bound_u``; its ``bound`` object is
         not stored) and info, plus a realisation with one state per pole: the
@@ -145,10 +147,7 @@ def save(obj, path, *, target: str | None = None) -> Path:
     pathlib.Path
     """
     path = Path(path)
-    if isinstance(obj, FracTF):  # exact, with fractional exponents (realize/_exact_files.py)
-        from ..exact._delay import no_delay
-
-        no_delay(obj, "obj", "save (the exact file format has no dead-time field)")
+    if isinstance(obj, FracTF):  # exact exponents and delay (realize/_exact_files.py)
         return save_fractf(obj, path, target)
     suffix = path.suffix.lower()
     if suffix not in (".json", ".mat"):
@@ -295,7 +294,10 @@ def _load_statespace(data: dict, fields: FileFields, where: _Layout) -> control.
 #: What a file holds (its ``kind``) -> the function that checks and builds it. A new kind of
 #: file is one entry here (and one branch in ``_payload`` for :func:`save`).
 def _load_fractf(data: dict, fields: FileFields, where: _Layout):
-    return read_fractf(data, fields.path)
+    T = read_fractf(data, fields.path)
+    if where.mat is not None:  # MATLAB's num, den, InputDelay equal the metadata's FracTF
+        check_matlab_tf(T, where.mat, fields)
+    return T
 
 
 _LOADERS = {"approximation": _load_approximation, "statespace": _load_statespace,
@@ -347,7 +349,7 @@ def load(path: str | Path):
     kind = fields.text(where.meta + "kind", fields.require(data, "kind", where.meta + "kind"))
     if "format_version" in data:  # files from before the field: the first layout
         fields.format_version(where.meta + "format_version", data["format_version"],
-                              FORMAT_VERSION)
+                              FRACTF_FORMAT_VERSION if kind == "fractf" else FORMAT_VERSION)
     if kind not in _LOADERS:
         raise fields.error(where.meta + "kind", f"unknown kind {kind!r}; expected one of "
                                                 f"{sorted(_LOADERS)}")
