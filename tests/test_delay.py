@@ -144,7 +144,10 @@ def test_rational_only_tools_refuse_a_delay_instead_of_dropping_it(tmp_path):
         fa.approximate(fa.frac(s**0.5, delay=1.0), order=3, band=(0.1, 10.0))
     with pytest.raises(ValueError, match="dead time"):
         fa.to_ss(G)
+    # save keeps it (a "delay" field; tests/test_delay_compare.py), python-control's loop not
+    from fracapprox.loopfit import approximated_loop
+
     with pytest.raises(ValueError, match="dead time"):
-        fa.save(G, tmp_path / "g.json")
+        approximated_loop(G, 1.0, control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]]))
     # the stability of a delayed FracTF is that of its rational part (exp(-tau s) is entire)
     np.testing.assert_array_equal(fa.stability(G).poles, fa.stability(1 / (s + 1)).poles)

@@ -14,10 +14,12 @@ the names below.
 * :mod:`._time_polish`, :mod:`._polish_problem`, :mod:`._polish_jacobian`: the time-domain
   polish;
 * :mod:`._loop_sim`: the approximated loop in state space and its step responses;
+* :mod:`._delay_sim`: the approximated loop with a dead time, kept exact (no Pade model);
 * :mod:`._u_window`: the default window over which ``u`` is judged;
 * :mod:`._loop_args`: the checked arguments.
 """
 
+from ._delay_sim import DelayedApproximatedLoop, delayed_approximated_loop
 from ._entry import (
     LOOP_OPTION_NAMES,
     FitProgress,
@@ -46,7 +48,7 @@ from ._u_window import (
 
 __all__ = ["fit_in_loop", "LoopFit", "FitProgress", "approximate", "LOOP_OPTION_NAMES",
            "fit_in_loop_options", "LogIntegral",
-           "ApproximatedLoop",
+           "ApproximatedLoop", "DelayedApproximatedLoop", "delayed_approximated_loop",
            "approximated_loop", "step_on_grid", "DEFAULT_U_T_MIN", "LoopData",
            "LoopErrorBound", "crossover_frequency", "loop_error_bound", "U_T_MIN_CROSSOVER",
            "U_T_MIN_FRACTION", "default_u_t_min", "highest_crossover", "loop_frequency",

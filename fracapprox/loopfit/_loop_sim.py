@@ -97,7 +97,19 @@ def approximated_loop(G, C2, approx, *, form: str = "balanced") -> ApproximatedL
         Integer-order approximant of the canceller ``C1``.
     form : str
         Realisation of the approximant (``"balanced"`` default).
+
+    Raises
+    ------
+    ValueError
+        ``G`` or ``C2`` has a dead time (python-control has none): use
+        :func:`fracapprox.loopfit.delayed_approximated_loop`, which keeps it exact.
     """
+    for name, H in (("G", G), ("C2", C2)):
+        if frac(H).delay:
+            raise ValueError(
+                f"{name}: has the dead time exp(-{frac(H).delay!r} s), which a python-control "
+                f"state-space loop cannot hold; use delayed_approximated_loop(G, C2, approx) "
+                f"(fracapprox.loopfit), which keeps it exact")
     if not frac(C2).is_integer_order:
         raise NotIntegerOrderError(
             "C2: compare() needs an integer-order C2 (PD/PID); for a FOPID, realise the whole "

@@ -19,6 +19,18 @@ feedback. :func:`compare` builds
 and the canceller the exact ``u(t) ~ t**(-1/v)`` is unbounded at ``0+``, and
 the approximated ``u`` contains an impulse at ``t = 0`` (weight reported as
 ``u_impulse``) when the approximant is biproper.
+
+**Dead time.** With a delay in the forward path (``G = G0 exp(-tau s)``, or in ``C2`` or
+``C1``) the approximated loop cannot be a python-control model (it has no dead time; a
+Pade model would add right-half-plane zeros that are not the plant's). Both sides are then
+delayed loops of :func:`fracapprox.closed_loop`, the approximated one with ``C2 * C1a``
+(the approximant as a rational transfer function, the delay exact:
+:func:`fracapprox.loopfit.delayed_approximated_loop`), computed by the series in
+``exp(-s tau)`` and the characteristic-root residues, each with its error estimate
+(``approx_error``); the approximated loop's stability is that of its quasi-polynomial
+(``poles``: its rightmost roots). The u window's default is unchanged: the gain crossover
+of ``|L| = |L0|`` does not depend on the delay (and the closed-loop bandwidth that stands in
+for it without a crossover is computed with the delay).
 """
 
 from __future__ import annotations
@@ -37,6 +49,7 @@ from ..loopfit import (
     ApproximatedLoop,
     approximated_loop,
     default_u_t_min,
+    delayed_approximated_loop,
     highest_crossover,
 )
 from ..loopfit import step_on_grid as _step
@@ -68,7 +81,8 @@ class Comparison:
         ``peak_u`` and ``peak_u_time`` (:func:`fracapprox.peak_effort` over
         ``t >= u_t_min``; names python-control does not use) in each.
     poles : ndarray
-        Closed-loop poles of the approximated loop.
+        Closed-loop poles of the approximated loop (with a dead time: its rightmost
+        characteristic roots, :class:`~fracapprox.exact._delay_roots.DelayStability`).
     stable : dict
         ``{"exact": bool, "approx": bool}``. An unstable approximated loop gives
         NaN ``y_approx`` / ``u_approx``, infinite errors and an
@@ -80,6 +94,16 @@ class Comparison:
     u_t_min : float
     exact_error : dict
         Error estimates of the exact responses ``{"y": max, "u": max}``.
+    approx_error : dict
+        Error estimates of the approximated responses ``{"y": max, "u": max}`` (``u``
+        over ``t >= u_t_min``). Without a dead time NaN: the loop is stepped by
+        python-control's matrix exponential (exact for a step up to rounding, not
+        estimated). With one, the estimates of the series in ``exp(-s tau)`` and the
+        root residues, plus ``"polynomial"``: the relative difference between the
+        approximant's polynomial form used in that loop and its realisation over the band
+        (:class:`~fracapprox.loopfit.DelayedApproximatedLoop`).
+    delay : float
+        Total dead time of the loop (s), 0 without.
     """
 
     t: np.ndarray
@@ -95,6 +119,8 @@ class Comparison:
     u_impulse: float
     u_t_min: float
     exact_error: dict = field(default_factory=dict)
+    approx_error: dict = field(default_factory=dict)
+    delay: float = 0.0
 
     def plot(self, fig=None):
         """Figure with y and u (exact dashed, approximated solid) and an error panel."""
@@ -148,7 +174,8 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float | No
     Parameters
     ----------
     G : FracTF or control.TransferFunction
-        Integer-order plant (e.g. ``fracapprox.plants.example1()``).
+        Integer-order plant (e.g. ``fracapprox.plants.example1()``), possibly with a dead
+        time ``G0 exp(-tau s)`` (kept exact on both sides: module docstring).
     C2 : FracTF or control.TransferFunction
         Integer-order PD/PID (e.g. ``pid(0.1, kd=0.5)``, the ideal PD of the paper).
     C1 : FracTF
@@ -180,12 +207,11 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float | No
         ``[0, t[-1]]``; ``exact`` computed on other times.
     """
     from .._shared.checks import check_times
-    from ..exact._delay import no_delay
+    from ..exact._fractf import delay as dead_time
     from ..responses._loop import closed_loop
 
-    for _name, _x in (("G", G), ("C2", C2), ("C1", C1)):
-        no_delay(frac(_x), _name, "compare")
-
+    G_, C2_, C1_ = frac(G), frac(C2), frac(C1)
+    tau = G_.delay + C2_.delay + C1_.delay
     t = check_times(t)
     if t.size < 2:
         raise ValueError("t: give at least two equally spaced times")
@@ -200,9 +226,14 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float | No
             f"u_t_min must be in [0, t[-1]] = [0, {t[-1]:g}] s (u errors are taken over "
             f"t >= u_t_min), got {u_t_min!r}"
         )
-    loop = approximated_loop(G, C2, approx, form=form)
+    if tau:  # the dead time stays exact on both sides (module docstring)
+        # C1's own delay acts on the approximated loop too: it joins C2's (series, SISO)
+        c2 = C2_ * dead_time(C1_.delay) if C1_.delay else C2_
+        loop = delayed_approximated_loop(G_, c2, approx, form=form)
+    else:
+        loop = approximated_loop(G, C2, approx, form=form)
     if exact is None:
-        exact = closed_loop(G, frac(C2) * frac(C1)).step(t)
+        exact = closed_loop(G, C2_ * C1_).step(t)
     else:
         et = getattr(exact, "t", None)
         if et is None or np.shape(et) != t.shape or not np.allclose(et, t, rtol=1e-12, atol=0):
@@ -210,15 +241,26 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float | No
                 "exact: the precomputed exact response must be on the same times t "
                 "(closed_loop(G, C2 * C1).step(t)); omit exact= to compute it"
             )
+    sel = t >= u_t_min
     stable_a = loop.is_stable
-    if stable_a:
+    nan = float("nan")
+    approx_err = {"y": nan, "u": nan}
+    if stable_a and tau:
+        ra = loop.step(t)
+        y_a, u_a = np.asarray(ra.outputs["y"], float), np.asarray(ra.outputs["u"], float)
+        approx_err = {"y": float(np.max(ra.error_y)),
+                      "u": float(np.max(np.asarray(ra.error_u)[sel])) if sel.any() else nan,
+                      "polynomial": loop.polynomial_error}
+    elif stable_a:
         y_a = _step(loop.T, t)
         u_a = _step(loop.U, t)
     else:
-        bad = loop.poles[loop.poles.real >= 0]
+        bad = loop.unstable_poles if tau else loop.poles[loop.poles.real >= 0]
+        where = "characteristic roots" if tau else "pole(s)"
+        eg = (f", e.g. {complex(bad[np.argmax(bad.real)]):.4g}" if bad.size else "")
         warnings.warn(
-            f"the approximated closed loop is unstable ({bad.size} pole(s) with Re >= 0, e.g. "
-            f"{complex(bad[np.argmax(bad.real)]):.4g}) although the exact loop is stable: "
+            f"the approximated closed loop is unstable ({bad.size} {where} with Re >= 0"
+            f"{eg}) although the exact loop is stable: "
             f"y_approx and u_approx are NaN and max_abs_error is inf; raise the order of the "
             f"approximation or widen its band",
             UnstableFitWarning,
@@ -226,7 +268,6 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float | No
         )
         y_a = np.full(t.shape, np.nan)
         u_a = np.full(t.shape, np.nan)
-    sel = t >= u_t_min
     _, y_e, u_e = exact  # the 1-D output and control effort
     ey = float(np.max(np.abs(y_a - y_e))) if stable_a else float("inf")
     eu = float(np.max(np.abs(u_a[sel] - u_e[sel]))) if (stable_a and sel.any()) else float(
@@ -243,5 +284,6 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float | No
         t=t, y_exact=np.asarray(y_e), u_exact=np.asarray(u_e), y_approx=y_a,
         u_approx=u_a, max_abs_error={"y": ey, "u": eu}, step_info=info, poles=loop.poles,
         stable={"exact": True, "approx": stable_a}, order=order, u_impulse=loop.u_impulse,
-        u_t_min=float(u_t_min), exact_error=exact_err,
+        u_t_min=float(u_t_min), exact_error=exact_err, approx_error=approx_err,
+        delay=float(tau),
     )

@@ -117,7 +117,10 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     faster than ``"simulation"``); pass ``polish=True`` for polished fits, each judged
     by its own recomputed certified bound (fewer states, 5-60 s more per order).
     ``objective="simulation"``: the 0.1 behaviour -- band fits of ``method`` over
-    ``band`` and one simulation per order.
+    ``band`` and one simulation per order. A loop with a dead time (in ``G``, ``C2`` or
+    ``C1``) takes ``objective="simulation"``: each order is judged by
+    :func:`fracapprox.compare` with the delay exact on both sides (the series in
+    ``exp(-s tau)``, never a Pade model); the certified bounds take no delay.
 
     Parameters
     ----------
@@ -168,14 +171,18 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     AccuracyWarning
         If no order meets ``tol``; the best one found is returned with
         ``met=False``.
+
+    Raises
+    ------
+    ValueError
+        Bad ``tol``, ``orders``, ``objective`` or options; ``objective="bound"`` for a
+        loop with a dead time.
     """
     from .._shared.checks import check_times
     from ..approx import approximate
-    from ..exact._delay import no_delay
     from ..responses._loop import closed_loop
 
-    for _name, _x in (("G", G), ("C2", C2), ("C1", C1)):
-        no_delay(frac(_x), _name, "choose_order")
+    tau = frac(G).delay + frac(C2).delay + frac(C1).delay
 
     if not (isinstance(tol, (int, float, np.integer, np.floating)) and not isinstance(tol, bool)
             and np.isfinite(tol) and tol > 0):
@@ -200,6 +207,12 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
         raise ValueError(f"objective must be one of {OBJECTIVES} ('simulation': band fits "
                          f"judged by simulation, the 0.1 behaviour), got {objective!r}")
     if objective == "bound":
+        if tau:
+            raise ValueError(
+                f"objective='bound': the loop has the dead time exp(-{tau!r} s), and the "
+                f"certified bounds and loop-weighted fits (fracapprox.step_error_bound, "
+                f"fit_in_loop) take no dead time; pass objective='simulation' (band fits, "
+                f"each judged by compare with the delay exact on both sides)")
         if method != "optimal":
             raise ValueError(f"objective='bound' uses loop-weighted fits (method='optimal'); "
                              f"got method={method!r}: pass objective='simulation'")
