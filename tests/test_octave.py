@@ -65,6 +65,8 @@ CONTROLLERS = {
 
 
 def page_block(kind: str) -> str:
+    """The page's one block fenced ```` ```kind ```` (``"matlab matlab-only"``: the block that
+    needs MATLAB's dead time, which Octave's control package does not have)."""
     found = re.findall(rf"^```{kind}\n(.*?)^```", PAGE.read_text(encoding="utf-8"), re.S | re.M)
     assert len(found) == 1, f"docs/matlab.md: expected one {kind} block, found {len(found)}"
     return found[0]
@@ -276,3 +278,23 @@ def test_the_filtered_controller_in_octave_is_not_ill_conditioned(octave, tmp_pa
     # rounding and conditioning are not what a fast plant's realize_controller loop shows:
     # Octave and python-control agree to a hundredth of the filter's effect
     assert diff < 0.01 * filt
+
+
+def test_the_matlab_only_delay_block_stops_in_octave_as_the_page_says(octave, versions, page):
+    # the python block wrote the delayed plant: MATLAB's tf(num, den) and its InputDelay
+    m = scipy.io.loadmat(page["dir"] / "g.mat")
+    G = fa.frac(page["G"])
+    num, den = m["num"].ravel(), m["den"].ravel()
+    w = np.array([0.05, 0.5, 5.0])
+    jw = 1j * w
+    np.testing.assert_allclose(np.polyval(num, jw) / np.polyval(den, jw), G(jw), rtol=1e-13)
+    assert float(m["InputDelay"].item()) == 0.5
+    back = fa.load(page["dir"] / "g.mat")
+    assert back.delay == 0.5
+    if not versions["control"].startswith("3.4."):
+        pytest.skip(f"the page's failure is that of control 3.4; this is {versions['control']}")
+    block = page_block("matlab matlab-only")
+    assert "'InputDelay', InputDelay" in block
+    r = run_octave("pkg load control;\n" + block, page["dir"])
+    assert r.returncode != 0
+    assert "key name 'InputDelay' is unknown" in r.stderr
