@@ -282,3 +282,35 @@ def test_bad_delay_field_is_refused(tmp_path, bad):
     p.write_text(json.dumps(raw))
     with pytest.raises(fa.FracApproxError, match="delay"):
         fa.load(p)
+
+
+# ---------------------------------------------------------------- stability, rounding
+def test_unstable_approximated_delayed_loop_warns_with_its_lambert_w_roots():
+    # exp(-s)/s: K exp(-s)/s closes stably iff K < pi/2; the exact C1 = 1 (K = 1) is stable,
+    # an "approximant" 3 is not: its roots are W_k(-3) (Lambert W)
+    three = ct.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[3.0]])
+    with pytest.warns(fa.UnstableFitWarning, match="characteristic roots"):
+        c = fa.compare(fa.delay(1.0) / s, 1.0, fa.frac(1.0), three, np.linspace(0, 5, 11))
+    assert c.stable == {"exact": True, "approx": False}
+    assert c.max_abs_error == {"y": float("inf"), "u": float("inf")}
+    assert np.all(np.isnan(c.y_approx))
+    w0 = complex(mpm.lambertw(-3, 0))
+    assert w0.real > 0 and np.min(np.abs(c.poles - w0)) < 1e-10 * abs(w0)
+
+
+def test_polynomial_form_error_is_reported_and_warned(monkeypatch):
+    from fracapprox.loopfit import _delay_sim, delayed_approximated_loop
+
+    a = fa.approximate(fa.canceller(2, 2), order=12, band=(1e-4, 1e5))
+    G = fa.delay(1.0) / (s + 1)
+    loop = delayed_approximated_loop(G, 1.0, a)
+    # against the fit's pole-residue sum, summed here term by term (no polynomial)
+    w = np.geomspace(1e-5, 1e6, 400)
+    jw = 1j * w[:, None]
+    ref = np.sum(a.residues / (jw - a.poles), axis=1) + a.direct
+    rel = np.max(np.abs(loop.C1a(1j * w) - ref) / np.abs(ref))
+    assert rel == pytest.approx(loop.polynomial_error, rel=1e-6, abs=1e-15)
+    assert loop.polynomial_error > 10 * np.finfo(float).eps  # the conversion rounds
+    monkeypatch.setattr(_delay_sim, "POLYNOMIAL_TOL", loop.polynomial_error / 2)
+    with pytest.warns(fa.AccuracyWarning, match="polynomial form"):
+        delayed_approximated_loop(G, 1.0, a)

@@ -16,7 +16,7 @@ rightmost roots by Newton's method).
 The approximant enters as a ratio of polynomials (``A, B, C, D`` of its realisation turned
 into ``num / den``). That conversion rounds: :attr:`DelayedApproximatedLoop.polynomial_error`
 measures it (the largest relative difference between the polynomial form and the
-state-space realisation over the fit band and a decade beyond), and
+approximation's own pole-residue sum over the fit band and a decade beyond), and
 :func:`delayed_approximated_loop` warns when it exceeds :data:`POLYNOMIAL_TOL`.
 
 References
@@ -62,8 +62,9 @@ class DelayedApproximatedLoop:
     stability : DelayStability
         Stability of the delayed loop (verdict, rightmost roots, loop type).
     polynomial_error : float
-        Largest ``|C1a_poly(jw) - C1a_ss(jw)| / |C1a_ss(jw)|`` over the fit band and a
-        decade either side: what turning the realisation into ``num / den`` rounded.
+        Largest ``|C1a(jw) - a(jw)| / |a(jw)|`` over the fit band and a decade either side,
+        ``a`` the approximation's own pole-residue sum (a ``StateSpace`` approximant: its
+        frequency response): what turning it into ``num / den`` rounded.
     """
 
     loop: ClosedLoop
@@ -110,14 +111,19 @@ class DelayedApproximatedLoop:
         return self.loop.step(t)
 
 
-def _polynomial_error(c1a_ss: control.StateSpace, C1a: FracTF, band) -> float:
-    """Relative difference of the two forms over the band and a decade beyond."""
+def _polynomial_error(approx, c1a_ss: control.StateSpace, C1a: FracTF) -> float:
+    """Relative difference between ``C1a`` and the approximant over its band and a decade
+    beyond: an ``Approximation``'s own pole-residue sum, else the given realisation."""
+    band = getattr(approx, "band", None)
     if band is None:
         poles = np.abs(np.asarray(c1a_ss.poles()))
         poles = poles[poles > 0]
         band = (poles.min(), poles.max()) if poles.size else (1.0, 1.0)
     w = np.geomspace(band[0] / 10, band[1] * 10, 400)
-    ref = np.asarray(c1a_ss(1j * w), dtype=complex).ravel()
+    if isinstance(approx, control.StateSpace) or not callable(approx):
+        ref = np.asarray(c1a_ss(1j * w), dtype=complex).ravel()
+    else:  # Approximation: sum of r_i / (s - p_i) + d, no polynomial in between
+        ref = np.asarray(approx(1j * w), dtype=complex).ravel()
     got = np.asarray(C1a(1j * w), dtype=complex).ravel()
     with np.errstate(all="ignore"):
         rel = np.abs(got - ref) / np.abs(ref)
@@ -178,7 +184,7 @@ def delayed_approximated_loop(G, C2, approx, *, form: str = "balanced"
                 f"fractional one, approximate it too")
     c1a_ss = approximant_ss(approx, form=form)
     C1a = frac(control.tf(c1a_ss))
-    perr = _polynomial_error(c1a_ss, C1a, getattr(approx, "band", None))
+    perr = _polynomial_error(approx, c1a_ss, C1a)
     if not perr <= POLYNOMIAL_TOL:
         warnings.warn(
             f"approx: its polynomial form num/den, used in the delayed loop (python-control has "
