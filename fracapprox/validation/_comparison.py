@@ -205,6 +205,33 @@ def compare(G, C2, C1, approx, t, *, form: str = "balanced", u_t_min: float | No
     ValueError
         Times not equally spaced, negative, or too few; ``u_t_min`` outside
         ``[0, t[-1]]``; ``exact`` computed on other times.
+
+    Warns
+    -----
+    UnstableFitWarning
+        The approximated loop is unstable (its poles, or with a dead time its
+        characteristic roots, in the closed right half-plane).
+    AccuracyWarning
+        With a dead time, the approximant's polynomial form differs from it by more than
+        :data:`fracapprox.loopfit._delay_sim.POLYNOMIAL_TOL` (``approx_error["polynomial"]``).
+
+    References
+    ----------
+    R. Bellman and K. L. Cooke, *Differential-Difference Equations*, Academic Press, 1963
+    (the delayed loops' exponential series).
+
+    Examples
+    --------
+    A dead time stays exact on both sides (here the "approximant" of ``C1 = 1`` is exact,
+    so the two loops agree to their error estimates):
+
+    >>> import control, numpy as np
+    >>> import fracapprox as fa
+    >>> one = control.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[1.0]])
+    >>> c = fa.compare(fa.delay(1.0) / (fa.s + 1), 1 + 1 / fa.s, fa.frac(1.0), one,
+    ...                np.linspace(0, 6, 13))
+    >>> c.delay, c.max_abs_error["y"] <= c.approx_error["y"] + c.exact_error["y"]
+    (1.0, True)
     """
     from .._shared.checks import check_times
     from ..exact._fractf import delay as dead_time
