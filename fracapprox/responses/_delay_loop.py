@@ -114,6 +114,21 @@ def delayed_step(loop, t: np.ndarray, method: str, allow_unstable: bool) -> Clos
     return r
 
 
+def _off_cut(poles) -> np.ndarray:
+    """The poles not on the negative real axis (``|Im p| <= 1e-9 |p|``, ``Re p < 0``).
+
+    With a fractional factor the function is analytic only off the cut ``(-inf, 0]``;
+    a pole of an integer-order factor there (``G0 = 1/(s + 1)`` times ``s**(1/3)``) is a
+    point of the cut, with different one-sided limits, not a principal-sheet pole: its
+    "principal part" from one side subtracted from the contour integrand gave wrong
+    responses (``y`` of ``exp(-s)(1 - s/2)/((s + 1)(s/2 + 1))`` with the ``v = 3``
+    canceller: 0.25 instead of -0.044 at ``t = 1.2``). Matignon's test leaves them out too.
+    """
+    p = np.asarray(poles, dtype=complex)
+    on_cut = (p.real < 0) & (np.abs(p.imag) <= 1e-9 * np.abs(p))
+    return p[~on_cut]
+
+
 def _channel(dl: DelayLoop, A: FracTF, a: float, t: np.ndarray, pA, pL, cut: bool,
              j: int = 1) -> tuple[np.ndarray, np.ndarray, tuple]:
     """One output: the series, then (retarded loops, late times) the root residues.
@@ -137,6 +152,8 @@ def _channel(dl: DelayLoop, A: FracTF, a: float, t: np.ndarray, pA, pL, cut: boo
     else:
         t_s = np.inf
     near = t <= t_s
+    if cut:  # poles of a rational factor on (-inf, 0) lie on the cut, not on the principal
+        pA, pL = _off_cut(pA), _off_cut(pL)  # sheet: the contour wraps them; never subtract
     # at least the first time: the impulses of the k = 0 term (a retarded loop has no other)
     rs = series_response(A, a, dl, t[near] if np.any(near) else t[:1], j, pA, pL, cut)
     if not np.any(near):
