@@ -8,8 +8,12 @@ in closed form (control.pade), and the time-scaling law of the loop.
 
 from __future__ import annotations
 
+import math
+import warnings
+
 import mpmath as mp
 import numpy as np
+import pytest
 
 import fracapprox as fa
 
@@ -51,3 +55,180 @@ def test_fractional_delayed_loop_with_real_open_loop_poles_is_exact():
     ref = _steps_reference(cl.delay_loop.L0, TAU, t)
     err = np.abs(r.outputs["y"] - ref)
     assert np.all(err <= r.error_y + 4 * np.finfo(float).eps), (err, r.error_y)
+
+
+# --- an independent reference: the DDE of the PI loop, integrated by the method of steps ----
+
+def _dde_pi(kp, ki, tau, t_end, rtol=1e-12, atol=1e-14):
+    """The loop r = 1 -> PI -> exp(-tau s)(2 - s)/(s**2 + 3 s + 2) -> y as a DDE.
+
+    States: x (controllable canonical form of G0, y = 2 x1 - x2), z = int e, and the
+    quadratures q1 = int |e|, q2 = int t |e|. On [k tau, (k+1) tau] the delayed input
+    u(t - tau) = kp (1 - y) + ki z is read from the previous interval's dense output
+    (u = 0 before t = 0), so every kink (t = k tau) is a breakpoint. Returns a callable
+    ``sol(t) -> (y, u, iae, itae)``.
+    """
+    from scipy.integrate import solve_ivp
+
+    pieces = []
+
+    def u_of(k, tt):
+        """u(tt) on the previous interval (tt in [(k-1) tau, k tau]); 0 on the first."""
+        if k == 0:
+            return 0.0
+        x1, x2, z = pieces[k - 1][2](tt)[:3]
+        return kp * (1.0 - (2 * x1 - x2)) + ki * z
+
+    state = np.zeros(5)
+    k = 0
+    while k * tau < t_end:
+        a, b = k * tau, min((k + 1) * tau, t_end)
+
+        def rhs(tt, w, k=k):
+            x1, x2 = w[0], w[1]
+            e = 1.0 - (2 * x1 - x2)
+            return [x2, -2 * x1 - 3 * x2 + u_of(k, tt - tau), e, abs(e), tt * abs(e)]
+
+        r = solve_ivp(rhs, (a, b), state, method="DOP853", rtol=rtol, atol=atol,
+                      dense_output=True)
+        assert r.success
+        pieces.append((a, b, r.sol))
+        state = r.y[:, -1]
+        k += 1
+
+    def sol(tt):
+        out = []
+        for x in np.atleast_1d(tt):
+            for a, b, sl in pieces:
+                if a <= x <= b:
+                    w = sl(x)
+                    y = 2 * w[0] - w[1]
+                    out.append((y, kp * (1 - y) + ki * w[2], w[3], w[4]))
+                    break
+        return np.array(out)
+
+    return sol
+
+
+def _plant(tau=TAU):
+    return fa.frac(_g0(), delay=tau)
+
+
+@pytest.fixture(scope="module")
+def pi_design():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fa.AccuracyWarning)
+        return fa.design(_plant(), "pi", v=1, start={"kp": 0.3, "ki": 0.1}, maxfev=12,
+                         polish_maxfev=0, progress=False)
+
+
+def test_pi_design_on_a_delayed_plant_agrees_with_the_dde(pi_design):
+    d = pi_design
+    assert d.feasible and d.G.delay == TAU and d.controller == "pi"
+    assert d.loop().stability.stable
+    kp, ki = d.params["kp"], d.params["ki"]
+    H = d.horizon
+    ref = _dde_pi(kp, ki, TAU, H)
+    m = d.metrics
+    tol = 1e-9  # the integrator's tolerance, carried through (rtol 1e-12 on O(1)..O(H^2))
+    # ITAE / IAE: the trapezoid rule's Richardson estimate, the response's error bound
+    # times the window, plus the integrator's
+    iae, itae = ref(H)[0, 2:]
+    assert abs(m["iae"] - iae) <= m["iae_error"] + m["response_error"] * H + tol
+    assert abs(m["itae"] - itae) <= m["itae_error"] + m["response_error"] * H**2 / 2 + tol * H
+    # extrema: the reference's on a grid 100x finer than the design's, refined
+    tf = np.linspace(0, H, 120_001)
+    y = ref(tf)[:, 0]
+    h = H / 1200  # the design grid's step; its local grids are h / 16
+    ypp = np.max(np.abs(np.diff(y, 2))) / (tf[1] - tf[0]) ** 2
+    ext = ypp * (2 * h / 32) ** 2 / 8 + (tf[1] - tf[0]) ** 2 * ypp / 8
+    assert abs(m["undershoot"] - max(0.0, -y.min())) <= ext + m["response_error"] + tol
+    assert abs(m["overshoot"] - max(0.0, y.max() - 1)) <= ext + m["response_error"] + tol
+    out = np.nonzero(np.abs(y - 1) > 0.02)[0]
+    assert abs(m["settling_time"] - tf[out[-1] + 1]) <= h
+    # the horizon rule: three times the start's settling time, and at least 3 dead times
+    assert H >= 3 * TAU
+
+
+def test_pi_design_default_horizon_is_three_start_settling_times():
+    kp, ki = 0.3, 0.1
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fa.AccuracyWarning)
+        d = fa.evaluate_design(_plant(), 1, {"kp": kp, "ki": ki}, "pi")
+    ref = _dde_pi(kp, ki, TAU, d.horizon)
+    tf = np.linspace(0, d.horizon, 60_001)
+    y = ref(tf)[:, 0]
+    yf = 1.0  # integral action
+    out = np.nonzero(np.abs(y - yf) > 0.02)[0]
+    ts = tf[out[-1] + 1]
+    # the rule's settling time is interpolated on the coarse grid (240 intervals) of the
+    # first trial window W = 4 T_est 2**k with ts <= W / 2: within one step W / 240 of it.
+    # T_est = tau + ln(50) / |sigma| from the loop's rightmost root (the rule's input;
+    # the roots themselves are checked against Lambert W in test_delay_stability.py)
+    sigma = np.max(fa.closed_loop(_plant(), fa.pid(kp, ki)).stability.poles.real)
+    W = 4 * (TAU + math.log(50) / -sigma)
+    while ts > W / 2:
+        W *= 2
+    assert abs(d.horizon - 3 * ts) <= 3 * W / 240
+
+
+# --- a fractional design (v = 3): its extrema against the mpmath reference -----------------
+
+def test_pi_design_with_the_canceller_on_a_delayed_plant():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fa.AccuracyWarning)
+        d = fa.design(_plant(), "pi", v=3, start={"kp": 0.3, "ki": 0.1}, maxfev=6,
+                      polish_maxfev=0, progress=False)
+    assert d.v == (3,) and d.feasible and d.loop().stability.stable
+    assert d.metrics["spectral_abscissa"] < 0 and "stability_margin" not in d.metrics
+    cl = d.loop()
+    # y at the undershoot's time and at the end of the window, against the method of steps
+    t = np.array([1.6, d.horizon / 2])
+    r = cl.step(t)
+    ref = _steps_reference(cl.delay_loop.L0, TAU, t[:1])
+    assert abs(r.outputs["y"][0] - ref[0]) <= r.error_y[0] + 4 * np.finfo(float).eps
+    # the undershoot: the canceller keeps it within the 1 % bound (default constraint)
+    assert 0 < d.metrics["undershoot"] <= 0.01
+
+
+def test_delay_zero_gives_the_undelayed_design():
+    kw = dict(v=3, start={"kp": 0.3, "ki": 0.1}, horizon=40.0, maxfev=5, polish_maxfev=0,
+              progress=False)
+    a = fa.design(_g0(), "pi", **kw)
+    b = fa.design(fa.frac(_g0(), delay=0.0), "pi", **kw)
+    assert [(c.v, c.params, c.status, c.value) for c in a.history] == \
+        [(c.v, c.params, c.status, c.value) for c in b.history]
+    assert a.metrics == b.metrics and a.params == b.params
+
+
+def test_neutral_pd_candidates_are_rejected_with_the_reason():
+    """Ideal PD, v = 1, on G0 of relative degree 1: L0(inf) = kd (-1/2)/(1/2) = -kd, so
+    |L0(inf)| >= 1 exactly when kd >= 1: unstable for every delay (Bonnet-Partington)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fa.AccuracyWarning)
+        d = fa.design(_plant(), "pd", v=1, start={"kp": 0.2, "kd": 3.0}, horizon=40.0,
+                      maxfev=6, polish_maxfev=0, progress=False,
+                      constraints={"undershoot": None})
+    neutral = [c for c in d.history if c.status == "neutral"]
+    assert neutral and all(c.params["kd"] >= 1 for c in neutral)
+    assert all(c.params["kd"] < 1 for c in d.history if c.status == "ok")
+    assert d.params["kd"] < 1
+    with pytest.raises(fa.UnstableSystemError, match="neutral"):
+        fa.evaluate_design(_plant(), 1, {"kp": 0.2, "kd": 3.0}, "pd", horizon=40.0)
+
+
+def test_delay_margin_constraint():
+    """The delay margin reported is that of fa.margins; the bound is a lower bound."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fa.AccuracyWarning)
+        d = fa.design(_plant(), "pi", v=1, start={"kp": 0.3, "ki": 0.1}, horizon=60.0,
+                      maxfev=6, polish_maxfev=0, progress=False,
+                      constraints={"delay_margin": 1.5, "phase_margin": 30.0})
+    m = fa.margins(d.C * d.G)
+    assert d.metrics["delay_margin"] == pytest.approx(m.dm, rel=1e-12)
+    assert d.feasible == (d.metrics["delay_margin"] >= 1.5 and d.metrics["phase_margin"] >= 30
+                          and d.metrics["undershoot"] <= 0.01)
+    # the delay margin is where the loop loses stability (an independent check, 2 % either side)
+    ok = fa.closed_loop(fa.frac(_g0(), delay=TAU + 0.98 * m.dm), d.C).stability.stable
+    bad = fa.closed_loop(fa.frac(_g0(), delay=TAU + 1.02 * m.dm), d.C).stability.stable
+    assert ok and not bad

@@ -361,8 +361,9 @@ def test_design_other_plant_needs_start_and_horizon():
     G = fa.FracTF([-1.0, 2.0], [1.0, 3.0, 2.0, 0.0])  # zero at s = 2
     with pytest.raises(ValueError, match="start"):
         fa.design(G)
-    with pytest.raises(ValueError, match="horizon"):
-        fa.design(G, start={"kp": 0.5, "kd": 0.1})
+    # the default horizon scales with the start's settling time: an unstable start has none
+    with pytest.raises(ValueError, match="horizon: the starting loop is unstable"):
+        fa.design(G, start={"kp": 5.0, "kd": 0.1})
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         d = fa.design(G, v=3, start={"kp": 0.3, "kd": 0.05}, horizon=30.0, maxfev=10,

@@ -168,7 +168,9 @@ def nmp_zeros(G, *, complex_zeros: str = "raise") -> np.ndarray:
     -------
     numpy.ndarray
         The real zeros with ``z > 0``, in descending order (the paper's order
-        for Example 2: 400.0282, 45.0015, 19.9982).
+        for Example 2: 400.0282, 45.0015, 19.9982). A dead time ``exp(-tau s)``
+        of ``G`` has no zeros: the result is that of ``G.without_delay()`` (a Pade
+        model of the delay would add the right-half-plane zeros of its numerator).
 
     Notes
     -----
@@ -314,7 +316,8 @@ def partial_cancel(G, v, zeros=None, *, v_poles=None, poles=None,
         ``C1 G`` in its simplified exact form
         ``prod_i [1 - (s/z_i)^(1/v_i)] G~(s) / prod_j [1 - (s/p_j)^(1/w_j)]``
         (paper eq. 5), with ``G~`` from exact polynomial deflation of the
-        numerator (and denominator). ``P(s) == C1(s) G(s)`` to rounding at
+        numerator (and denominator); a dead time of ``G`` is kept exactly
+        (``P.delay == G.delay``). ``P(s) == C1(s) G(s)`` to rounding at
         every ``s``. With ``v = 1`` (and default ``zeros``) the zero factors
         are ``1 - s/z`` themselves: only the poles are cancelled.
     """
@@ -324,7 +327,7 @@ def partial_cancel(G, v, zeros=None, *, v_poles=None, poles=None,
     zs = nmp_zeros(H, complex_zeros=complex_zeros) if zeros is None else zeros
     if v_poles is not None and len(zs) == 0:
         C1, den = _pole_part(H, v_poles, poles)
-        return C1, FracTF(H.num, den)
+        return C1, FracTF(H.num, den, delay=H.delay)
     if zeros is None and len(zs) == 0:
         raise ValueError(
             "G: the plant has no real right-half-plane zeros, so there is nothing to cancel "
@@ -339,9 +342,9 @@ def partial_cancel(G, v, zeros=None, *, v_poles=None, poles=None,
     for zi, vi in zip(zs, vs):
         num = num * FracPoly({0: 1.0, Fraction(1, vi): -(zi ** (-1.0 / vi))})
     if v_poles is None:
-        return C1, FracTF(num, H.den)
+        return C1, FracTF(num, H.den, delay=H.delay)
     Q, den = _pole_part(H, v_poles, poles)
-    return C1 * Q, FracTF(num, den)
+    return C1 * Q, FracTF(num, den, delay=H.delay)
 
 
 def _pole_part(H: FracTF, v_poles, poles) -> tuple[FracTF, FracPoly]:

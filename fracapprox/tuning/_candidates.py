@@ -28,19 +28,25 @@ from ._objectives import time_grid
 #: Parameters of each controller family (``C2``), in optimisation order.
 CONTROLLERS = {
     "pd": ("kp", "kd"),
+    "pi": ("kp", "ki"),
     "pid": ("kp", "ki", "kd"),
     "fopid": ("kp", "ki", "lam", "kd", "mu"),
 }
 #: Default bounds: initial undershoot <= 1 % of the reference; others unbounded.
 DEFAULT_CONSTRAINTS = {"undershoot": 0.01, "overshoot": None, "peak_u": None,
-                       "settling_time": None, "phase_margin": None}
+                       "settling_time": None, "phase_margin": None, "delay_margin": None}
+#: Constraints that are lower bounds (the others are upper bounds).
+LOWER_BOUNDS = ("phase_margin", "delay_margin")
 #: Penalty weight relative to the starting design's objective (10: a 10 % relative violation
 #: costs as much as the whole starting objective, so feasible regions dominate quickly).
 PENALTY_FACTOR = 10.0
 #: Floors of the relative-violation scales (a bound of 0 still gives a finite scale); the
-#: settling-time floor is a fraction of the horizon (a time of the design's own scale).
+#: settling-time and delay-margin floors are fractions of the horizon (times of the design's
+#: own scale).
 _FLOORS = {"undershoot": 1e-3, "overshoot": 1e-3, "peak_u": 1e-9, "settling_time": 1e-9,
-           "phase_margin": 1.0}
+           "phase_margin": 1.0, "delay_margin": 1e-9}
+#: Constraint floors that are fractions of the horizon.
+_TIME_FLOORS = ("settling_time", "delay_margin")
 #: FOPID orders are rounded to multiples of 1/N_o, N_o >= this (see module docstring).
 FOPID_ORDER_STEPS = 10
 #: Gains may move this factor away from their start (log bounds).
@@ -89,7 +95,12 @@ class Candidate:
     ``MAX_CANCELLER_TERMS`` products of canceller terms, which
     :func:`fracapprox.partial_cancel` refuses) or
     ``"improper"`` (``U(s)/s`` improper, e.g. a FOPID with ``mu > 2 - 1/v``: ``u``
-    would contain derivatives of impulses; rejected).
+    would contain derivatives of impulses; with a dead time, an improper ``L0 = C G0``
+    is a loop of advanced type; rejected) or ``"neutral"`` (a plant with a dead time
+    and a biproper ``L0 = C2 C1 G0`` with ``|L0(inf)| >= 1``, e.g. an ideal PD with
+    ``v = 1`` on a plant of relative degree 1 and ``|kd G0(inf) s| >= 1``: a chain of
+    characteristic roots tends to ``Re s = ln|L0(inf)|/tau >= 0``, unstable for every
+    delay (Bonnet and Partington 2002); rejected, not simulated).
     ``value`` is the penalised objective (``inf`` unless ``status == "ok"``).
     ``grid`` is ``"fine"`` (the metrics' grid, :func:`~fracapprox.tuning._objectives.time_grid`)
     or ``"coarse"`` (the screening grid of :func:`fracapprox.design`, ``COARSE_UNIFORM``
@@ -120,7 +131,7 @@ class Design:
     v : tuple of int
         Cancellation degrees, one per zero.
     controller : str
-        ``"pd"``, ``"pid"`` or ``"fopid"``.
+        ``"pd"``, ``"pi"``, ``"pid"`` or ``"fopid"``.
     params : dict
         Controller parameters (``kp``, ``kd``; ``ki``; ``lam``, ``mu`` as
         ``Fraction``).
@@ -132,8 +143,10 @@ class Design:
         ``[0, horizon]``, plus ``itae_error``, ``iae_error`` (quadrature error
         estimates), ``peak_u_time`` (s), ``extrema_refined`` (fractional loops),
         ``response_error`` (largest error estimate of the exact ``y``, ``u``),
-        ``phase_margin`` (deg, when constrained) and ``stability_margin``
-        (Matignon).
+        ``phase_margin`` (deg) and ``delay_margin`` (s, :attr:`fracapprox.Margins.dm`)
+        when constrained, and ``stability_margin`` (Matignon; a plant with a dead time:
+        ``spectral_abscissa`` instead, the largest real part of the characteristic
+        roots, 1/s).
     horizon : float
         End of the time window of the metrics (s).
     objective : str
@@ -193,6 +206,9 @@ def _controller(kind: str, params: Mapping, v: tuple[int, ...]) -> tuple[FracTF,
     if kind == "pd":
         p = {"kp": float(params["kp"]), "kd": float(params["kd"])}
         return pid(p["kp"], kd=p["kd"]), p
+    if kind == "pi":
+        p = {"kp": float(params["kp"]), "ki": float(params["ki"])}
+        return pid(p["kp"], p["ki"]), p
     if kind == "pid":
         p = {k: float(params[k]) for k in ("kp", "ki", "kd")}
         return pid(p["kp"], p["ki"], p["kd"]), p
@@ -219,7 +235,7 @@ def _check_constraints(constraints) -> dict:
                              f"{sorted(DEFAULT_CONSTRAINTS)}")
         if b is not None:
             if isinstance(b, (bool, np.bool_)) or not isinstance(b, numbers.Real) \
-                    or not math.isfinite(b) or (b < 0 and k != "phase_margin"):
+                    or not math.isfinite(b) or (b < 0 and k != "phase_margin"):  # pm may be < 0
                 raise ValueError(f"constraints[{k!r}] must be a finite number >= 0 or None, "
                                  f"got {b!r}")
             b = float(b)
@@ -228,7 +244,10 @@ def _check_constraints(constraints) -> dict:
 
 
 def _paper_start(G: FracTF) -> tuple[tuple[int, ...], dict, float] | None:
-    """The paper's design (v, PD gains, horizon) when ``G`` is one of its plants."""
+    """The paper's design (v, PD gains, horizon) when ``G`` is one of its plants (with no
+    dead time: a delayed plant is another plant, with another time scale)."""
+    if G.delay:
+        return None
     for ref, v, kp, kd, horizon in ((plants.example1(), 20, 0.1, 0.5, 60.0),
                                     (plants.example2(), 5, 5.0, 2.0, 10.0)):
         if (G.num.exponents == ref.num.exponents and G.den.exponents == ref.den.exponents
@@ -239,10 +258,12 @@ def _paper_start(G: FracTF) -> tuple[tuple[int, ...], dict, float] | None:
 
 
 def _seeds(start: dict) -> list[dict]:
-    """The start and scaled variants (``SEED_GAIN_FACTORS``, ``SEED_KD_FACTORS``)."""
+    """The start and scaled variants (``SEED_GAIN_FACTORS``, ``SEED_KD_FACTORS``; a PI has
+    no derivative gain: the gain factors only)."""
     gains = [k for k in start if k not in ("lam", "mu")]
     out = [{k: (x * f if k in gains else x) for k, x in start.items()} for f in SEED_GAIN_FACTORS]
-    out += [{**start, "kd": start["kd"] * f} for f in SEED_KD_FACTORS]
+    if "kd" in start:
+        out += [{**start, "kd": start["kd"] * f} for f in SEED_KD_FACTORS]
     return out
 
 
@@ -264,9 +285,12 @@ def _full_start(kind: str, base: Mapping) -> dict:
         raise TypeError(f"start must be a dict of controller parameters such as "
                         f"{{'kp': 1.0, 'kd': 0.1}}, got {type(base).__name__}")
     p = dict(base)
-    if "kp" not in p or "kd" not in p:
+    if kind == "pi":
+        if "kp" not in p:
+            raise ValueError(f"start: needs at least 'kp' (got {sorted(p)})")
+    elif "kp" not in p or "kd" not in p:
         raise ValueError(f"start: needs at least 'kp' and 'kd' (got {sorted(p)})")
-    if kind in ("pid", "fopid"):
+    if kind in ("pi", "pid", "fopid"):
         p.setdefault("ki", 0.01 * float(p["kp"]))
     if kind == "fopid":
         p.setdefault("lam", 1.0)

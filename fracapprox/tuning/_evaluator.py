@@ -23,10 +23,12 @@ from ..exceptions import AccuracyWarning, ImproperSystemError
 from ..responses._loop import closed_loop
 from ._candidates import (
     _FLOORS,
+    _TIME_FLOORS,
     COARSE_EARLY,
     COARSE_UNIFORM,
     CONTROLLERS,
     GAIN_RANGE,
+    LOWER_BOUNDS,
     ORDER_BOUNDS,
     SIMPLEX_LOG_STEP,
     SIMPLEX_ORDER_STEP,
@@ -51,7 +53,10 @@ class _Evaluator:
         self.G, self.zeros, self.kind = G, tuple(zeros), kind
         self.objective, self.constraints = objective, constraints
         self.horizon, self.max_degree, self.weight = horizon, max_degree, weight
-        self.grids = {flag: time_grid(horizon, integer_order=flag) for flag in (False, True)}
+        # a dead time makes the step non-smooth at k tau: quadrature breakpoints
+        self.breaks = _delay_breaks(G.delay, horizon)
+        self.grids = {flag: time_grid(horizon, integer_order=flag, breaks=self.breaks)
+                      for flag in (False, True)}
         self.level = "fine"
         self.cache: dict = {}
         self.cancellers: dict = {}
@@ -63,7 +68,8 @@ class _Evaluator:
         ev = copy.copy(self)
         ev.level = "coarse"
         ev.grids = {flag: time_grid(self.horizon, COARSE_UNIFORM, COARSE_EARLY,
-                                    integer_order=flag) for flag in (False, True)}
+                                    integer_order=flag, breaks=self.breaks)
+                    for flag in (False, True)}
         ev.cache, ev.history = {}, []
         return ev
 
@@ -83,9 +89,9 @@ class _Evaluator:
         for k, b in self.constraints.items():
             if b is None:
                 continue
-            scale = max(abs(b), _FLOORS[k] * (self.horizon if k == "settling_time" else 1.0))
-            if k == "phase_margin":
-                viol += max(0.0, b - m["phase_margin"]) / scale
+            scale = max(abs(b), _FLOORS[k] * (self.horizon if k in _TIME_FLOORS else 1.0))
+            if k in LOWER_BOUNDS:
+                viol += max(0.0, b - m[k]) / scale
             else:
                 x = m[k] if math.isfinite(m[k]) else 10 * max(self.horizon, b)
                 viol += max(0.0, x - b) / scale
@@ -103,13 +109,24 @@ class _Evaluator:
             self.history.append(cand)
             return cand
         C1 = self.canceller(v)
-        cl = closed_loop(self.G, C2 * C1)
-        D = cl.T.den
+        try:
+            cl = closed_loop(self.G, C2 * C1)
+        except ImproperSystemError:  # a dead time and an improper C G0: advanced type
+            cand = Candidate(v, p, "improper", math.inf, False, None, self.level)
+            self.cache[key] = cand
+            self.history.append(cand)
+            return cand
+        dl = cl.delay_loop
+        # the characteristic pseudo-polynomial without its delay: D0 + N0 (T's denominator
+        # when there is none); its degree in w = s**(1/n) is the cost of every exact step
+        D = cl.T.den if dl is None else dl.L0.den + dl.L0.num
         D0 = D.shift(-D.lowest)
         n = math.lcm(*(e.denominator for e in D0.exponents))
         r = False
         if D0.degree * n > self.max_degree:
             cand = Candidate(v, p, "skipped", math.inf, False, None, self.level)
+        elif dl is not None and dl.kind == "neutral" and abs(dl.c) >= 1:
+            cand = Candidate(v, p, "neutral", math.inf, False, None, self.level)
         elif not cl.stability.stable:
             cand = Candidate(v, p, "unstable", math.inf, False, None, self.level)
         else:
@@ -123,18 +140,22 @@ class _Evaluator:
             cand = Candidate(v, p, "improper", math.inf, False, None, self.level)
         elif r is not False:
             _, ry, ru = r  # the 1-D output and control effort
-            m = step_metrics(r.t, ry, ru, uniform, r.impulse_u)
+            m = step_metrics(r.t, ry, ru, uniform, r.impulse_u, breaks=self.breaks)
             if not cl.is_integer_order:  # (integer order: a uniform grid of step <= 2.5 ms)
                 if isinstance(step, _StepY):
                     m["peak_u"] = math.nan  # not computed (not constrained); not refined
                 refine_extrema(step, r.t, ry, ru, m)
-            m["stability_margin"] = float(cl.stability.margin)
+            if dl is None:
+                m["stability_margin"] = float(cl.stability.margin)
+            else:  # the decay rate of the slowest characteristic root (no Matignon margin)
+                poles = np.asarray(cl.stability.poles)
+                m["spectral_abscissa"] = float(np.max(poles.real)) if poles.size else -math.inf
             m["response_error"] = float(max(np.max(r.error_y), np.max(r.error_u[t > 0])))
-            if self.constraints.get("phase_margin") is not None:
+            if any(self.constraints.get(k) is not None for k in LOWER_BOUNDS):
                 from ..exact._loop_margins import margins
 
-                L = C2 * C1 * self.G
-                m["phase_margin"] = float(margins(L, modulus_margin=False).pm_deg)
+                mg = margins(C2 * C1 * self.G, modulus_margin=False)  # exact, with the delay
+                m["phase_margin"], m["delay_margin"] = float(mg.pm_deg), float(mg.dm)
             value, feas = self.penalised(m)
             cand = Candidate(v, p, "ok", value, feas, m, self.level)
         self.cache[key] = cand
@@ -201,16 +222,33 @@ class _StepY:
     def __call__(self, t):
         from ..exact._fractf import FracTF
         from ..responses._loop import ClosedLoopResponse
-        from ..responses._timeresp import invert_fractf, principal_poles
+        from ..responses._timeresp import invert_fractf, principal_poles, step
 
+        zero = np.zeros(t.shape)
+        if self.cl.delay_loop is not None:  # T = L0 exp(-tau s)/(1 + L0 exp(-tau s)), exact
+            ry = step(self.cl.gang_of_four()[3], t)
+            return ClosedLoopResponse(t, ry.outputs, zero, 0.0, ry.error_estimate, zero,
+                                      ry.method)
         T = self.cl.T
         if T.den.is_integer_order:  # as ClosedLoop.step
             poles, cut = principal_poles(T.den)
         else:
             poles, cut = np.asarray(self.cl.stability.poles, dtype=complex), True
         ry = invert_fractf(FracTF(T.num, T.den.shift(1)), t, poles=poles, cut=cut)
-        zero = np.zeros(t.shape)
         return ClosedLoopResponse(t, ry.outputs, zero, 0.0, ry.error_estimate, zero, "contour")
+
+
+def _delay_breaks(tau: float, horizon: float) -> np.ndarray:
+    """``k tau`` in ``(0, horizon)``: where a delayed loop's step is not smooth (none without
+    a delay; at most ``MAX_BREAKS``, beyond which they are as dense as the grid itself)."""
+    if not tau or horizon / tau > MAX_BREAKS:
+        return np.zeros(0)
+    k = np.arange(1, math.floor(horizon / tau) + 1)
+    return k[k * tau < horizon] * tau
+
+
+#: Most dead-time breakpoints added to a design grid (a quarter of its 1200 intervals).
+MAX_BREAKS = 300
 
 
 def _cache_key(v: tuple[int, ...], params: Mapping) -> tuple:
@@ -283,18 +321,15 @@ def evaluate_design(G, v, C2params: Mapping, controller: str = "pd", *,
     Raises
     ------
     fracapprox.UnstableSystemError
-        The loop is unstable (exact test).
+        The loop is unstable (exact test), or, with a dead time, of neutral type with
+        ``|L0(inf)| >= 1`` (unstable for every delay).
     """
     from ..exceptions import UnstableSystemError
 
     H, zeros = _check_plant(G, controller)
     vt = _check_v_arg(v, len(zeros))
     paper = _paper_start(H)
-    if horizon is None and paper is None:
-        raise ValueError("horizon: give the time window of the metrics (s) for this plant")
-    hz = _check_horizon(horizon) if horizon is not None else paper[2]
     cons = _check_constraints(constraints)
-    ev = _Evaluator(H, zeros, controller, "itae", cons, hz, 10**9, 0.0)
     if not isinstance(C2params, Mapping) or set(C2params) != set(CONTROLLERS[controller]):
         raise ValueError(f"C2params: controller {controller!r} needs exactly the parameters "
                          f"{CONTROLLERS[controller]}, got {C2params!r}")
@@ -307,11 +342,25 @@ def evaluate_design(G, v, C2params: Mapping, controller: str = "pd", *,
                 raise type(exc)(f"C2params[{k!r}]: {exc}") from exc
         else:
             p[k] = _real(x, f"C2params[{k!r}]")
+    if horizon is not None:
+        hz = _check_horizon(horizon)
+    elif paper is not None:
+        hz = paper[2]
+    else:  # the loop's own scale (fracapprox.tuning._horizon), dead time included
+        from ._horizon import default_horizon
+
+        hz = default_horizon(H, _controller(controller, p, vt)[0]
+                             * partial_cancel(H, vt, zeros=zeros)[0])
+    ev = _Evaluator(H, zeros, controller, "itae", cons, hz, 10**9, 0.0)
     c = ev.evaluate(vt, p)
     if c.status == "improper":
         raise ImproperSystemError(
             f"C2params: with v={vt} the control effort of {controller} {p} contains derivatives "
             f"of impulses (U(s)/s improper); lower the derivative order mu or raise v")
+    if c.status == "neutral":  # raises UnstableSystemError with the reason (|L0(inf)| >= 1)
+        from ..exact._delay import delay_loop
+
+        delay_loop(H, _controller(controller, p, vt)[0] * ev.canceller(vt))
     if c.status == "unstable":
         loop = closed_loop(H, _controller(controller, p, vt)[0] * ev.canceller(vt))
         raise UnstableSystemError(f"the loop with v={vt}, {controller} {p} is unstable",

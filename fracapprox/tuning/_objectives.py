@@ -8,8 +8,12 @@ grid :func:`time_grid` over ``[0, horizon]``, against the reference ``r = 1``
 
 ``itae``
     ``int_0^H t |e(t)| dt``, composite trapezoid rule on the uniform part of
-    the grid (``N_UNIFORM`` intervals); its quadrature error is estimated by
-    Richardson's rule ``|I_h - I_2h| / 3`` and returned as ``itae_error``.
+    the grid (``N_UNIFORM`` intervals), with the zeros of ``e`` (linear between
+    samples) and, for a plant with a dead time ``tau``, the times ``k tau`` as extra
+    nodes (``|e|`` and ``y'`` have kinks there); its quadrature error is bounded by
+    ``|I_h - I_2h|`` (``I_2h``: the same nodes with every other uniform sample; three times
+    Richardson's asymptotic estimate, a bound while ``|E_2h| >= 2 |E_h|``) and returned
+    as ``itae_error``.
 ``iae``
     ``int_0^H |e(t)| dt``, same rule, ``iae_error``.
 ``undershoot``, ``overshoot``, ``settling_time``
@@ -81,7 +85,7 @@ INTEGER_DT_FRACTION = PEAK_T_MIN_FRACTION / 4
 
 
 def time_grid(horizon: float, n_uniform: int = N_UNIFORM, n_early: int = N_EARLY, *,
-              integer_order: bool = False) -> tuple[np.ndarray, np.ndarray]:
+              integer_order: bool = False, breaks=()) -> tuple[np.ndarray, np.ndarray]:
     """Evaluation grid on ``[0, horizon]``.
 
     Parameters
@@ -92,6 +96,10 @@ def time_grid(horizon: float, n_uniform: int = N_UNIFORM, n_early: int = N_EARLY
         Uniform intervals and early log-spaced samples.
     integer_order : bool
         Grid for an integer-order loop (uniform, see the module docstring).
+    breaks : sequence of float
+        Times where the response is not smooth (a dead time ``tau``: ``k tau``), added
+        to the grid (those in ``(0, horizon)``) as quadrature breakpoints of
+        :func:`step_metrics`.
 
     Returns
     -------
@@ -120,22 +128,44 @@ def time_grid(horizon: float, n_uniform: int = N_UNIFORM, n_early: int = N_EARLY
         return t, uniform
     tu = np.linspace(0.0, float(horizon), n_uniform + 1)
     te = np.geomspace(PEAK_T_MIN_FRACTION * horizon, EARLY_END_FRACTION * horizon, n_early)
-    t = np.union1d(tu, te)
+    br = np.asarray(breaks, dtype=float)
+    t = np.union1d(np.union1d(tu, te), br[(br > 0) & (br < horizon)])
     uniform = np.isin(t, tu)
     return t, uniform
 
 
-def _trapz_richardson(t: np.ndarray, f: np.ndarray) -> tuple[float, float]:
-    """Trapezoid integral on a uniform grid and its Richardson error estimate."""
-    h = t[1] - t[0]
-    i1 = h * (0.5 * f[0] + f[1:-1].sum() + 0.5 * f[-1])
-    f2 = f[::2]
-    i2 = 2 * h * (0.5 * f2[0] + f2[1:-1].sum() + 0.5 * f2[-1])
-    return float(i1), float(abs(i1 - i2) / 3.0)
+def _abs_trapz(t: np.ndarray, e: np.ndarray, w: np.ndarray) -> float:
+    """``int w |e| dt`` by the trapezoid rule with the (linear) zeros of ``e`` inserted as
+    nodes: ``|e|`` has a kink at each zero, where the plain rule's error is first order in
+    the offset of the zero from the nodes and Richardson's estimate fell below the error
+    (6.9e-4 at one crossing of a PI loop, ``h = 0.1``, for an estimate of 3.7e-4 in all)."""
+    a, b = e[:-1], e[1:]
+    h = np.diff(t)
+    wa, wb = w[:-1], w[1:]
+    out = h * (wa * np.abs(a) + wb * np.abs(b)) / 2
+    c = a * b < 0
+    th = a[c] / (a[c] - b[c])  # the zero at t_i + th h
+    out[c] = h[c] * (th * wa[c] * np.abs(a[c]) + (1 - th) * wb[c] * np.abs(b[c])) / 2
+    return float(out.sum())
+
+
+def _quadrature(t: np.ndarray, e: np.ndarray, w: np.ndarray, fine: np.ndarray,
+                coarse: np.ndarray) -> tuple[float, float]:
+    """``int w |e|`` on the ``fine`` nodes and its error bound ``|I_h - I_2h|`` against the
+    ``coarse`` ones (every other uniform sample, the same breakpoints).
+
+    With errors ``E_h``, ``E_2h`` of one sign and ``|E_2h| >= 2 |E_h|`` (the trapezoid
+    rule's ``E_2h ~ 4 E_h`` on smooth pieces), ``|E_h| <= |I_h - I_2h| = |E_2h - E_h|``.
+    Richardson's estimate ``|I_h - I_2h| / 3`` is the asymptotic value of ``|E_h|``, not a
+    bound: it was 0.994 times the error of a PI loop's IAE (against a DDE integration)."""
+    i1 = _abs_trapz(t[fine], e[fine], w[fine])
+    i2 = _abs_trapz(t[coarse], e[coarse], w[coarse])
+    return i1, abs(i1 - i2)
 
 
 def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarray,
-                 impulse_u: float = 0.0, *, t_min: float | None = None) -> dict[str, float]:
+                 impulse_u: float = 0.0, *, t_min: float | None = None,
+                 breaks=()) -> dict[str, float]:
     """The metrics of the module docstring from an exact step response.
 
     Parameters
@@ -153,6 +183,10 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
         Start of the ``peak_u`` window (s); default ``t[-1] / 6000``
         (:func:`fracapprox.responses._characteristics.peak_window_start`), i.e.
         ``horizon / 6000`` on a :func:`time_grid`.
+    breaks : sequence of float
+        Times of ``t`` where the response is not smooth (``k tau`` with a dead time, from
+        :func:`time_grid`): nodes of both quadrature rules (ITAE, IAE and their
+        error bounds), so that each rule integrates only smooth pieces.
 
     Returns
     -------
@@ -160,12 +194,19 @@ def step_metrics(t: np.ndarray, y: np.ndarray, u: np.ndarray, uniform: np.ndarra
         ``METRIC_KEYS`` plus ``itae_error`` and ``iae_error`` (quadrature
         error estimates) and ``peak_u_time`` (time of ``peak_u``, s).
     """
-    tu, yu = t[uniform], y[uniform]
+    tu = t[uniform]
     if np.ptp(np.diff(tu)) > 1e-9 * (tu[-1] - tu[0]):
         raise ValueError("uniform: the masked samples must be equally spaced (from time_grid)")
-    e = np.abs(1.0 - yu)
-    itae, itae_err = _trapz_richardson(tu, tu * e)
-    iae, iae_err = _trapz_richardson(tu, e)
+    # nodes: the uniform samples (every other one for Richardson's coarse rule) and the
+    # breakpoints (k tau), so that both rules integrate only smooth pieces (a kink of y'
+    # at the dead time inside an interval is, like a zero of e, first order in its offset)
+    at_break = np.isin(t, np.asarray(breaks, dtype=float)) & ~uniform
+    half = np.zeros(t.shape, dtype=bool)
+    half[np.nonzero(uniform)[0][::2]] = True
+    fine, coarse = uniform | at_break, half | at_break
+    e = 1.0 - y
+    itae, itae_err = _quadrature(t, e, t, fine, coarse)
+    iae, iae_err = _quadrature(t, e, np.ones(t.shape), fine, coarse)
     info = step_fractions(t, y, final_value=1.0)  # fractions, interpolated times
     settle = info["settling_time"]
     peak, t_peak = peak_effort(t, u, t_min=t_min)

@@ -27,6 +27,7 @@ import numpy as np
 
 from ..exact._cancellation import canceller, integer_coefficients, polynomial_roots
 from ..exact._fractf import FracTF, frac
+from ..exceptions import ImproperSystemError
 from ..responses._loop import closed_loop
 from ._executor import sweep
 from ._objectives import refine_extrema, step_metrics, time_grid
@@ -48,7 +49,8 @@ class RobustnessCase:
     stable : bool
         Exact stability of the perturbed loop.
     stability_margin : float
-        Matignon margin (> 1 stable).
+        Matignon margin (> 1 stable); with a dead time (no Matignon test) the largest
+        real part of the characteristic roots, negated (> 0 stable, 1/s).
     metrics : dict or None
         Step metrics (``None`` when unstable).
     """
@@ -63,17 +65,32 @@ class RobustnessCase:
 
 def _case(job) -> RobustnessCase:
     label, kind, delta, G, C, horizon = job
-    cl = closed_loop(G, C)
+    try:
+        cl = closed_loop(G, C)
+    except ImproperSystemError:  # a dead time and an improper C G0: advanced type, unstable
+        return RobustnessCase(label, kind, delta, False, -math.inf, None)
     st = cl.stability
+    margin = float(st.margin) if cl.delay_loop is None else _decay(st)
     if not st.stable:
-        return RobustnessCase(label, kind, delta, False, float(st.margin), None)
-    t, uniform = time_grid(horizon, integer_order=cl.is_integer_order)
+        return RobustnessCase(label, kind, delta, False, margin, None)
+    from ._evaluator import _delay_breaks
+
+    breaks = _delay_breaks(cl.delay, horizon)
+    t, uniform = time_grid(horizon, integer_order=cl.is_integer_order, breaks=breaks)
     r = cl.step(t)
     _, ry, ru = r  # the 1-D output and control effort
-    m = step_metrics(r.t, ry, ru, uniform, r.impulse_u)
+    m = step_metrics(r.t, ry, ru, uniform, r.impulse_u, breaks=breaks)
     if not cl.is_integer_order:
         refine_extrema(cl.step, r.t, ry, ru, m)
-    return RobustnessCase(label, kind, delta, True, float(st.margin), m)
+    return RobustnessCase(label, kind, delta, True, margin, m)
+
+
+def _decay(st) -> float:
+    """``-max Re p`` over the rightmost characteristic roots of a delayed loop (1/s)."""
+    if st.kind == "neutral" and not st.stable and st.unstable_count < 0:
+        return -math.inf
+    poles = np.asarray(st.poles)
+    return float(-np.max(poles.real)) if poles.size else math.inf
 
 
 def robustness(design, G_perturbations: Mapping | None = None, *,
@@ -171,7 +188,8 @@ def perturb_mode(G, *, wn_scale: float = 1.0, zeta_scale: float = 1.0) -> FracTF
     Parameters
     ----------
     G : FracTF or control.TransferFunction
-        Integer-order plant with at least one complex pole pair.
+        Integer-order plant with at least one complex pole pair; its dead time, if
+        any, is kept.
     wn_scale, zeta_scale : float
         Positive factors (e.g. 0.8 and 1.2 for +-20 %).
     """
@@ -195,4 +213,4 @@ def perturb_mode(G, *, wn_scale: float = 1.0, zeta_scale: float = 1.0) -> FracTF
     others = [x for x in r if abs(x - p) > 1e-9 * abs(p) and abs(x - np.conj(p)) > 1e-9 * abs(p)]
     newpair = np.array([1.0, 2 * z2 * wn2, wn2 ** 2])
     new_den = np.real(np.polymul(np.poly(others) if others else [1.0], newpair)) * den[0]
-    return FracTF(list(num * wn_scale ** 2), list(new_den))
+    return FracTF(list(num * wn_scale ** 2), list(new_den), delay=H.delay)

@@ -3,8 +3,10 @@
 The loop is the paper's Fig. 1/2: ``r -> C2 -> C1 -> G -> y`` with unity
 feedback, ``C1 = 1 / prod_i Q_{z_i, v_i}`` the partial canceller of the real
 right-half-plane zeros ``z_i`` of ``G`` (one integer ``v_i >= 1`` per zero,
-dissimilar degrees allowed, Section II of the paper) and ``C2`` a PD, PID or
-FOPID controller. The paper picks ``v`` and ``C2`` "by a simple trial and
+dissimilar degrees allowed, Section II of the paper) and ``C2`` a PD, PI, PID or
+FOPID controller. ``G`` may have a dead time ``G = G0 exp(-tau s)``: the zeros are
+those of ``G0`` (the delay has none) and every stage below is exact with the delay.
+The paper picks ``v`` and ``C2`` "by a simple trial and
 error"; :func:`design` searches them.
 
 Method
@@ -13,6 +15,16 @@ Method
   built exactly (:func:`fracapprox.closed_loop`); its stability is decided
   first by the exact test (:func:`fracapprox.stability`, Matignon on
   ``w = s**(1/N)``): an unstable candidate is **rejected, not simulated**.
+  With a dead time the loop is kept by its parts (``L0 = C2 C1 G0``, ``tau``): its
+  stability is the argument principle on ``D0 + N0 exp(-tau s)``
+  (:func:`fracapprox.exact._delay_roots.delay_stability`), its step the series in
+  ``exp(-s tau)`` and the characteristic roots' residues
+  (:mod:`fracapprox.responses._delay_loop`); a candidate of neutral type with
+  ``|L0(inf)| >= 1`` (an ideal PD with ``v = 1`` on a plant of relative degree 1 and
+  ``|kd G0 s|`` at high frequency ``>= 1``) is unstable for every delay and rejected
+  (``"neutral"``); an improper ``L0`` (advanced type) is ``"improper"``. The
+  metrics' grid gets the times ``k tau`` as quadrature breakpoints (``y'`` has
+  kinks there).
   A stable one gets its exact step response ``y`` and control effort ``u``
   on :func:`fracapprox.tuning._objectives.time_grid` (``[0, horizon]``) and the
   metrics of :mod:`fracapprox.tuning._objectives` (ITAE, IAE, undershoot,
@@ -28,7 +40,9 @@ Method
   of Example 2's three zeros), are skipped (recorded in the history).
 * **Constraints** (``constraints=``): ``undershoot`` (default 0.01),
   ``overshoot``, ``peak_u``, ``settling_time``, ``phase_margin`` (degrees,
-  :func:`fracapprox.margins` of ``L = C2 C1 G``). They enter the search as
+  :func:`fracapprox.margins` of ``L = C2 C1 G``, with its dead time) and
+  ``delay_margin`` (s, a lower bound: :attr:`fracapprox.Margins.dm`, the extra dead
+  time the loop tolerates). They enter the search as
   an exact penalty ``value = objective + W sum_k viol_k`` with relative
   violations ``viol_k = max(0, m_k - b_k) / max(b_k, floor_k)`` and ``W =
   PENALTY_FACTOR x`` the objective of the starting design (``x horizon`` when
@@ -90,7 +104,6 @@ import numpy as np
 from .._shared.blas import single_thread_blas
 from .._shared.progress import Reporter, check_progress
 from ..exact._cancellation import check_v
-from ..exact._delay import no_delay
 from ..exact._matignon import warm_roots
 from ._candidates import (
     DEFAULT_V_VALUES,
@@ -104,12 +117,14 @@ from ._candidates import (
     _check_horizon,
     _check_plant,
     _check_v_arg,
+    _controller,
     _full_start,
     _paper_start,
     _seeds,
 )
 from ._evaluator import _cache_key, _Evaluator, _finish, _rank, _screen
 from ._executor import sweep
+from ._horizon import default_horizon
 from ._objectives import OBJECTIVES, objective_value
 
 __all__ = ["design"]
@@ -125,10 +140,13 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     Parameters
     ----------
     G : FracTF or control.TransferFunction
-        Integer-order plant with real right-half-plane zeros.
-    controller : {"pd", "pid", "fopid"}
-        ``C2``: ``kp + kd s`` (ideal, as in the paper), ``kp + ki/s + kd s``,
-        or ``kp + ki/s**lam + kd s**mu``.
+        Integer-order plant with real right-half-plane zeros, optionally with a dead
+        time (``fa.delay(tau) * G0``, ``fa.frac(G0, delay=tau)``), kept exactly.
+    controller : {"pd", "pi", "pid", "fopid"}
+        ``C2``: ``kp + kd s`` (ideal, as in the paper), ``kp + ki/s``,
+        ``kp + ki/s + kd s``, or ``kp + ki/s**lam + kd s**mu``. With a dead time an
+        ideal PD and ``v = 1`` make the loop neutral (rejected when ``|L0(inf)| >= 1``);
+        the canceller (``v >= 2``) or a PI makes ``L0`` strictly proper (retarded).
     v : None, int or sequence of int
         ``None``: search the degrees (module docstring); an int or a tuple
         (one per zero, in the descending order of :func:`fracapprox.nmp_zeros`):
@@ -137,11 +155,16 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
         Metric of the exact step response to minimise.
     constraints : dict, optional
         Bounds on ``undershoot`` (fraction, default 0.01), ``overshoot``
-        (fraction), ``peak_u``, ``settling_time`` (s) and ``phase_margin``
-        (deg, lower bound); ``None`` for no bound.
+        (fraction), ``peak_u``, ``settling_time`` (s), ``phase_margin``
+        (deg, lower bound) and ``delay_margin`` (s, lower bound); ``None`` for no bound.
     horizon : float, optional
         Time window ``[0, horizon]`` of the metrics (s). Default: the paper's
-        (60 s for Example 1, 10 s for Example 2); required for other plants. It is
+        (60 s for Example 1, 10 s for Example 2); for other plants three times the 2 %
+        settling time of the starting loop ``C2(start) C1(v0)`` (the paper's windows are
+        2.0 and 2.8 times its designs'), found from its rightmost characteristic root
+        ``sigma`` and dead time ``tau`` (first window ``4 (tau + ln(50)/|sigma|)``,
+        doubled until the start settles in its first half;
+        :mod:`fracapprox.tuning._horizon`), so at least ``3 tau``. It is
         the design's time scale: every time of the evaluation grid, the peak-effort
         window (``horizon / 6000``) and the settling-time floor are fractions of it
         (:mod:`fracapprox.tuning._objectives`), so the plant ``G(s/k)`` with the
@@ -149,7 +172,8 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     start : dict, optional
         Starting controller parameters (default: the paper's ``C2`` for its
         plants; required otherwise). Missing ``ki`` defaults to ``kp/100``,
-        ``lam``, ``mu`` to 1.
+        ``lam``, ``mu`` to 1. ``v0``, the degrees of the start, is ``v`` when given,
+        else the paper's, else the middle of ``v_values``.
     v_values : sequence of int
         Uniform degrees screened when ``v is None`` (default 1..25, 12 values);
         the dissimilar search stays within ``1 .. max(v_values)``.
@@ -170,6 +194,16 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
         ``{"desc", "done", "total", "stage"}``; ``False`` nothing. Default (``None``):
         shown when ``sys.stderr`` is a terminal.
 
+    Examples
+    --------
+    >>> import fracapprox as fa
+    >>> s = fa.s
+    >>> G = fa.delay(1.0) * (1 - s / 2) / ((s + 1) * (0.5 * s + 1))
+    >>> d = fa.design(G, "pi", v=1, start={"kp": 0.3, "ki": 0.1}, maxfev=4,
+    ...               polish_maxfev=0, progress=False)  # doctest: +SKIP
+    >>> d.loop().stability.stable  # doctest: +SKIP
+    True
+
     Returns
     -------
     Design
@@ -179,7 +213,6 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
         ``horizon``).
     """
     H, zeros = _check_plant(G, controller)
-    no_delay(H, "G", "design")
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
     cons = _check_constraints(constraints)
@@ -198,10 +231,9 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     if start is None and paper is None:
         raise ValueError("start: give starting controller parameters for this plant, e.g. "
                          "start={'kp': 1.0, 'kd': 0.1}")
-    if horizon is None and paper is None:
-        raise ValueError("horizon: give the time window of the metrics (s) for this plant")
     st = _full_start(controller, start if start is not None else paper[1])
-    hz = _check_horizon(horizon) if horizon is not None else paper[2]
+    v0 = vfix or ((paper[0],) * len(zeros) if paper else (vals[len(vals) // 2],) * len(zeros))
+    hz = _horizon(H, zeros, controller, v0, st, horizon, paper)
     maxfev, polish_maxfev, max_degree = int(maxfev), int(polish_maxfev), int(max_degree)
     if progress is None:
         progress = _on_terminal()
@@ -212,7 +244,6 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
                       else maxfev + polish_maxfev)
     rep = Reporter(progress, 2 + (maxfev if vfix else len(vals) * maxfev) + polish_maxfev
                    + fine_budget + PROMOTE, "design")
-    v0 = vfix or ((paper[0],) * len(zeros) if paper else (vals[len(vals) // 2],) * len(zeros))
 
     ev = _Evaluator(H, zeros, controller, objective, cons, hz, max_degree, None)
     # small dense algebra throughout (fracapprox._shared.blas); each candidate's Matignon roots
@@ -232,6 +263,19 @@ def design(G, controller: str = "pd", v=None, objective: str = "itae", constrain
     rep.update(1, stage="done")
     rep.close()
     return out
+
+
+def _horizon(H, zeros, controller, v0, st, horizon, paper) -> float:
+    """``horizon`` checked, else the paper's, else :func:`~fracapprox.tuning._horizon.\
+default_horizon` of the starting loop ``C2(start) C1(v0)``."""
+    if horizon is not None:
+        return _check_horizon(horizon)
+    if paper is not None:
+        return paper[2]
+    from ..exact._cancellation import partial_cancel
+
+    C1 = partial_cancel(H, v0, zeros=zeros)[0]
+    return default_horizon(H, _controller(controller, st, v0)[0] * C1)
 
 
 def _on_terminal() -> bool:
