@@ -11,9 +11,12 @@ from __future__ import annotations
 import math
 import warnings
 
+import control
 import mpmath as mp
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import fracapprox as fa
 
@@ -232,3 +235,80 @@ def test_delay_margin_constraint():
     ok = fa.closed_loop(fa.frac(_g0(), delay=TAU + 0.98 * m.dm), d.C).stability.stable
     bad = fa.closed_loop(fa.frac(_g0(), delay=TAU + 1.02 * m.dm), d.C).stability.stable
     assert ok and not bad
+
+
+# --- time scaling: G0(k s) exp(-k tau s) is the same design with times k times longer -------
+
+@pytest.fixture(scope="module")
+def base_design():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fa.AccuracyWarning)
+        return fa.design(_plant(), "pi", v=1, start={"kp": 0.3, "ki": 0.1}, maxfev=4,
+                         polish_maxfev=0, progress=False)
+
+
+@settings(max_examples=2, deadline=None)
+@given(k=st.sampled_from([0.25, 0.5, 2.0, 4.0]))  # powers of 2: the scaled data are exact
+def test_design_scales_with_time(base_design, k):
+    d0 = base_design
+    Gk = fa.frac((1 - k * s / 2) / ((k * s + 1) * (0.5 * k * s + 1)), delay=k * TAU)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fa.AccuracyWarning)
+        d = fa.design(Gk, "pi", v=1, start={"kp": 0.3, "ki": 0.1 / k}, maxfev=4,
+                      polish_maxfev=0, progress=False)
+    # the same search path on the scaled loop: kp unchanged, ki / k, times x k
+    assert d.horizon == pytest.approx(k * d0.horizon, rel=1e-9)
+    assert d.params["kp"] == pytest.approx(d0.params["kp"], rel=1e-6)
+    assert d.params["ki"] == pytest.approx(d0.params["ki"] / k, rel=1e-6)
+    m, m0 = d.metrics, d0.metrics
+    assert m["settling_time"] == pytest.approx(k * m0["settling_time"], rel=1e-6)
+    assert m["iae"] == pytest.approx(k * m0["iae"], rel=1e-6)
+    assert m["itae"] == pytest.approx(k**2 * m0["itae"], rel=1e-6)
+    for key in ("undershoot", "overshoot"):
+        assert m[key] == pytest.approx(m0[key], rel=1e-6, abs=1e-12)
+
+
+# --- right-half-plane zeros: the plant's own, never a Pade model's ----------------------------
+
+def _pade_numerator(tau, n):
+    """Coefficients (descending) of the [n/n] Pade numerator of exp(-tau s), closed form:
+    sum_k (2n - k)! n! / ((2n)! k! (n - k)!) (-tau s)**k."""
+    c = [math.factorial(2 * n - k) * math.factorial(n)
+         / (math.factorial(2 * n) * math.factorial(k) * math.factorial(n - k)) * (-tau) ** k
+         for k in range(n + 1)]
+    return np.array(c[::-1])
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 5])
+def test_nmp_zeros_of_a_delayed_plant_are_the_rational_parts(n):
+    tau = 0.7
+    G = fa.frac(_g0(), delay=tau)
+    np.testing.assert_allclose(fa.nmp_zeros(G), [2.0], rtol=1e-14)
+    # the Pade model of the same plant has the n right-half-plane zeros of its numerator
+    num, den = control.pade(tau, n)
+    pz = np.roots(_pade_numerator(tau, n))
+    assert np.sum(pz.real > 0) == n  # all n in the right half-plane (closed form)
+    Gp = fa.frac(control.tf(num, den)) * _g0()
+    real_rhp = np.sort(pz[(np.abs(pz.imag) <= 1e-9 * np.abs(pz)) & (pz.real > 0)].real)
+    got = np.sort(fa.nmp_zeros(Gp, complex_zeros="ignore"))
+    np.testing.assert_allclose(got, np.sort(np.r_[real_rhp, 2.0]), rtol=1e-9)
+    if n >= 2:  # complex right-half-plane zeros of the Pade numerator: refused for cancelling
+        with pytest.raises(fa.UnsupportedZeroError):
+            fa.nmp_zeros(Gp)
+
+
+@pytest.mark.parametrize("v", [1, 3, (4,)])
+def test_partial_cancel_keeps_the_delay_exactly(v):
+    tau = 0.7
+    G = fa.frac(_g0(), delay=tau)
+    C1, P = fa.partial_cancel(G, v)
+    assert P.delay == tau  # exactly
+    vv = v[0] if isinstance(v, tuple) else v
+    pts = np.array([0.3j, 2.0 + 1j, 7j, 40.0 - 3j])
+    # C1 from the formula 1/Q_{2,v}, P = C1 G with exp(-tau s) (paper eq. 5)
+    Q = sum((pts / 2.0) ** ((k - 1) / vv) for k in range(1, vv + 1))
+    G_val = (1 - pts / 2) / ((pts + 1) * (0.5 * pts + 1)) * np.exp(-tau * pts)
+    np.testing.assert_allclose(C1(pts), 1 / Q, rtol=1e-13)
+    np.testing.assert_allclose(P(pts), G_val / Q, rtol=1e-12)
+    # the loop through the canceller keeps the delay: its step is 0 before tau
+    assert fa.closed_loop(G, fa.pid(0.3, 0.1) * C1).delay == tau
