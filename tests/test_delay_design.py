@@ -312,3 +312,31 @@ def test_partial_cancel_keeps_the_delay_exactly(v):
     np.testing.assert_allclose(P(pts), G_val / Q, rtol=1e-12)
     # the loop through the canceller keeps the delay: its step is 0 before tau
     assert fa.closed_loop(G, fa.pid(0.3, 0.1) * C1).delay == tau
+
+
+# --- the command line: --delay TAU -------------------------------------------------------------
+
+def test_cli_design_with_a_dead_time(tmp_path, capsys):
+    import json
+
+    from fracapprox.cli import main
+
+    out = tmp_path / "d.json"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fa.AccuracyWarning)
+        rc = main(["--quiet", "design", "--plant", "-0.5", "1", "/", "0.5", "1.5", "1", "0",
+                   "--delay", "1", "--v", "3", "--start", "0.1", "0.05", "--horizon", "60",
+                   "--maxfev", "1", "--polish-maxfev", "0", "--out", str(out)])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    d = json.loads(out.read_text())
+    assert d["G_delay"] == 1.0 and d["v"] == [3]
+    # the same design from the library, with the delay
+    G = fa.frac(fa.FracTF([-0.5, 1], [0.5, 1.5, 1, 0]), delay=1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fa.AccuracyWarning)
+        ref = fa.design(G, "pd", 3, start={"kp": 0.1, "kd": 0.05}, horizon=60.0, maxfev=1,
+                        polish_maxfev=0, progress=False)
+    assert d["params"] == ref.params and d["metrics"]["itae"] == ref.metrics["itae"]
+    assert main(["design", "--example", "1", "--delay", "1"]) == 2
+    assert "--delay" in capsys.readouterr().err

@@ -6,6 +6,7 @@ Examples::
     fracapprox design --example 2 --controller fopid --v 5
     fracapprox design --example 1 --robustness       # + mis-known zero table (+-5 %, +-10 %)
     fracapprox design --plant -1 2 / 1 3 2 0 --start 0.3 0.05 --horizon 30
+    fracapprox design --plant -0.5 1 / 0.5 1.5 1 0 --delay 1 --v 3 --start 0.1 0.05 --horizon 60
 
 For the paper's examples the default constraints are those of issue 7:
 undershoot <= 1 % and peak control effort (max |u| over t >= horizon/6000) <= the
@@ -34,6 +35,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     d.add_argument("--example", type=int, choices=[1, 2], help="the paper's Example 1 or 2")
     d.add_argument("--plant", nargs="+", metavar="COEF",
                    help="plant numerator / denominator coefficients instead of --example")
+    d.add_argument("--delay", type=float, metavar="TAU",
+                   help="dead time of the --plant (s), exp(-TAU s), kept exactly")
     d.add_argument("--controller", choices=["pd", "pid", "fopid"], default="pd")
     d.add_argument("--v", type=int, action="append",
                    help="fix the degree (one, or one per zero, repeatable); default: search")
@@ -74,7 +77,8 @@ def _fmt(label: str, d) -> str:
 
 
 def _write(d, path: str) -> Path:
-    """The design as JSON: plant and C1 exact (p/q exponents), C2 parameters, metrics."""
+    """The design as JSON: plant (its dead time as ``G_delay``, s) and C1 exact (p/q
+    exponents), C2 parameters, metrics."""
     from ..realize._exact_files import fractf_dict
 
     out = Path(path)
@@ -93,7 +97,8 @@ def _write(d, path: str) -> Path:
             "constraints": {k: None if b is None else float(b) for k, b in d.constraints.items()},
             "metrics": {k: num(x) for k, x in d.metrics.items()
                         if isinstance(x, (int, float)) and not isinstance(x, bool)},
-            "G": fractf_dict(d.G), "C2": fractf_dict(d.C2), "C1": fractf_dict(d.C1)}
+            "G": fractf_dict(d.G), "G_delay": float(d.G.delay), "C2": fractf_dict(d.C2),
+            "C1": fractf_dict(d.C1)}
     out.write_text(json.dumps(data, indent=1))
     return out
 
@@ -106,6 +111,10 @@ def run(args) -> int:
 
     if (args.example is None) == (args.plant is None):
         raise ValueError("design: give exactly one of --example {1,2} or --plant NUM... / DEN...")
+    delay = getattr(args, "delay", None)
+    if delay is not None and args.plant is None:
+        raise ValueError("design --delay: the paper's examples have no dead time; give the "
+                         "plant with --plant NUM... / DEN... --delay TAU")
     if args.plant is not None:
         missing = [name for name, value in (("--start KP KD", args.start),
                                             ("--horizon SECONDS", args.horizon)) if value is None]
@@ -120,6 +129,13 @@ def run(args) -> int:
         G = paper.G
     else:
         G = parse_plant(args.plant)
+        if delay is not None:
+            from ..exact._fractf import frac
+
+            try:
+                G = frac(G, delay=delay)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"--delay: {exc}") from None
     cons = {"undershoot": args.max_undershoot, "overshoot": args.max_overshoot,
             "phase_margin": args.min_phase_margin}
     if args.max_peak_u is not None:
@@ -158,6 +174,7 @@ def run(args) -> int:
                     print(f"  {label:<6} {c.label:<8} stable  undershoot "
                           f"{100 * m['undershoot']:.2f}%  settling {m['settling_time']:.3g} s")
                 else:
-                    print(f"  {label:<6} {c.label:<8} UNSTABLE (Matignon margin "
+                    what = "decay rate" if dd.G.delay else "Matignon margin"
+                    print(f"  {label:<6} {c.label:<8} UNSTABLE ({what} "
                           f"{c.stability_margin:.4f})")
     return 0
