@@ -340,3 +340,25 @@ def test_cli_design_with_a_dead_time(tmp_path, capsys):
     assert d["params"] == ref.params and d["metrics"]["itae"] == ref.metrics["itae"]
     assert main(["design", "--example", "1", "--delay", "1"]) == 2
     assert "--delay" in capsys.readouterr().err
+
+
+def test_robustness_of_a_delayed_design(pi_design):
+    d = pi_design
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fa.AccuracyWarning)
+        rows = fa.robustness(d, {"tau x 1.05": fa.frac(_g0(), delay=1.05 * TAU),
+                                 "tau x 50": fa.frac(_g0(), delay=50 * TAU)},
+                             zero_errors=(0.05,))
+    z, p1, p50 = rows
+    assert z.kind == "zero" and z.stable and z.metrics["settling_time"] > TAU
+    # a small delay error keeps it stable (delay margin > 0.05 s); 49 s more is past any
+    # delay margin of this loop (its gain crossover is where |L0| = 1, pm < 180 deg)
+    m = fa.margins(d.C * d.G)
+    assert p1.stable == (0.05 * TAU < m.dm) and p1.stability_margin > 0
+    assert not p50.stable and p50.metrics is None and p50.stability_margin <= 0
+    # perturb_mode keeps the dead time
+    Gc = fa.frac((1 - s / 2) / (s**2 + 0.4 * s + 1), delay=0.3)
+    Gp = fa.perturb_mode(Gc, wn_scale=1.1)
+    assert Gp.delay == 0.3
+    np.testing.assert_allclose(Gp(0.5j) / np.exp(-0.15j),
+                               (1.21 - 1.21 * 0.25j) / (-0.25 + 0.44 * 0.5j + 1.21), rtol=1e-12)
