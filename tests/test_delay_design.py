@@ -362,3 +362,30 @@ def test_robustness_of_a_delayed_design(pi_design):
     assert Gp.delay == 0.3
     np.testing.assert_allclose(Gp(0.5j) / np.exp(-0.15j),
                                (1.21 - 1.21 * 0.25j) / (-0.25 + 0.44 * 0.5j + 1.21), rtol=1e-12)
+
+
+@pytest.mark.parametrize("jump", [0.0, 0.5])
+def test_metrics_quadrature_with_dead_time_breakpoints(jump):
+    """y = 0 before tau, 1 - (1 - jump) exp(-(t - tau)) after (a kink, or a jump as in a
+    neutral loop): ITAE and IAE in closed form. With the breakpoints of the dead time the
+    error is within the reported bound; without them it is not (the rule straddles tau)."""
+    from fracapprox.tuning._evaluator import _delay_breaks
+    from fracapprox.tuning._objectives import step_metrics, time_grid
+
+    H, tau = 12.0, 0.9537
+    a = 1.0 - jump
+
+    def y_of(t):
+        return np.where(t >= tau, 1.0 - a * np.exp(-(t - tau)), 0.0)
+
+    iae = tau + a * (1 - math.exp(-(H - tau)))
+    itae = tau**2 / 2 + a * ((tau + 1) - (H + 1) * math.exp(-(H - tau)))
+    br = _delay_breaks(tau, H)
+    t, uni = time_grid(H, breaks=br)
+    assert np.nextafter(tau, 0.0) in t and tau in t  # both one-sided values are nodes
+    m = step_metrics(t, y_of(t), np.zeros(t.shape), uni, breaks=br)
+    assert abs(m["iae"] - iae) <= m["iae_error"] + 1e-14
+    assert abs(m["itae"] - itae) <= m["itae_error"] + 1e-13
+    t0, uni0 = time_grid(H)
+    m0 = step_metrics(t0, y_of(t0), np.zeros(t0.shape), uni0)
+    assert abs(m["itae"] - itae) < abs(m0["itae"] - itae) / 10  # the rule straddled tau

@@ -239,15 +239,19 @@ class _StepY:
 
 
 def _delay_breaks(tau: float, horizon: float) -> np.ndarray:
-    """``k tau`` in ``(0, horizon)``: where a delayed loop's step is not smooth (none without
-    a delay; at most ``MAX_BREAKS``, beyond which they are as dense as the grid itself)."""
-    if not tau or horizon / tau > MAX_BREAKS:
+    """``k tau`` in ``(0, horizon)`` (the first ``MAX_BREAKS``), each with the float just
+    below it: where a delayed loop's step is not smooth (``y'`` jumps at ``tau`` in a
+    retarded loop of relative degree 1) or jumps (a neutral loop: by ``(-1)**(k+1) c**k``),
+    so that the quadrature nodes hold both one-sided values. None without a delay."""
+    if not tau:
         return np.zeros(0)
-    k = np.arange(1, math.floor(horizon / tau) + 1)
-    return k[k * tau < horizon] * tau
+    k = np.arange(1, min(math.floor(horizon / tau), MAX_BREAKS) + 1)
+    kt = k[k * tau < horizon] * tau
+    return np.sort(np.concatenate([kt, np.nextafter(kt, 0.0)]))
 
 
-#: Most dead-time breakpoints added to a design grid (a quarter of its 1200 intervals).
+#: Most dead times whose breakpoints enter a design grid (a quarter of its 1200 intervals;
+#: the kinks of later round trips are smoother by one derivative each in a retarded loop).
 MAX_BREAKS = 300
 
 
