@@ -1,7 +1,8 @@
 """Build (and optionally run) the project's notebooks from the cell sources in this package.
 
 The notebooks are committed without outputs; their sources live in
-``nb01_paper.py``, ``nb02_export.py``, ``nb03_fit_order.py`` and ``nb04_unstable.py`` (lists of
+``nb01_paper.py``, ``nb02_export.py``, ``nb03_fit_order.py``, ``nb04_unstable.py`` and
+``nb05_dead_time.py`` (lists of
 ``("md" | "code", text)`` cells) so that a diff of a notebook is a diff of
 Python text.
 
@@ -33,6 +34,7 @@ NOTEBOOKS = {
     "02_export_canceller.ipynb": "nb02_export.py",
     "03_fit_order_benchmark.ipynb": "nb03_fit_order.py",
     "04_unstable_poles.ipynb": "nb04_unstable.py",
+    "05_dead_time.ipynb": "nb05_dead_time.py",
 }
 
 

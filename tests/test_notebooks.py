@@ -31,6 +31,7 @@ TIMEOUTS = {
     "02_export_canceller.ipynb": 240,
     "03_fit_order_benchmark.ipynb": 480,
     "04_unstable_poles.ipynb": 240,
+    "05_dead_time.ipynb": 480,
 }
 #: The headline figure each notebook saves (the README's images in docs/img/).
 FIGURES = {
@@ -38,6 +39,7 @@ FIGURES = {
     "02_export_canceller.ipynb": "nb02_bode_error.png",
     "03_fit_order_benchmark.ipynb": "nb03_error_vs_order.png",
     "04_unstable_poles.ipynb": "nb04_unstable.png",
+    "05_dead_time.ipynb": "nb05_dead_time.png",
 }
 
 
