@@ -146,7 +146,9 @@ def fit_in_loop(C1, G, C2, order: int, *, outputs=("y", "u"), horizon: float | N
     C1 : FracTF
         The exact canceller (analytic and zero-free in the right half-plane).
     G, C2 : FracTF or control.TransferFunction
-        Plant and controller.
+        Plant and controller; either may have a dead time ``exp(-tau s)``, kept exact in
+        the weights and the certified bound (then ``outputs=("y",)``: ``u`` has no bound
+        with a delay, and the time-domain polish is skipped, ``info["polish"]["skipped"]``).
     order : int
         Number of states of the model.
     outputs : tuple of {"y", "u"}
@@ -210,11 +212,10 @@ def fit_in_loop(C1, G, C2, order: int, *, outputs=("y", "u"), horizon: float | N
     True
     """
     from ..exact._delay import no_delay
-    from ..exact._fractf import FracTF, frac
+    from ..exact._fractf import FracTF
 
-    for _name, _x in (("C1", C1), ("G", G), ("C2", C2)):
-        if isinstance(_x, FracTF):
-            no_delay(frac(_x), _name, "fit_in_loop")
+    if isinstance(C1, FracTF):  # the canceller is what the rational model replaces
+        no_delay(C1, "C1", "fit_in_loop (C1 is approximated by a rational model)")
     if not isinstance(C1, FracTF):
         raise TypeError(f"C1 must be the exact canceller as a FracTF, got "
                         f"{type(C1).__name__}")

@@ -71,6 +71,19 @@ def check_fit_args(C1, order, loop, outputs, norm, iterations, u_t_min, horizon,
                          f"{target!r}")
     if not (polish is True or polish is False or polish == "auto"):
         raise ValueError(f"polish (loop_polish) must be 'auto', True or False, got {polish!r}")
+    if C1.delay:
+        raise ValueError(f"C1: has the dead time exp(-{C1.delay!r} s); the canceller is "
+                         f"approximated by a rational model, so keep the delay in G or C2")
+    if G.delay or C2.delay:
+        if "u" in outputs:
+            raise ValueError(
+                f"outputs: with the dead time exp(-{G.delay + C2.delay!r} s) in the loop the "
+                f"control effort's error has no certified bound (only y's), so a fit cannot "
+                f"minimise it; pass outputs=('y',)")
+        if polish is True:
+            raise ValueError("polish=True: with a dead time the loop cannot be simulated in "
+                             "python-control (no delay there); pass polish=False or 'auto' "
+                             "(the frequency-domain fit, certified by the delay-exact bound)")
     if polish is True and not (G.is_integer_order and C2.is_integer_order):
         raise ValueError("polish=True simulates the approximated loop in python-control, "
                          "which needs an integer-order plant G and controller C2; pass "

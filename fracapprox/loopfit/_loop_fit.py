@@ -29,7 +29,8 @@ integrals over the chosen outputs:
    round's weights; on the paper's loops neither norm wins every order: Example 2,
    y alone, 5 states: minimax 2.5e-3, L1 1.5e-3; Example 1, 4 states: 0.97e-3 / 1.07e-3).
 
-6. with an integer-order ``G`` and ``C2`` (``polish="auto"``), the chosen fit is polished in
+6. with an integer-order ``G`` and ``C2`` without dead time (``polish="auto"``; a delayed
+   loop is not simulated, ``info["polish"]["skipped"]`` says so), the chosen fit is polished in
    time (:mod:`._time_polish`: a minimax of the simulated step errors over poles, residues
    and direct term, stable and minimum phase, by SQP) over ``[0, horizon]``, or without a
    horizon over ``POLISH_PERIODS`` periods of the crossover or ``SETTLE_COVER`` times the
@@ -474,7 +475,13 @@ def loop_weighted_fit(C1, order: int, loop, *, outputs=OUTPUTS,
                          f"({history[-1] if history else 'no iterations'}); try another order")
     best, bound, best_round = chosen.candidate, chosen.bound, chosen.index
     a = best.approx.replace(info={**best.approx.info, "relative_degree": best.degree})
-    if polish is True or (polish == "auto" and G.is_integer_order and C2.is_integer_order):
+    if polish == "auto" and (G.delay or C2.delay):
+        a = a.replace(info={**a.info, "polish": {
+            "kept": False, "skipped": f"dead time exp(-{G.delay + C2.delay:g} s): "
+                                      f"python-control cannot simulate the loop "
+                                      f"(frequency-domain fit only, certified by the "
+                                      f"delay-exact bound)"}})
+    elif polish is True or (polish == "auto" and G.is_integer_order and C2.is_integer_order):
         hook = None if progress is None else (
             lambda k, n_, f: progress("polish", k, n_, f))
         a, bound = _polish(a, bound, C1, G, C2, ld, outputs, horizon, u_t_min,

@@ -55,7 +55,7 @@ flexible-link robots" (the loops and the canceller ``C1``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -80,6 +80,19 @@ BOUND_RTOL = 1e-3
 _U_POINTS_PER_DECADE = 400
 #: Time-sampling slack of the u split bound relative to the integration-by-parts bound.
 _U_SLACK = 1e-3
+#: A delayed loop: above the frequency from which the delay-free loop gains ``|L0|`` and
+#: ``|La0|`` stay below this, the integrands use the delay-free envelope of ``|dT|``
+#: (:meth:`LoopData.envelope`; at most ``1 / (1 - 0.25)^2 = 1.78`` times ``|L0 eps|``) instead
+#: of ``|dT|`` itself, whose ripple (period ``2 pi / tau`` in ``w``) no quadrature on a log
+#: grid resolves at high frequency; the grid that finds it (points per decade).
+ENVELOPE_GAIN, _ENVELOPE_PPD = 0.25, 20
+#: Panels per decade of :func:`._log_quadrature.log_integral` (the envelope's start is moved
+#: up to a panel edge, so that no panel straddles the switch).
+_PANELS_PER_DECADE = 20
+#: Periods of the ripple ``exp(-j w tau)`` per initial panel up to which the exact integrand
+#: is integrated (Gauss-Kronrod 15 integrates one period accurately, and its ``|K15 - G7|``
+#: estimate sees it; the bisection refines further where it does not).
+_RESOLVED_PERIODS = 1.0
 
 
 def crossover_frequency(L, omega_range=None, points: int | None = None) -> float | None:
@@ -117,7 +130,14 @@ class LoopData:
 
     def __init__(self, G, C2, C1):
         self.G, self.C2, self.C1 = frac(G), frac(C2), frac(C1)
+        if self.C1.delay:
+            raise ValueError(f"C1: has the dead time exp(-{self.C1.delay!r} s); the canceller "
+                             f"is approximated by a rational model, so it must be delay-free "
+                             f"(keep the delay in G or C2)")
         self.C2G = self.C2 * self.G
+        #: dead time of the loop (s; 0 without one) and ``C2 G`` without it
+        self.tau = float(self.C2G.delay)
+        self.C2G0 = self.C2G.without_delay()
         wc = loop_frequency(self.C2G * self.C1)  # the bandwidth if |L| never crosses 1
         self.wc = float(wc)
         #: states of C2 G (the approximated loop has these plus the approximant's)
@@ -155,6 +175,40 @@ class LoopData:
             Sa = 1.0 / (1.0 + ex["C2G"] * a)
             Sa = np.where(np.isfinite(Sa), Sa, 0.0)
         return {"eps": eps, "dT": ex["T"] * Sa * eps, "dU": ex["U"] * Sa * eps, "T": ex["T"]}
+
+    def envelope(self, w: np.ndarray, approx) -> np.ndarray:
+        """Delay-free upper bound on ``|dT(jw)|``: ``|L0| |eps| / ((1 - |L0|) (1 - |La0|))``.
+
+        ``L0 = C2 G0 C1`` and ``La0 = C2 G0 C1a`` are the loops without the dead time;
+        ``|T| = |L0| / |1 + L0 e^{-jw tau}| <= |L0| / (1 - |L0|)`` and likewise
+        ``|S_a| <= 1 / (1 - |La0|)`` wherever ``|L0|, |La0| < 1`` (``inf`` elsewhere). It is
+        smooth (no ``e^{-jw tau}``), so it integrates and extrapolates like a delay-free
+        integrand.
+        """
+        s = 1j * np.asarray(w, dtype=float)
+        c1 = np.asarray(self.C1(s), dtype=complex)
+        c2g0 = np.asarray(self.C2G0(s), dtype=complex)
+        a = np.asarray(approx(s), dtype=complex)
+        with np.errstate(all="ignore"):
+            l0, la0 = np.abs(c2g0 * c1), np.abs(c2g0 * a)
+            env = l0 * np.abs(a / c1 - 1.0) / ((1.0 - l0) * (1.0 - la0))
+        return np.where((l0 < 1.0) & (la0 < 1.0) & np.isfinite(env), env, np.inf)
+
+    def envelope_start(self, approx) -> float:
+        """First frequency (on a grid of ``_ENVELOPE_PPD`` per decade above ``wc``) from which
+        on ``|L0|`` and ``|La0|`` stay below ``ENVELOPE_GAIN`` (``inf`` if they never do
+        within ``_MAX_DECADES`` decades)."""
+        n = _whole_count(_ENVELOPE_PPD * _MAX_DECADES) + 1
+        w = self.wc * np.geomspace(1.0, 10.0**_MAX_DECADES, n)
+        s = 1j * w
+        c2g0 = np.asarray(self.C2G0(s), dtype=complex)
+        with np.errstate(all="ignore"):
+            m = np.maximum(np.abs(c2g0 * np.asarray(self.C1(s), dtype=complex)),
+                           np.abs(c2g0 * np.asarray(approx(s), dtype=complex)))
+        high = np.nonzero(~(m <= ENVELOPE_GAIN))[0]
+        if high.size == 0:
+            return float(w[0])
+        return float("inf") if high[-1] == w.size - 1 else float(w[high[-1] + 1])
 
     def dc_error(self, approx) -> float:
         """``dT(0) = T_a(0) - T(0)``: 0 when the loop has an integrator (``|L(0)| = inf``)."""
@@ -201,6 +255,9 @@ class LoopErrorBound:
         The tails were measured in their power-law regime.
     horizon : float or None
         ``y`` bounds ``sup |dy|`` over ``0 <= t <= horizon`` (None: all ``t >= 0``).
+    notes : tuple of str
+        What a dead time changed: from which frequency the integrands took the delay-free
+        envelope of ``|dT|``, and that ``u`` has no bound (empty without a delay).
     """
 
     y: float
@@ -213,6 +270,7 @@ class LoopErrorBound:
     integral: LogIntegral = field(repr=False)
     settled: bool = True
     horizon: float | None = None
+    notes: tuple[str, ...] = ()
 
     def __float__(self) -> float:
         return float(self.y)
@@ -246,8 +304,12 @@ def _hf_limit(loop: LoopData, approx) -> float:
     return float(ta - t)
 
 
-def _y_integral(dT_of, w0: float, dc: float, rtol: float):
-    """L1 bounds for all t (the Im variant from ``dy = dc + (2/pi) int Im dT cos(wt)/w``)."""
+def _y_integral(dT_of, w0: float, dc: float, rtol: float, envelope=None):
+    """L1 bounds for all t (the Im variant from ``dy = dc + (2/pi) int Im dT cos(wt)/w``).
+
+    ``envelope = (W, bound)``: above ``W`` the integrands are ``bound(w)`` (``>= |dT|``)
+    plus the split-off DC part's modulus, in all three components (``|Re|, |Im| <= |.|``).
+    """
 
     def f(w):
         dT = dT_of(w)
@@ -256,16 +318,65 @@ def _y_integral(dT_of, w0: float, dc: float, rtol: float):
         return np.vstack([np.abs(dT) / np.pi, 2 * np.abs(dT.real) / np.pi,
                           2 * np.abs(dT.imag) / np.pi])
 
-    return _integrate(w0, f, rtol, 0.0)
+    env = None
+    if envelope is not None:
+        W, bound = envelope
+
+        def f_env(w):
+            a = bound(w) + (abs(dc) * w0 / np.abs(1j * w + w0) if dc else 0.0)
+            return np.vstack([a, 2 * a, 2 * a]) / np.pi
+
+        env = (W, f_env)
+    return _integrate(w0, f, rtol, 0.0, env)
 
 
-def _integrate(wc: float, f, rtol: float, atol: float) -> LogIntegral:
-    """``log_integral`` of ``f`` around ``wc``, widened until both tails are power laws."""
+def _piecewise(f, f_env, W: float, w_lo: float, w_hi: float):
+    """``f`` below ``W`` (moved up to the next edge of log_integral's first panels on
+    ``[w_lo, w_hi]``, so that no panel straddles the switch), ``f_env`` from there on."""
+    xa, xb = np.log(w_lo), np.log(w_hi)
+    n0 = max(4, _whole_count(_PANELS_PER_DECADE * (xb - xa) / np.log(10.0)))
+    edges = np.linspace(xa, xb, n0 + 1)
+    k = int(np.searchsorted(edges, np.log(W)))
+    Ws = float(np.exp(edges[min(k, n0)]))
+
+    def g(w):
+        w = np.asarray(w, dtype=float)
+        low = w < Ws
+        if np.all(low):
+            return f(w)
+        out = np.asarray(f_env(w[~low]), dtype=float)
+        if np.any(low):
+            full = np.empty((out.shape[0], w.size))
+            full[:, low] = f(w[low])
+            full[:, ~low] = out
+            return full
+        return out
+
+    return g, Ws
+
+
+def _integrate(wc: float, f, rtol: float, atol: float, envelope=None) -> LogIntegral:
+    """``log_integral`` of ``f`` around ``wc``, widened until both tails are power laws.
+
+    ``envelope = ((W_gain, W_res), f_env)`` (a delayed loop, :meth:`LoopData.envelope`):
+    ``f_env >= f`` is used from ``min(max(W_gain, W_res), w_hi / 10)`` on, ``W_gain``
+    where it becomes valid, ``W_res`` the highest frequency where the initial panels still
+    resolve the ripple of ``exp(-j w tau)``; the range is widened until its top is at least
+    a decade above ``W_gain``, so that the upper tail is measured on the envelope alone.
+    """
     dec = _DECADES
     while True:
-        r = log_integral(f, wc * 10**-dec, wc * 10**dec, rtol=rtol, atol=atol,
+        lo, hi = wc * 10**-dec, wc * 10**dec
+        g, ok = f, True
+        if envelope is not None:
+            (w_gain, w_res), f_env = envelope
+            ok = w_gain <= hi / 10
+            g, _ = _piecewise(f, f_env, min(max(w_gain, w_res), hi / 10), lo, hi)
+        r = log_integral(g, lo, hi, rtol=rtol, atol=atol, panels_per_decade=_PANELS_PER_DECADE,
                          tail_components=(0,))
-        if r.settled or dec >= _MAX_DECADES:
+        if not ok:
+            r = replace(r, settled=False)
+        if (r.settled and ok) or dec >= _MAX_DECADES:
             return r
         dec += _WIDEN_STEP
 
@@ -302,7 +413,12 @@ def u_error_bound(loop: LoopData, approx, u_t_min: float, w_lo: float, w_hi: flo
     The integration-by-parts bound of ``F = dU/(jw) - c`` (module docstring) and, with
     ``split``, the sharper split bound of :func:`._step_split.u_split` (exact rational
     part plus the integration-by-parts bound of the remainder); the smaller is returned.
+    A delayed loop gets ``inf`` (and ``parts["delay"] = tau``): the total variation of
+    ``F`` above the band, where ``e^{-jw tau}`` turns faster than any grid samples, is not
+    bounded here.
     """
+    if loop.tau:
+        return float("inf"), float("nan"), {"delay": loop.tau}
     w_top = np.array([w_hi * 1e3, w_hi * 1e4])
     Ft = loop.errors(w_top, approx)["dU"] / (1j * w_top)
     c = complex(Ft[-1])
@@ -377,16 +493,36 @@ def loop_error_bound(loop: LoopData, approx, *, u_t_min: float | None = DEFAULT_
         dT = loop.errors(w, approx)["dT"]
         return dT - d_inf * (1j * w) / (1j * w + w0) if d_inf else dT
 
-    r = _y_integral(dT_of, w0, dc, rtol)
+    envelope, notes = None, []
+    if loop.tau:
+        # |dT| ripples with period 2 pi / tau in w; above W its delay-free envelope is used
+        W = loop.envelope_start(approx)
+        if d_inf or not np.isfinite(W):
+            notes.append(f"dead time {loop.tau:g} s: the loop gain does not fall below "
+                         f"{ENVELOPE_GAIN:g} at high frequency (a neutral loop), so dT does "
+                         f"not decay and no L1 bound exists (y = inf)")
+            W = float(loop.wc) * 10.0**_MAX_DECADES
+        # the initial panels (width ln(10) / _PANELS_PER_DECADE in ln w) hold at most
+        # _RESOLVED_PERIODS periods of the ripple below w_res
+        w_res = _RESOLVED_PERIODS * 2 * np.pi * _PANELS_PER_DECADE / (np.log(10.0) * loop.tau)
+        envelope = ((W, w_res), lambda w: loop.envelope(w, approx))
+    r = _y_integral(dT_of, w0, dc, rtol, envelope)
     ub = r.upper
     parts = {"abs": float(ub[0]), "re": float(ub[1]), "im": float(ub[2]), "hf": d_inf}
     y = abs(dc) + min(parts[k] for k in ("abs", "re", "im"))
-    if not r.settled:
+    if envelope is not None:
+        w_env = float(min(max(envelope[0]), float(r.omega[-1]) * 10**-1))
+        parts["envelope_w"] = w_env
+        notes.append(f"dead time {loop.tau:g} s: above about w = {w_env:.4g} rad/s the "
+                     f"integrands are the delay-free envelope |L0 eps| / ((1 - |L0|)(1 - "
+                     f"|La0|)) >= |dT| (the ripple of exp(-j w tau) is not resolved there)")
+    if not r.settled or notes and "no L1 bound" in notes[0]:
         y = float("inf")
     elif split:
         sp = split_bound(dT_of, r.omega, dT_of(r.omega), dc, loop.wc, y,
-                         lambda f, atol: _integrate(loop.wc, f, rtol, atol),
-                         loop.states + int(getattr(approx, "order", 0)), horizon=horizon)
+                         lambda f, atol, env=None: _integrate(loop.wc, f, rtol, atol, env),
+                         loop.states + int(getattr(approx, "order", 0)), horizon=horizon,
+                         envelope=envelope)
         parts.update(split=sp["y"], rational=sp["rational"], remainder=sp["remainder"])
         y = min(y, sp["y"])
     y += abs(d_inf)
@@ -397,6 +533,8 @@ def loop_error_bound(loop: LoopData, approx, *, u_t_min: float | None = DEFAULT_
         u, c, u_parts = u_error_bound(loop, approx, u_t_min, float(r.omega[0]),
                                  float(r.omega[-1]), horizon=horizon, split=split)
         parts.update({f"u_{k}": v for k, v in u_parts.items()})
+    if loop.tau:
+        notes.append(f"dead time {loop.tau:g} s: u has no certified bound (u = inf)")
     return LoopErrorBound(y=float(y), y_parts=parts, dc=dc, u=u, u_t_min=float(u_t_min),
                           u_impulse=c, small_gain=small_gain, integral=r, settled=r.settled,
-                          horizon=horizon)
+                          horizon=horizon, notes=tuple(notes))

@@ -122,7 +122,8 @@ def step_sup(p: np.ndarray, r: np.ndarray, tol: float, max_samples: int = 400_00
 
 
 def split_bound(dT_of_w, w: np.ndarray, dT: np.ndarray, dc: float, w0: float, l1: float,
-                integrate, loop_states: int, horizon: float | None = None) -> dict:
+                integrate, loop_states: int, horizon: float | None = None,
+                envelope=None) -> dict:
     """The split bound (module docstring) from samples ``dT`` at nodes ``w`` and ``dT_of_w``.
 
     ``l1`` is the plain L1 bound (sets the sampling slack); ``integrate(f, atol)`` returns
@@ -130,14 +131,16 @@ def split_bound(dT_of_w, w: np.ndarray, dT: np.ndarray, dc: float, w0: float, l1
     settle); ``loop_states`` is the number of states of the approximated loop;
     ``horizon``: the bound for ``0 <= t <= horizon`` (the ``Re`` / ``Im`` remainder
     integrands get the factors ``min(1, w h)`` / ``min(2, (w h)^2 / 2)`` from
-    ``|sin(wt)| <= wt``, ``1 - cos(wt) <= (wt)^2 / 2``). Returns
+    ``|sin(wt)| <= wt``, ``1 - cos(wt) <= (wt)^2 / 2``); ``envelope = (W, bound)`` (a
+    delayed loop): above ``W`` the remainder's integrands are ``bound(w) + |R(jw)| >= |D|``
+    in every component, and ``integrate(f, atol, (W, f_env))`` switches to them. Returns
     ``{"y", "rational", "remainder", "order"}`` with ``y = inf`` if the tails did not settle.
     """
     best = None
     order = loop_states + SPLIT_ORDER
     for _ in range(_RETRIES + 1):
         out = _one_split(dT_of_w, w, dT, dc, w0, l1, integrate, min(order, _MAX_ORDER),
-                         horizon)
+                         horizon, envelope)
         if best is None or out["y"] < best["y"]:
             best = out
         # a remainder comparable to the rational part: the fit missed structure, refit
@@ -147,23 +150,41 @@ def split_bound(dT_of_w, w: np.ndarray, dT: np.ndarray, dc: float, w0: float, l1
     return best
 
 
-def _one_split(dT_of_w, w, dT, dc, w0, l1, integrate, order, horizon):
+def _factors(ww, horizon):
+    """Factors of the ``|Re D|`` and ``|Im D|`` integrands (for all t, or t <= horizon)."""
+    if horizon is None:  # dy = (2/pi) int Re D sin(wt)/w = (2/pi) int Im D cos(wt)/w
+        return 2.0, 2.0
+    # dy = -(2/pi) int Im D (1 - cos(wt))/w
+    return (2.0 * np.minimum(1.0, ww * horizon),
+            4.0 * np.minimum(1.0, 0.25 * (ww * horizon) ** 2))
+
+
+def _one_split(dT_of_w, w, dT, dc, w0, l1, integrate, order, horizon, envelope=None):
     p, r = rational_part(w, dT, dc, w0, order)
     tol = _SLACK * l1
     sup_r = step_sup(p, r, tol, horizon=horizon)
 
-    def f(ww):
+    def R(ww):
         s = 1j * ww
-        D = dT_of_w(ww) - np.sum(r[:, None] / (s[None, :] - p[:, None]), axis=0)
-        if horizon is None:  # dy = (2/pi) int Re D sin(wt)/w = (2/pi) int Im D cos(wt)/w
-            fre, fim = 2.0, 2.0
-        else:  # dy = -(2/pi) int Im D (1 - cos(wt))/w
-            fre = 2.0 * np.minimum(1.0, ww * horizon)
-            fim = 4.0 * np.minimum(1.0, 0.25 * (ww * horizon) ** 2)
+        return np.sum(r[:, None] / (s[None, :] - p[:, None]), axis=0)
+
+    def f(ww):
+        D = dT_of_w(ww) - R(ww)
+        fre, fim = _factors(ww, horizon)
         return np.vstack([np.abs(D) / np.pi, fre * np.abs(D.real) / np.pi,
                           fim * np.abs(D.imag) / np.pi])
 
-    q = integrate(f, _SLACK * l1)
+    if envelope is None:
+        q = integrate(f, _SLACK * l1)
+    else:
+        W, bound = envelope
+
+        def f_env(ww):
+            a = bound(ww) + np.abs(R(ww))  # >= |dT - R| >= |Re D|, |Im D|
+            fre, fim = _factors(ww, horizon)
+            return np.vstack([a, fre * a, fim * a]) / np.pi
+
+        q = integrate(f, _SLACK * l1, (W, f_env))
     rem = float(np.min(q.upper)) if q.settled else float("inf")
     return {"y": sup_r + rem, "rational": sup_r, "remainder": rem, "order": int(p.size)}
 

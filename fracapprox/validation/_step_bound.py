@@ -6,7 +6,8 @@
 1. the exact loop ``G, C2 * C1`` is stable (Matignon / argument principle,
    :func:`fracapprox.stability`), else :class:`~fracapprox.UnstableSystemError`;
 2. the approximant is stable and the approximated loop is stable (its poles from
-   the python-control realisation of :func:`fracapprox.compare`'s loop); if not,
+   the python-control realisation of :func:`fracapprox.compare`'s loop; with a dead time,
+   the delayed loop's own verdict, :func:`fracapprox.closed_loop`); if not,
    no bound exists: ``y = u = inf`` with an :class:`~fracapprox.UnstableFitWarning`;
 3. the bound itself: ``sup_{t >= 0} |y_a(t) - y(t)|`` from ``dT(jw) = T S_a eps``
    (adaptive Gauss-Kronrod in ``ln w`` with its error, power-law tails, the split into
@@ -38,6 +39,20 @@ def _unstable_bound(u_t_min: float, why: str) -> LoopErrorBound:
                           integral=empty, settled=False)
 
 
+def _approximated_loop_stable(G, C2, approx, form: str) -> bool:
+    """Stability of the loop ``G, C2 * approx``: python-control's poles of the realised loop,
+    or, with a dead time (which a StateSpace cannot hold), the delayed loop's own verdict
+    (:func:`fracapprox.closed_loop`, argument principle on ``1 + L0 exp(-tau s)``)."""
+    G, C2 = frac(G), frac(C2)
+    if G.delay or C2.delay:
+        from ..responses._loop import closed_loop
+
+        return bool(closed_loop(G, C2 * frac(approx.tf())).stability.stable)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UnstableFitWarning)
+        return bool(approximated_loop(G, C2, approx, form=form).is_stable)
+
+
 def certify(G, C2, C1, approx, *, u_t_min: float | None = None, form: str = "balanced",
             bound: LoopErrorBound | None = None, loop: LoopData | None = None,
             horizon: float | None = None) -> LoopErrorBound:
@@ -57,10 +72,8 @@ def certify(G, C2, C1, approx, *, u_t_min: float | None = None, form: str = "bal
         u_t_min = u_window_start(loop.wc)
     if hasattr(approx, "is_stable") and not approx.is_stable:
         return _unstable_bound(float(u_t_min), "the approximant has right-half-plane poles")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UnstableFitWarning)
-        if not approximated_loop(G, C2, approx, form=form).is_stable:
-            return _unstable_bound(float(u_t_min), "the approximated closed loop is unstable")
+    if not _approximated_loop_stable(G, C2, approx, form):
+        return _unstable_bound(float(u_t_min), "the approximated closed loop is unstable")
     if bound is not None:
         return bound
     return loop_error_bound(loop or LoopData(G, C2, C1), approx, u_t_min=float(u_t_min),
@@ -74,7 +87,10 @@ def step_error_bound(G, C2, C1, approx, *, u_t_min: float | None = None,
     Parameters
     ----------
     G, C2 : FracTF or control.TransferFunction
-        Integer-order plant and controller of the loop ``r -> C2 -> C1 -> G -> y``.
+        Plant and controller of the loop ``r -> C2 -> C1 -> G -> y``; either may have a
+        dead time ``exp(-tau s)``, kept exact (the bound's integrands take the delayed
+        ``T``, ``S_a``; above the band their delay-free envelope, ``.notes`` says from
+        where; ``u`` then has no bound, ``.u = inf``).
     C1 : FracTF
         The exact canceller.
     approx : Approximation
@@ -121,8 +137,8 @@ def step_error_bound(G, C2, C1, approx, *, u_t_min: float | None = None,
     """
     from ..exact._delay import no_delay
 
-    for _name, _x in (("G", G), ("C2", C2), ("C1", C1)):
-        no_delay(frac(_x), _name, "step_error_bound")
+    # the canceller is what the rational approximant replaces: it has no dead time
+    no_delay(frac(C1), "C1", "step_error_bound (C1 is approximated by a rational model)")
     if horizon is not None:
         horizon = float(horizon)
         if not (np.isfinite(horizon) and horizon > 0):
