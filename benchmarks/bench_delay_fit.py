@@ -14,7 +14,7 @@ the distance to mpmath's Talbot inversion), ``y_a`` by ``fa.closed_loop(G, C2 *
 frac(model.tf())).step`` (delay exact, rational loop); the reported true error is the
 sampled maximum less both error estimates (a lower bound on the supremum). Prints the
 table of ``docs/dead-time.md`` and writes ``results/bench_delay_fit.csv``.
-Run: ``python benchmarks/bench_delay_fit.py`` (about 3 minutes on 2 shared cores).
+Run: ``python benchmarks/bench_delay_fit.py`` (about 1.5 minutes on 2 shared cores).
 """
 
 from __future__ import annotations
