@@ -11,7 +11,6 @@ times.
 
 from __future__ import annotations
 
-import math
 import warnings
 
 import mpmath as mp
@@ -35,14 +34,15 @@ C2 = 0.3 * (1 + 1 / (1.5 * s))
 T_REF = np.concatenate([np.arange(1.25, 12.0, 0.5), [14.5, 18.5, 25.5, 35.5]])
 
 
-def _mp_loop(c1, tau=TAU):
-    """``Y(s) = L / (s (1 + L))`` in mpmath, from the coefficients above (no fracapprox)."""
+def _mp_loop(c1, tau=TAU, output="y"):
+    """``Y = L / (s (1 + L))`` or ``U = C2 C1 / (s (1 + L))`` in mpmath, from the
+    coefficients above (no fracapprox)."""
 
     def Y(x):
         g0 = (1 - x / 2) / ((x + 1) * (mp.mpf("0.5") * x + 1))
         c2 = mp.mpf("0.3") * (1 + 1 / (mp.mpf("1.5") * x))
         L = c2 * c1(x) * g0 * mp.exp(-tau * x)
-        return L / (1 + L) / x
+        return (L if output == "y" else c2 * c1(x)) / (1 + L) / x
 
     return Y
 
@@ -80,12 +80,34 @@ def exact_y():
     return y, e
 
 
-def _approx_y(a):
+#: u: from just after the window start (u_t_min is 0.013 s here) through the transient
+T_U = np.concatenate([[0.02, 0.05, 0.1, 0.2, 0.4, 0.7], np.arange(1.25, 12.0, 0.5)])
+
+
+@pytest.fixture(scope="module")
+def exact_u():
+    u, e = _invert(_mp_loop(_mp_c1, output="u"), T_U)
+    assert np.max(e) < 1e-4
+    return u, e
+
+
+def _approx_y(a, t=T_REF, output="y"):
     """The approximated delayed loop's step (delay-exact) and its error estimate."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", AccuracyWarning)
-        r = fa.closed_loop(G, C2 * fa.frac(a.tf())).step(T_REF)
-    return np.asarray(r.outputs["y"]), np.asarray(r.error_y)
+        r = fa.closed_loop(G, C2 * fa.frac(a.tf())).step(t)
+    return (np.asarray(r.outputs[output]),
+            np.asarray(r.error_y if output == "y" else r.error_u))
+
+
+def _true_u_error(a, exact_u, t_min):
+    u, eu = exact_u
+    ua, ea = _approx_y(a, T_U, "u")
+    idx = [2, 8]
+    um, _ = _invert(_mp_loop(_mp_rational(a), output="u"), T_U[idx], methods=("dehoog",))
+    np.testing.assert_allclose(ua[idx], um, rtol=0, atol=1e-7)
+    keep = T_U >= t_min
+    return float(np.max((np.abs(ua - u) - eu - ea)[keep]))
 
 
 def _true_error(a, exact_y):
@@ -112,8 +134,16 @@ def test_the_bound_is_never_below_the_true_error(order, exact_y):
     err = _true_error(a, exact_y)
     assert err > 0  # the comparison is not vacuous
     assert b.y >= err, (order, b.y, err)
-    assert math.isinf(b.u) and any("u has no certified bound" in n for n in b.notes)
     assert any("envelope" in n for n in b.notes)
+
+
+@pytest.mark.parametrize("order", [3, 5, 8])
+def test_the_u_bound_is_never_below_the_true_u_error(order, exact_u):
+    a = fa.approximate(C1, order=order, band=(1e-3, 1e3))
+    b = fa.step_error_bound(G, C2, C1, a)
+    err = _true_u_error(a, exact_u, b.u_t_min)
+    assert err > 0 and np.isfinite(b.u)
+    assert b.u >= err, (order, b.u, err)  # measured 2.1-3.5x
 
 
 def test_a_zero_delay_gives_the_delay_free_answers():
@@ -171,9 +201,18 @@ def test_fit_in_loop_on_the_delayed_plant(exact_y):
     assert err_fit < err_band, (err_fit, err_band)
 
 
+def test_fit_in_loop_for_y_and_u_on_the_delayed_plant(exact_y, exact_u):
+    fit = fa.fit_in_loop(C1, G, C2, 4)
+    a = fit.approximation
+    assert a.is_stable and a.is_minimum_phase
+    assert np.isfinite(fit.bound_u) and fit.bound_u < 0.05  # measured 0.012
+    assert fit.bound_y >= _true_error(a, exact_y)
+    assert fit.bound_u >= _true_u_error(a, exact_u, fit.u_t_min)
+
+
 def test_delayed_fits_refuse_what_they_cannot_certify():
-    with pytest.raises(ValueError, match="outputs"):
-        fa.fit_in_loop(C1, G, C2, 4)  # y and u: u has no bound with a delay
+    with pytest.raises(ValueError, match="outputs"):  # u with a delay in C2: no bound
+        fa.fit_in_loop(C1, G0, fa.delay(TAU) * C2, 4)
     with pytest.raises(ValueError, match="polish=True"):
         fa.fit_in_loop(C1, G, C2, 4, outputs=("y",), polish=True)
     with pytest.raises(ValueError, match="C1"):

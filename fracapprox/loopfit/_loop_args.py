@@ -75,11 +75,11 @@ def check_fit_args(C1, order, loop, outputs, norm, iterations, u_t_min, horizon,
         raise ValueError(f"C1: has the dead time exp(-{C1.delay!r} s); the canceller is "
                          f"approximated by a rational model, so keep the delay in G or C2")
     if G.delay or C2.delay:
-        if "u" in outputs:
+        if "u" in outputs and C2.delay:
             raise ValueError(
-                f"outputs: with the dead time exp(-{G.delay + C2.delay!r} s) in the loop the "
+                f"outputs: with the dead time exp(-{C2.delay!r} s) in the controller C2 the "
                 f"control effort's error has no certified bound (only y's), so a fit cannot "
-                f"minimise it; pass outputs=('y',)")
+                f"minimise it; pass outputs=('y',) or put the delay in G")
         if polish is True:
             raise ValueError("polish=True: with a dead time the loop cannot be simulated in "
                              "python-control (no delay there); pass polish=False or 'auto' "

@@ -60,6 +60,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..exact._fractf import frac
+from ._delay_u_bound import delayed_u_bound
 from ._log_quadrature import LogIntegral, _whole_count, log_integral
 from ._step_split import SPLIT_ORDER, split_bound, u_split
 from ._u_window import highest_crossover, loop_frequency, u_window_start
@@ -413,12 +414,16 @@ def u_error_bound(loop: LoopData, approx, u_t_min: float, w_lo: float, w_hi: flo
     The integration-by-parts bound of ``F = dU/(jw) - c`` (module docstring) and, with
     ``split``, the sharper split bound of :func:`._step_split.u_split` (exact rational
     part plus the integration-by-parts bound of the remainder); the smaller is returned.
-    A delayed loop gets ``inf`` (and ``parts["delay"] = tau``): the total variation of
-    ``F`` above the band, where ``e^{-jw tau}`` turns faster than any grid samples, is not
-    bounded here.
+    A plant with a dead time: :func:`._delay_u_bound.delayed_u_bound` (the total variation
+    of ``F`` above the band from delay-free envelopes; no split), ``parts["delay"] = tau``;
+    a dead time in ``C2`` gets ``inf`` (``U`` then keeps ``e^{-jw tau_C}`` at every
+    frequency).
     """
     if loop.tau:
-        return float("inf"), float("nan"), {"delay": loop.tau}
+        if loop.C2.delay:
+            return float("inf"), float("nan"), {"delay": loop.tau}
+        return delayed_u_bound(loop, approx, u_t_min, w_lo, w_hi, _U_POINTS_PER_DECADE,
+                               loop.envelope_start(approx))
     w_top = np.array([w_hi * 1e3, w_hi * 1e4])
     Ft = loop.errors(w_top, approx)["dU"] / (1j * w_top)
     c = complex(Ft[-1])
@@ -533,8 +538,12 @@ def loop_error_bound(loop: LoopData, approx, *, u_t_min: float | None = DEFAULT_
         u, c, u_parts = u_error_bound(loop, approx, u_t_min, float(r.omega[0]),
                                  float(r.omega[-1]), horizon=horizon, split=split)
         parts.update({f"u_{k}": v for k, v in u_parts.items()})
-    if loop.tau:
-        notes.append(f"dead time {loop.tau:g} s: u has no certified bound (u = inf)")
+    if loop.tau and with_u:
+        notes.append(f"dead time {loop.tau:g} s: " + (
+            "u has no certified bound (u = inf)" if not np.isfinite(u) else
+            f"u bounded by integration by parts, the ripple's total variation above "
+            f"w = {parts.get('u_envelope_w', float('nan')):.4g} rad/s from delay-free "
+            f"envelopes (no rational split)"))
     return LoopErrorBound(y=float(y), y_parts=parts, dc=dc, u=u, u_t_min=float(u_t_min),
                           u_impulse=c, small_gain=small_gain, integral=r, settled=r.settled,
                           horizon=horizon, notes=tuple(notes))
