@@ -147,8 +147,9 @@ def fit_in_loop(C1, G, C2, order: int, *, outputs=("y", "u"), horizon: float | N
         The exact canceller (analytic and zero-free in the right half-plane).
     G, C2 : FracTF or control.TransferFunction
         Plant and controller; either may have a dead time ``exp(-tau s)``, kept exact in
-        the weights and the certified bound (then ``outputs=("y",)``: ``u`` has no bound
-        with a delay, and the time-domain polish is skipped, ``info["polish"]["skipped"]``).
+        the weights and the certified bound; the time-domain polish is then skipped
+        (``info["polish"]["skipped"]``), and a delay in ``C2`` needs ``outputs=("y",)``
+        (``u`` has no bound there).
     order : int
         Number of states of the model.
     outputs : tuple of {"y", "u"}

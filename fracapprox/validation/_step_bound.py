@@ -90,7 +90,8 @@ def step_error_bound(G, C2, C1, approx, *, u_t_min: float | None = None,
         Plant and controller of the loop ``r -> C2 -> C1 -> G -> y``; either may have a
         dead time ``exp(-tau s)``, kept exact (the bound's integrands take the delayed
         ``T``, ``S_a``; above the band their delay-free envelope, ``.notes`` says from
-        where; ``u`` then has no bound, ``.u = inf``).
+        where; ``u`` is bounded without the rational split, and not at all, ``.u = inf``,
+        with a delay in ``C2``).
     C1 : FracTF
         The exact canceller.
     approx : Approximation
