@@ -10,7 +10,8 @@ the names below.
 * :mod:`._loop_fit`: the frequency-domain rounds and the choice of the polished model;
 * :mod:`._loop_convex`: the residue second-order-cone programme (minimum phase, stable);
 * :mod:`._loop_weight`: the exact loop's data and the certified bound
-  (:class:`LoopErrorBound`), with :mod:`._step_split` and :mod:`._log_quadrature`;
+  (:class:`LoopErrorBound`), with :mod:`._step_split` and :mod:`._log_quadrature`
+  (:mod:`._delay_u_bound`: the control effort's bound with a dead time in ``G``);
 * :mod:`._time_polish`, :mod:`._polish_problem`, :mod:`._polish_jacobian`: the time-domain
   polish;
 * :mod:`._loop_sim`: the approximated loop in state space and its step responses;
