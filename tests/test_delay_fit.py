@@ -183,6 +183,9 @@ def test_time_scaling_leaves_the_bound_and_scales_the_frequencies(lk):
     assert abs(bk.y - b1.y) <= tol, (bk.y, b1.y, tol)
     assert Pk["abs"] == pytest.approx(P1["abs"], rel=2 * BOUND_RTOL)
     assert Pk["envelope_w"] * k == pytest.approx(P1["envelope_w"], rel=1e-9)
+    # u: no fit in it (grids, window and differences follow s -> k s); rounding only
+    assert bk.u == pytest.approx(b1.u, rel=1e-6) and bk.u_t_min == pytest.approx(
+        k * b1.u_t_min, rel=1e-9)
     assert bk.integral.omega[0] * k == pytest.approx(b1.integral.omega[0], rel=1e-9)
 
 
