@@ -230,8 +230,23 @@ def test_choose_order_on_a_delayed_loop_by_simulation():
     y, _ = method_of_steps(ct.series(approximant_ss(r.approximation), C2.to_control()),
                            G0.to_control(), 1.0, t)
     assert np.max(np.abs(r.comparison.y_approx - y)) <= r.comparison.approx_error["y"] + 1e-12
-    with pytest.raises(ValueError, match="objective='simulation'"):
-        fa.choose_order(fa.delay(1.0) * G0, C2, C1, t, 1e-6)
+
+
+def test_choose_order_on_a_delayed_loop_by_the_certified_bound():
+    G = fa.delay(1.0) * (1 - s / 2) / ((s + 1) * (0.5 * s + 1))
+    C1, _ = fa.partial_cancel(G, 2)
+    C2 = fa.pid(0.3, ki=0.2)
+    t = np.linspace(0, 20, 81)
+    r = fa.choose_order(G, C2, C1, t, 2e-3, outputs=("y",), orders=(2, 3, 4, 5))
+    assert r.met
+    row = next(x for x in r.table if x["order"] == r.order)
+    c = r.comparison  # simulated with the delay exact on both sides
+    assert c.delay == 1.0
+    # the certified bound holds against the simulated error (less both estimates)
+    assert c.max_abs_error["y"] - c.approx_error["y"] - c.exact_error["y"] <= row["bound_y"]
+    assert row["bound_y"] <= 2e-3
+    with pytest.raises(ValueError, match="C1: the canceller has the dead time"):
+        fa.choose_order(G, C2, fa.frac(C1, delay=0.5), t, 2e-3)
 
 
 # ---------------------------------------------------------------- save / load

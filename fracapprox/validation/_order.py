@@ -117,10 +117,10 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     faster than ``"simulation"``); pass ``polish=True`` for polished fits, each judged
     by its own recomputed certified bound (fewer states, 5-60 s more per order).
     ``objective="simulation"``: the 0.1 behaviour -- band fits of ``method`` over
-    ``band`` and one simulation per order. A loop with a dead time (in ``G``, ``C2`` or
-    ``C1``) takes ``objective="simulation"``: each order is judged by
-    :func:`fracapprox.compare` with the delay exact on both sides (the series in
-    ``exp(-s tau)``, never a Pade model); the certified bounds take no delay.
+    ``band`` and one simulation per order. With a dead time (in ``G`` or ``C2``) both work
+    with the delay exact: ``"simulation"`` judges each order by :func:`fracapprox.compare`
+    (the series in ``exp(-s tau)`` on both sides, never a Pade model), ``"bound"`` by the
+    delayed loop's certified bounds (the fits' time polish is skipped).
 
     Parameters
     ----------
@@ -175,14 +175,12 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
     Raises
     ------
     ValueError
-        Bad ``tol``, ``orders``, ``objective`` or options; ``objective="bound"`` for a
-        loop with a dead time.
+        Bad ``tol``, ``orders``, ``objective`` or options; ``objective="bound"`` with a
+        delayed ``C1``.
     """
     from .._shared.checks import check_times
     from ..approx import approximate
     from ..responses._loop import closed_loop
-
-    tau = frac(G).delay + frac(C2).delay + frac(C1).delay
 
     if not (isinstance(tol, (int, float, np.integer, np.floating)) and not isinstance(tol, bool)
             and np.isfinite(tol) and tol > 0):
@@ -207,12 +205,11 @@ def choose_order(G, C2, C1, t, tol: float, method: str = "optimal", band=None, *
         raise ValueError(f"objective must be one of {OBJECTIVES} ('simulation': band fits "
                          f"judged by simulation, the 0.1 behaviour), got {objective!r}")
     if objective == "bound":
-        if tau:
+        if frac(C1).delay:
             raise ValueError(
-                f"objective='bound': the loop has the dead time exp(-{tau!r} s), and the "
-                f"certified bounds and loop-weighted fits (fracapprox.step_error_bound, "
-                f"fit_in_loop) take no dead time; pass objective='simulation' (band fits, "
-                f"each judged by compare with the delay exact on both sides)")
+                f"C1: the canceller has the dead time exp(-{frac(C1).delay!r} s); the "
+                f"loop-weighted fits replace C1 by a rational model, so give it without the "
+                f"delay and put the delay in G or C2")
         if method != "optimal":
             raise ValueError(f"objective='bound' uses loop-weighted fits (method='optimal'); "
                              f"got method={method!r}: pass objective='simulation'")
