@@ -40,7 +40,7 @@ G = fa.delay(TAU) * G0
 print(G)
 print("right-half-plane zeros of G:", fa.nmp_zeros(G), "(the delay has none)")
 # (kp, ki) per canceller degree v (v = 1: the PI alone), from benchmarks/dead_time_example.py
-GAINS = {1: (0.4244, 0.2971), 2: (0.8709, 0.3561), 3: (1.316, 0.4537)}
+GAINS = {1: (0.4244, 0.2971), 2: (0.8709, 0.3561), 3: (1.3161, 0.4537)}
 t = np.linspace(0.0, 40.0, 1601)  # the window of the tuning's ITAE
 
 
