@@ -132,7 +132,13 @@ def _newton(loop: DelayLoop, z0: np.ndarray, iters: int = 60) -> tuple[np.ndarra
             if np.all(np.abs(step) <= 4 * _EPS * np.maximum(np.abs(z), 1e-300)):
                 break
         res = np.abs(Q(z)) / size(z)
-    ok = np.isfinite(z) & (res < 1e-9) & (np.abs(np.angle(z)) < math.pi)
+    ok = np.isfinite(z) & (res < 1e-9)
+    if not loop.L0.is_integer_order:
+        # the principal sheet: the cut (-inf, 0] is not in the domain (an integer-order Q is
+        # entire, and its negative real roots count: they were dropped here once, and the
+        # rightmost root of (1 - s/2) exp(-s) / ((s + 1)(s/2 + 1)) under PI, -0.398, was
+        # missing from the reported poles)
+        ok &= np.abs(np.angle(z)) < math.pi
     return z[ok], res[ok]
 
 

@@ -53,7 +53,7 @@ from ..exact._fracpoly import FracPoly
 from ..exact._fractf import FracTF
 from ..exceptions import ImproperSystemError
 from ._contours import _EPS, evaluate
-from ._series_laurent import pole_centres, series_parts
+from ._series_laurent import evaluation_noise, pole_centres, series_parts
 from ._shared_contours import invert_shared
 
 __all__ = ["SeriesResponse", "series_response", "MAX_TERMS"]
@@ -193,6 +193,8 @@ def _term(A, L0, k, j, d, num, den, tk, centres, mult):
     N0, D0 = L0.num, L0.den
     An, Ad = A.num, A.den
 
+    parts = series_parts(An, Ad, N0, D0, k, j, centres, mult[0], mult[1])
+
     def values(s):
         with np.errstate(all="ignore"):
             an, ad, n0, d0 = An(s), Ad(s), N0(s), D0(s)
@@ -202,9 +204,11 @@ def _term(A, L0, k, j, d, num, den, tk, centres, mult):
             if d:
                 c = c * np.abs(f) / np.maximum(np.abs(f - d), 1e-300)
                 f = f - d
+            # the round-off of subtracting the principal parts (often far larger than F on
+            # the contour), as a condition number of F: the inversion adds 2 eps cond |F|
+            c = c + 0.5 * evaluation_noise(parts, s) / np.maximum(np.abs(f), 1e-300)
         return evaluate(lambda _s: f, s)[None, :], c[None, :]
 
-    parts = series_parts(An, Ad, N0, D0, k, j, centres, mult[0], mult[1])
     order = float(den.lowest - num.lowest)  # pole order at the origin
     n = max(16, 12 + 4 * math.ceil(order)) if order > 0 else 16
     inv = invert_shared(values, tk[pos], [parts], n, leave_depth=math.inf)[0]

@@ -34,10 +34,11 @@ import math
 import numpy as np
 
 from ..exact._delay import DelayLoop
-from ..exact._delay_roots import quasi_roots
+from ..exact._delay_root_box import boxed_roots
 from ..exact._fractf import FracTF
 from ._contours import _EPS, evaluate
 from ._pole_subtraction import PrincipalParts
+from ._series_laurent import evaluation_noise
 from ._shared_contours import invert_shared
 
 __all__ = ["root_residue_response", "ROOT_BRANCHES"]
@@ -87,7 +88,8 @@ def root_residue_response(loop: DelayLoop, A: FracTF, a: float, t: np.ndarray, j
     """
     L0, tau = loop.L0, loop.tau
     N0, D0 = L0.num, L0.den
-    roots, _ = quasi_roots(loop, ROOT_BRANCHES)
+    box = boxed_roots(loop, ROOT_BRANCHES)
+    roots = box.roots
     roots = roots[roots != 0]
     dN, dD = N0.derivative(), D0.derivative()
     with np.errstate(all="ignore"):
@@ -120,10 +122,16 @@ def root_residue_response(loop: DelayLoop, A: FracTF, a: float, t: np.ndarray, j
                            / np.abs(D0(s))) * (1 + np.abs(l_v) * np.where(left, 1.0, np.abs(e_r)))
                     / np.maximum(np.abs(1 + l_v * np.where(left, 0, e_r)), 1e-300) + 8)
             cond = np.where(np.isfinite(cond), cond, 1e16)
+            # the round-off of subtracting the roots' residue terms (as a condition number)
+            cond = cond + 0.5 * evaluation_noise(parts, s) / np.maximum(np.abs(f), 1e-300)
         return evaluate(lambda _s: f, s)[None, :], cond[None, :]
 
     order = float(A.den.lowest - A.num.lowest) + j + float(min(N0.lowest - D0.lowest, 0))
     n = max(16, 12 + 4 * math.ceil(order)) if order > 0 else 16
     inv = invert_shared(values, t, [parts], n, leave_depth=math.inf)[0]
     tail = _tail(loop, A, a, t, ROOT_BRANCHES, pmax, j)
-    return inv.y, inv.error_estimate + tail
+    err = inv.error_estimate + tail
+    if not box.complete:
+        # a root missed in the box would be missing from the answer: no bound
+        err = np.full(t.shape, np.inf)
+    return inv.y, err

@@ -37,7 +37,7 @@ from ..exact._fracpoly import FracPoly
 from ._contours import _EPS
 from ._pole_subtraction import CLUSTER_TOL, PrincipalParts
 
-__all__ = ["series_parts", "pole_centres"]
+__all__ = ["series_parts", "pole_centres", "evaluation_noise"]
 
 
 def pole_centres(groups: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -180,4 +180,30 @@ def _binom(a: int, i: int) -> float:
     out = 1.0
     for m in range(i):
         out = out * (a - m) / (m + 1)
+    return out
+
+
+def evaluation_noise(parts: PrincipalParts, s: np.ndarray) -> np.ndarray:
+    """A bound on the rounding error of ``parts(s)`` (absolute, per node), in units of eps.
+
+    ``PrincipalParts.part`` forms ``z = 1 / (s - p)`` (relative error up to
+    ``eps (1 + |s| / |s - p|)``), its powers by repeated products and the sum
+    ``sum_j a_j z**j``: the term ``j`` carries at most
+    ``eps |a_j| |z|**j (j (1 + |s| / |s - p|) + 3)`` (first order). The terms of
+    :mod:`fracapprox.responses._delay_series` need it: their principal parts at
+    high-order open-loop poles are much larger on the contour than the function they are
+    subtracted from (``(1 - s/2) / ((s + 1) (s/2 + 1))`` under PI: ``|P| / |F|`` about
+    ``1e8`` at ``k = 6``), so the round-off of the subtraction, not of ``F``, limits the
+    term; an estimate that counted only ``eps |F - P|`` was below the true error.
+    """
+    s = np.asarray(s, dtype=complex)
+    out = np.zeros(s.shape)
+    for c, a in zip(parts.centers, parts.coefs):
+        d = np.abs(s - c)
+        z = 1.0 / d
+        rel = 1.0 + np.abs(s) * z
+        zj = np.ones(s.shape)
+        for jj, aj in enumerate(a, start=1):
+            zj = zj * z
+            out = out + abs(aj) * zj * (jj * rel + 3.0)
     return out
