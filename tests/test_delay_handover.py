@@ -7,7 +7,6 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-import pytest
 from delay_ref import rational, series_reference
 from hypothesis import HealthCheck, Phase, assume, example, given, settings
 from hypothesis import strategies as st
@@ -63,7 +62,7 @@ def _check(loop, L0, Cr, L, t):
     u_ref = np.array(series_reference(Cr, L0, 0.0, L, t))
     for v, e, ref in ((r.outputs["y"], r.error_y, y_ref), (r.outputs["u"], r.error_u, u_ref)):
         err = np.abs(v - ref)
-        assert np.all(err <= e + 2 * EPS * np.abs(ref) + REF_ERR), (t[np.argmax(err - e)], err.max())
+        assert np.all(err <= e + 2 * EPS * np.abs(ref) + REF_ERR), t[np.argmax(err - e)]
     return r, y_ref, u_ref
 
 

@@ -135,7 +135,8 @@ def _count(loop: DelayLoop, x_lo: float, x_hi: float, y_hi: float, h: float,
 
 
 def _left_edge(loop: DelayLoop, x: float, y_hi: float) -> float:
-    """``x`` moved left until ``|N0 exp(-tau s)| > 2 |D0|`` on ``Re s = x``, ``0 <= Im s <= y_hi``."""
+    """``x`` moved left until ``|N0 exp(-tau s)| > 2 |D0|`` on ``Re s = x``,
+    ``0 <= Im s <= y_hi``."""
     N0, D0, tau = loop.L0.num, loop.L0.den, loop.tau
     y = np.linspace(0.0, y_hi, max(64, int(4 * y_hi * tau)))
     for _ in range(200):
@@ -153,7 +154,8 @@ def _in_box(p: np.ndarray, x_lo: float, x_hi: float, y_hi: float) -> np.ndarray:
 
 
 def boxed_roots(loop: DelayLoop, count: int) -> RootBox:
-    """The roots of ``count`` chain branches, checked by the argument principle (module docstring)."""
+    """The roots of ``count`` chain branches, checked by the argument principle (module
+    docstring)."""
     tau = loop.tau
     cut = not loop.L0.is_integer_order
     roots, _ = quasi_roots(loop, count)

@@ -105,8 +105,8 @@ def delayed_step(loop, t: np.ndarray, method: str, allow_unstable: bool) -> Clos
     pG, pC = open_loop_poles(G0), open_loop_poles(C0)
     pL = np.concatenate([pC, pG])
     cut = _has_cut(G0, C0)
-    y, ey, _ = _channel(dl, dl.L0, dl.tau, t, pL, pL, cut)
-    u, eu, imp = _channel(dl, C0, loop.C.delay, t, pC, pL, cut)
+    (y, ey, _), (u, eu, imp) = _channels(dl, [(dl.L0, dl.tau, pL), (C0, loop.C.delay, pC)],
+                                         t, pL, cut)
     k0 = sum(w for tt, w in imp if tt == 0)
     r = ClosedLoopResponse(t, y, u, k0, ey, eu, "delay-series",
                            final_value=dc_gain(FracTF(dl.L0.num, dl.L0.den + dl.L0.num)))
@@ -116,26 +116,46 @@ def delayed_step(loop, t: np.ndarray, method: str, allow_unstable: bool) -> Clos
 
 def _channel(dl: DelayLoop, A: FracTF, a: float, t: np.ndarray, pA, pL, cut: bool,
              j: int = 1) -> tuple[np.ndarray, np.ndarray, tuple]:
-    """One output: the series, then (retarded loops, late times) the root residues.
+    """One output: :func:`_channels` of one ``(A, a)``."""
+    return _channels(dl, [(A, a, pA)], t, pL, cut, j)[0]
+
+
+def _channels(dl: DelayLoop, specs, t: np.ndarray, pL, cut: bool, j: int = 1) -> list:
+    """Outputs ``(A, a, poles of A)``: the series, then (retarded loops, late times) the
+    root residues (of all outputs at once: one root set, shared contours).
 
     The root residues are tried for ``t >= a + 2 tau`` (below, their tail bound is
     useless); the series runs up to ``OVERLAP`` dead times past the first time where the
     residues' estimate is below ``SERIES_TOL`` (or to the end). At each time the result
     with the smaller estimate is kept; where both exist and differ by more than the sum
     of their estimates an :class:`~fracapprox.AccuracyWarning` is issued.
+    Returns ``(x, error, impulses)`` per output.
     """
-    y = np.zeros(t.shape)
-    err = np.full(t.shape, np.inf)
-    tail = t >= a + 2 * dl.tau
-    if dl.kind == "retarded" and np.any(tail):
-        from ._root_residues import root_residue_response
+    tails = [t >= a + 2 * dl.tau for _, a, _ in specs]
+    late = np.zeros(t.shape, dtype=bool)
+    for m in tails:
+        late |= m
+    rr = None
+    if dl.kind == "retarded" and np.any(late):
+        from ._root_residues import root_residue_responses
 
-        yb, eb = root_residue_response(dl, A, a, t[tail], j)
-        y[tail], err[tail] = yb, eb
-        good = np.nonzero(eb <= SERIES_TOL * np.maximum(1.0, np.abs(yb)))[0]
-        t_s = float(t[tail][good[0]]) + OVERLAP * dl.tau if good.size else np.inf
-    else:
+        rr = root_residue_responses(dl, [(A, a) for A, a, _ in specs], t[late], j)
+    out = []
+    for i, (A, a, pA) in enumerate(specs):
+        y = np.zeros(t.shape)
+        err = np.full(t.shape, np.inf)
+        tail = tails[i]
         t_s = np.inf
+        if rr is not None and np.any(tail):
+            yb, eb = rr[i][0][tail[late]], rr[i][1][tail[late]]
+            y[tail], err[tail] = yb, eb
+            good = np.nonzero(eb <= SERIES_TOL * np.maximum(1.0, np.abs(yb)))[0]
+            t_s = float(t[tail][good[0]]) + OVERLAP * dl.tau if good.size else np.inf
+        out.append(_with_series(dl, A, a, t, pA, pL, cut, j, y, err, t_s))
+    return out
+
+
+def _with_series(dl, A, a, t, pA, pL, cut, j, y, err, t_s):
     near = t <= t_s
     # at least the first time: the impulses of the k = 0 term (a retarded loop has no other)
     rs = series_response(A, a, dl, t[near] if np.any(near) else t[:1], j, pA, pL, cut)
@@ -151,7 +171,7 @@ def _channel(dl: DelayLoop, A: FracTF, a: float, t: np.ndarray, pA, pL, cut: boo
 
             warnings.warn("delayed loop: the series in exp(-s tau) and the root residues "
                           "disagree beyond their error estimates", AccuracyWarning,
-                          stacklevel=3)
+                          stacklevel=4)
     use = np.zeros(t.shape, dtype=bool)
     use[near] = rs.error_estimate <= err[near]
     y[use] = rs.y[use[near]]
