@@ -29,7 +29,7 @@ from ..exact._delay_roots import delay_stability
 from ..exact._fractf import FracTF
 from ..exceptions import UnstableSystemError
 from ._dc import dc_gain
-from ._delay_series import series_response
+from ._delay_series import series_responses
 from ._response_data import ClosedLoopResponse
 
 __all__ = ["loop_stability", "delayed_step", "open_loop_poles", "check_delayed_stable",
@@ -140,8 +140,8 @@ def _channels(dl: DelayLoop, specs, t: np.ndarray, pL, cut: bool, j: int = 1) ->
         from ._root_residues import root_residue_responses
 
         rr = root_residue_responses(dl, [(A, a) for A, a, _ in specs], t[late], j)
-    out = []
-    for i, (A, a, pA) in enumerate(specs):
+    ys, errs, t_ss = [], [], []
+    for i in range(len(specs)):
         y = np.zeros(t.shape)
         err = np.full(t.shape, np.inf)
         tail = tails[i]
@@ -151,14 +151,19 @@ def _channels(dl: DelayLoop, specs, t: np.ndarray, pL, cut: bool, j: int = 1) ->
             y[tail], err[tail] = yb, eb
             good = np.nonzero(eb <= SERIES_TOL * np.maximum(1.0, np.abs(yb)))[0]
             t_s = float(t[tail][good[0]]) + OVERLAP * dl.tau if good.size else np.inf
-        out.append(_with_series(dl, A, a, t, pA, pL, cut, j, y, err, t_s))
-    return out
+        ys.append(y)
+        errs.append(err)
+        t_ss.append(t_s)
+    # one series run for all outputs (terms with equal shifts share their contours), to the
+    # latest time any of them needs; at least the first time: the impulses of the k = 0 term
+    near = t <= max(t_ss)
+    rss = series_responses([(A, a, pA) for A, a, pA in specs], dl,
+                           t[near] if np.any(near) else t[:1], j, pL, cut)
+    return [_merge(t, near, rs, y, err) for rs, y, err in zip(rss, ys, errs)]
 
 
-def _with_series(dl, A, a, t, pA, pL, cut, j, y, err, t_s):
-    near = t <= t_s
-    # at least the first time: the impulses of the k = 0 term (a retarded loop has no other)
-    rs = series_response(A, a, dl, t[near] if np.any(near) else t[:1], j, pA, pL, cut)
+def _merge(t, near, rs, y, err):
+    """The series ``rs`` (at ``t[near]``) where its estimate is the smaller one."""
     if not np.any(near):
         return y, err, rs.impulses
     both = near & np.isfinite(err)

@@ -56,7 +56,7 @@ from ._contours import _EPS, evaluate
 from ._series_laurent import evaluation_noise, pole_centres, series_parts
 from ._shared_contours import invert_shared
 
-__all__ = ["SeriesResponse", "series_response", "MAX_TERMS"]
+__all__ = ["SeriesResponse", "series_response", "series_responses", "MAX_TERMS"]
 
 #: Most terms of the series (dead times in ``t``) one call evaluates: beyond ~60 the
 #: cancellation between the terms has eaten double precision on every loop measured.
@@ -135,64 +135,108 @@ def series_response(A: FracTF, a: float, loop: DelayLoop, t: np.ndarray, j: int,
     -------
     SeriesResponse
     """
+    return series_responses([(A, a, poles_A)], loop, t, j, poles_L0, cut)[0]
+
+
+def series_responses(channels, loop: DelayLoop, t: np.ndarray, j: int, poles_L0: np.ndarray,
+                     cut: bool) -> list[SeriesResponse]:
+    """:func:`series_response` of several ``(A, a, poles_A)`` at the same times ``t``.
+
+    Terms of different outputs with the same shift ``a + k tau`` (``y``'s term ``k`` and
+    ``u``'s term ``k + 1`` when the delay sits in the plant) are inverted together on
+    shared contours (one ``invert_shared`` call: the exponentials of every time with every
+    node computed once), each with its own principal parts and error terms.
+    """
     L0, tau = loop.L0, loop.tau
-    y = np.zeros(t.shape)
-    err = np.zeros(t.shape)
-    mag = np.zeros(t.shape)
-    impulses = []
-    if A.num.is_zero or t.size == 0:
-        return SeriesResponse(y, err, mag, (), 0)
     N0, D0 = L0.num, L0.den
-    num, den = A.num, A.den.shift(j)  # expansions: leading and lowest terms only
-    pa = np.asarray(poles_A, dtype=complex)
     pl = np.asarray(poles_L0, dtype=complex)
-    pa, pl = pa[pa != 0], pl[pl != 0]
-    centres, mult = pole_centres([pa, pl])
-    tmax = float(t[-1])
-    k = 0
-    while a + k * tau <= tmax:
-        if k >= MAX_TERMS:
-            raise ValueError(
-                f"t: the series in exp(-s tau) needs more than {MAX_TERMS} terms at t = {tmax:.6g}"
-                f" (tau = {tau:.6g}); its cancellation has lost double precision long before")
-        sign = -1.0 if k % 2 else 1.0
-        shift = a + k * tau
+    pl = pl[pl != 0]
+    tmax = float(t[-1]) if t.size else -math.inf
+    states = []
+    for A, a, poles_A in channels:
+        pa = np.asarray(poles_A, dtype=complex)
+        centres, mult = pole_centres([pa[pa != 0], pl])
+        states.append(_Channel(A, a, centres, mult, np.zeros(t.shape), np.zeros(t.shape),
+                               np.zeros(t.shape), [], A.num, A.den.shift(j),
+                               A.num.is_zero or t.size == 0))
+    while True:
+        for st in states:
+            if not st.done and (st.a + st.k * tau > tmax or (L0.num.is_zero and st.k > 0)):
+                st.done = True
+        pending = [st for st in states if not st.done]
+        if not pending:
+            break
+        shift = min(st.a + st.k * tau for st in pending)
+        group = [st for st in pending
+                 if abs(st.a + st.k * tau - shift) <= 8 * _EPS * max(shift, tau)]
         live = t >= shift
         tk = t[live] - shift
-        if L0.num.is_zero and k > 0:
-            break
-        rel = den.degree - num.degree
-        if rel < 0:
-            raise ImproperSystemError(
-                f"the term {k} of the series, A L0^{k}/s^{j}, is improper (relative degree "
-                f"{rel}): the response would contain derivatives of impulses; filter the "
-                f"derivative action")
-        d = _leading_ratio(num, den) if rel == 0 else 0.0
-        if d:
-            impulses.append((shift, sign * d))
-        fk, ek = _term(A, L0, k, j, d, num, den, tk, centres, mult)
-        y[live] += sign * fk
-        err[live] += ek
-        mag[live] += np.abs(fk)
-        num, den = num * N0, den * D0
-        k += 1
-    err += (k + 1) * _EPS * mag
-    return SeriesResponse(y, err, mag, tuple(impulses), k)
+        jobs = []
+        for st in group:
+            k = st.k
+            if k >= MAX_TERMS:
+                raise ValueError(
+                    f"t: the series in exp(-s tau) needs more than {MAX_TERMS} terms at t = "
+                    f"{tmax:.6g} (tau = {tau:.6g}); its cancellation has lost double precision "
+                    f"long before")
+            rel = st.den.degree - st.num.degree
+            if rel < 0:
+                raise ImproperSystemError(
+                    f"the term {k} of the series, A L0^{k}/s^{j}, is improper (relative degree "
+                    f"{rel}): the response would contain derivatives of impulses; filter the "
+                    f"derivative action")
+            d = _leading_ratio(st.num, st.den) if rel == 0 else 0.0
+            sign = -1.0 if k % 2 else 1.0
+            if d:
+                st.impulses.append((shift, sign * d))
+            jobs.append(_setup(st.A, L0, k, j, d, st.num, st.den, st.centres, st.mult))
+        terms = _invert_terms(jobs, tk)
+        for st, (fk, ek) in zip(group, terms):
+            sign = -1.0 if st.k % 2 else 1.0
+            st.y[live] += sign * fk
+            st.err[live] += ek
+            st.mag[live] += np.abs(fk)
+            st.num, st.den = st.num * N0, st.den * D0
+            st.k += 1
+    out = []
+    for st in states:
+        err = st.err + (st.k + 1) * _EPS * st.mag
+        out.append(SeriesResponse(st.y, err, st.mag, tuple(st.impulses), st.k))
+    return out
 
 
-def _term(A, L0, k, j, d, num, den, tk, centres, mult):
-    """``f_k`` (minus its impulse ``d delta``) at ``tk >= 0`` and its error estimate."""
-    fk = np.zeros(tk.shape)
-    ek = np.zeros(tk.shape)
-    zero = tk == 0
-    if np.any(zero):
-        fk[zero] = _initial(num, den, d)
-    pos = ~zero
-    if not np.any(pos):
-        return fk, ek
+@dataclass
+class _Channel:
+    """The running state of one output of :func:`series_responses` (mutable, private)."""
+
+    A: FracTF
+    a: float
+    centres: np.ndarray
+    mult: np.ndarray
+    y: np.ndarray
+    err: np.ndarray
+    mag: np.ndarray
+    impulses: list
+    num: FracPoly
+    den: FracPoly
+    done: bool
+    k: int = 0
+
+
+@dataclass(frozen=True)
+class _TermJob:
+    """One term's principal parts, values at the nodes, node count and initial value."""
+
+    parts: object
+    values: object
+    n: int
+    initial: float
+
+
+def _setup(A, L0, k, j, d, num, den, centres, mult) -> _TermJob:
+    """The pieces of ``f_k`` (minus its impulse ``d delta``) for :func:`_invert_terms`."""
     N0, D0 = L0.num, L0.den
     An, Ad = A.num, A.den
-
     parts = series_parts(An, Ad, N0, D0, k, j, centres, mult[0], mult[1])
 
     def values(s):
@@ -207,10 +251,30 @@ def _term(A, L0, k, j, d, num, den, tk, centres, mult):
             # the round-off of subtracting the principal parts (often far larger than F on
             # the contour), as a condition number of F: the inversion adds 2 eps cond |F|
             c = c + 0.5 * evaluation_noise(parts, s) / np.maximum(np.abs(f), 1e-300)
-        return evaluate(lambda _s: f, s)[None, :], c[None, :]
+        return evaluate(lambda _s: f, s), c
 
     order = float(den.lowest - num.lowest)  # pole order at the origin
     n = max(16, 12 + 4 * math.ceil(order)) if order > 0 else 16
-    inv = invert_shared(values, tk[pos], [parts], n, leave_depth=math.inf)[0]
-    fk[pos], ek[pos] = inv.y, inv.error_estimate
-    return fk, ek
+    return _TermJob(parts, values, n, _initial(num, den, d))
+
+
+def _invert_terms(jobs, tk):
+    """``(f_k, error)`` at ``tk >= 0`` of each job, inverted on shared contours."""
+    zero = tk == 0
+    pos = ~zero
+    out = [(np.zeros(tk.shape), np.zeros(tk.shape)) for _ in jobs]
+    for (fk, _), job in zip(out, jobs):
+        fk[zero] = job.initial
+    if not np.any(pos):
+        return out
+
+    def values(s):
+        got = [job.values(s) for job in jobs]
+        return np.array([f for f, _ in got]), np.array([c for _, c in got])
+
+    n = max(job.n for job in jobs)
+    invs = invert_shared(values, tk[pos], [job.parts for job in jobs], n,
+                         leave_depth=math.inf)
+    for (fk, ek), inv in zip(out, invs):
+        fk[pos], ek[pos] = inv.y, inv.error_estimate
+    return out
