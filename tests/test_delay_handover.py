@@ -143,3 +143,37 @@ def test_random_dead_time_loops_within_estimates_of_the_closed_form(kind, pid, L
     assume(loop.stability.stable)
     t = np.linspace(0, 10 * L, 41)
     _check(loop, L0, Cr, L, t)
+
+
+def test_rightmost_root_of_the_inverse_response_loop_is_real_and_reported():
+    """Q(s) = 0.75 s (s + 1)(s + 2) + 0.4 (1 + 1.5 s)(1 - s/2) exp(-s): its real root near
+    -0.4 (mpmath) is the rightmost, ahead of the pair near -0.48 +- 0.66j; Newton's
+    method once dropped every negative real root of an integer-order loop."""
+    import mpmath as mp
+
+    def Q(x):
+        return (mp.mpf("0.75") * x * (x + 1) * (x + 2)
+                + mp.mpf("0.4") * (1 + mp.mpf("1.5") * x) * (1 - x / 2) * mp.exp(-x))
+
+    with mp.workdps(30):
+        p_ref = float(mp.findroot(Q, -0.4))
+    loop, _, _ = _loop(1.0, 1.0, 2.0, 1.0, 0.5, 0, 0.4, 1.5)
+    poles = loop.stability.poles
+    assert abs(poles[0] - p_ref) <= 1e-12 * abs(p_ref)
+    assert poles[0].imag == 0
+
+
+@settings(max_examples=5, deadline=None)
+@given(st.floats(min_value=-2, max_value=2))
+def test_time_scaling_of_the_inverse_response_loop(logk):
+    """G(k s), C(k s): dead time and times scale by k, y_k(k t) = y(t), u_k(k t) = u(t)
+    within the summed estimates (the series, the root box and the tail are in units of
+    tau)."""
+    k = 10.0**logk
+    t = np.array([0.3, 1.7, 2.5, 4.2, 6.1, 9.9])
+    loop, _, _ = _loop(1.0, 1.0, 2.0, 1.0, 0.5, 0, 0.4, 1.5)
+    loop_k, _, _ = _loop(1.0, k, 2.0 / k, k, 0.5 * k, 0, 0.4, 1.5 * k)
+    r, rk = loop.step(t), loop_k.step(k * t)
+    for a, b, ea, eb in ((r.outputs["y"], rk.outputs["y"], r.error_y, rk.error_y),
+                         (r.outputs["u"], rk.outputs["u"], r.error_u, rk.error_u)):
+        assert np.all(np.abs(a - b) <= ea + eb)

@@ -11,10 +11,10 @@ transform of ``F_k = A L0**k / s**j``. At any ``t`` only the terms with
 the method of steps). Every ``F_k`` has only the open-loop singularities, so the
 delay-free machinery inverts it:
 
-* the principal parts at the open-loop poles (order ``k`` times theirs) by circle
-  quadrature (:func:`~fracapprox.responses._pole_subtraction.principal_parts`, with
-  ``4 J + 64`` nodes for ``J`` coefficients) are **all** subtracted on every block
-  (``leave_depth = inf``: a pole of order 30 must never be left to the contour);
+* the principal parts at the open-loop poles (order ``k`` times theirs) by power-series
+  arithmetic (:func:`~fracapprox.responses._series_laurent.series_parts`) are **all**
+  subtracted on every block (``leave_depth = inf``: a pole of order 30 must never be left
+  to the contour);
 * the contour is scaled to the term: ``F_k`` has a pole of order ``m_k`` at the origin,
   which moves the saddle point to about ``m_k / t``; the parabola gets
   ``max(16, 12 + 4 ceil(m_k))`` nodes (:func:`fracapprox.responses._timeresp.nodes_for`,
@@ -27,8 +27,9 @@ A term of relative degree 0 (a neutral loop, ``c = L0(inf) != 0``) jumps by
 ``(-1)**k d_k`` at ``a + k tau`` (the step of ``y`` jumps by ``(-1)**(k+1) c**k``); for
 ``j = 0`` (or ``u`` with an ideal PD) it is a Dirac impulse, returned in ``impulses``.
 
-Error estimate: the sum of the terms' own estimates (contour, round-off with the
-evaluation's condition number ``cond A + k cond L0``, residue terms), plus
+Error estimate: the sum of the terms' own estimates (contour; round-off with the
+evaluation's condition number ``cond A + k cond L0`` and of subtracting the principal
+parts, :func:`~fracapprox.responses._series_laurent.evaluation_noise`; residue terms), plus
 ``(K + 1) eps sum_k |f_k(t)|`` for the cancellation between the terms; the sum of
 ``|f_k|`` grows like ``exp(sigma t)`` (``sigma`` the growth rate of the majorant
 ``|L0|``-problem), which bounds the usable time range in double precision: measured
