@@ -11,10 +11,10 @@ transform of ``F_k = A L0**k / s**j``. At any ``t`` only the terms with
 the method of steps). Every ``F_k`` has only the open-loop singularities, so the
 delay-free machinery inverts it:
 
-* the principal parts at the open-loop poles (order ``k`` times theirs) by circle
-  quadrature (:func:`~fracapprox.responses._pole_subtraction.principal_parts`, with
-  ``4 J + 64`` nodes for ``J`` coefficients) are **all** subtracted on every block
-  (``leave_depth = inf``: a pole of order 30 must never be left to the contour);
+* the principal parts at the open-loop poles (order ``k`` times theirs) by power-series
+  arithmetic (:func:`~fracapprox.responses._series_laurent.series_parts`) are **all**
+  subtracted on every block (``leave_depth = inf``: a pole of order 30 must never be left
+  to the contour);
 * the contour is scaled to the term: ``F_k`` has a pole of order ``m_k`` at the origin,
   which moves the saddle point to about ``m_k / t``; the parabola gets
   ``max(16, 12 + 4 ceil(m_k))`` nodes (:func:`fracapprox.responses._timeresp.nodes_for`,
@@ -27,8 +27,9 @@ A term of relative degree 0 (a neutral loop, ``c = L0(inf) != 0``) jumps by
 ``(-1)**k d_k`` at ``a + k tau`` (the step of ``y`` jumps by ``(-1)**(k+1) c**k``); for
 ``j = 0`` (or ``u`` with an ideal PD) it is a Dirac impulse, returned in ``impulses``.
 
-Error estimate: the sum of the terms' own estimates (contour, round-off with the
-evaluation's condition number ``cond A + k cond L0``, residue terms), plus
+Error estimate: the sum of the terms' own estimates (contour; round-off with the
+evaluation's condition number ``cond A + k cond L0`` and of subtracting the principal
+parts, :func:`~fracapprox.responses._series_laurent.evaluation_noise`; residue terms), plus
 ``(K + 1) eps sum_k |f_k(t)|`` for the cancellation between the terms; the sum of
 ``|f_k|`` grows like ``exp(sigma t)`` (``sigma`` the growth rate of the majorant
 ``|L0|``-problem), which bounds the usable time range in double precision: measured
@@ -53,10 +54,10 @@ from ..exact._fracpoly import FracPoly
 from ..exact._fractf import FracTF
 from ..exceptions import ImproperSystemError
 from ._contours import _EPS, evaluate
-from ._series_laurent import pole_centres, series_parts
+from ._series_laurent import evaluation_noise, pole_centres, series_parts
 from ._shared_contours import invert_shared
 
-__all__ = ["SeriesResponse", "series_response", "MAX_TERMS"]
+__all__ = ["SeriesResponse", "series_response", "series_responses", "MAX_TERMS"]
 
 #: Most terms of the series (dead times in ``t``) one call evaluates: beyond ~60 the
 #: cancellation between the terms has eaten double precision on every loop measured.
@@ -140,66 +141,114 @@ def series_response(A: FracTF, a: float, loop: DelayLoop, t: np.ndarray, j: int,
     -------
     SeriesResponse
     """
+    return series_responses([(A, a, poles_A)], loop, t, j, poles_L0, cut)[0]
+
+
+def series_responses(channels, loop: DelayLoop, t: np.ndarray, j: int, poles_L0: np.ndarray,
+                     cut: bool) -> list[SeriesResponse]:
+    """:func:`series_response` of several ``(A, a, poles_A)`` at the same times ``t``.
+
+    Terms of different outputs with the same shift ``a + k tau`` (``y``'s term ``k`` and
+    ``u``'s term ``k + 1`` when the delay sits in the plant) are inverted together on
+    shared contours (one ``invert_shared`` call: the exponentials of every time with every
+    node computed once), each with its own principal parts and error terms.
+    """
     L0, tau = loop.L0, loop.tau
-    y = np.zeros(t.shape)
-    err = np.zeros(t.shape)
-    mag = np.zeros(t.shape)
-    impulses = []
-    if A.num.is_zero or t.size == 0:
-        return SeriesResponse(y, err, mag, (), 0)
     N0, D0 = L0.num, L0.den
-    num, den = A.num, A.den.shift(j)  # expansions: leading and lowest terms only
-    pa = np.asarray(poles_A, dtype=complex)
     pl = np.asarray(poles_L0, dtype=complex)
-    pa, pl = pa[pa != 0], pl[pl != 0]
+    pl = pl[pl != 0]
     if cut:  # poles on the branch cut (-inf, 0): no Laurent expansion there; the
-        # contour encloses them (as in the delay-free pole subtraction)
-        pa, pl = pa[~_on_cut(pa)], pl[~_on_cut(pl)]
-    centres, mult = pole_centres([pa, pl])
-    tmax = float(t[-1])
-    k = 0
-    while a + k * tau <= tmax:
-        if k >= MAX_TERMS:
-            raise ValueError(
-                f"t: the series in exp(-s tau) needs more than {MAX_TERMS} terms at t = {tmax:.6g}"
-                f" (tau = {tau:.6g}); its cancellation has lost double precision long before")
-        sign = -1.0 if k % 2 else 1.0
-        shift = a + k * tau
+        pl = pl[~_on_cut(pl)]  # contour encloses them (as in the delay-free pole subtraction)
+    tmax = float(t[-1]) if t.size else -math.inf
+    states = []
+    for A, a, poles_A in channels:
+        pa = np.asarray(poles_A, dtype=complex)
+        pa = pa[pa != 0]
+        if cut:
+            pa = pa[~_on_cut(pa)]
+        centres, mult = pole_centres([pa, pl])
+        states.append(_Channel(A, a, centres, mult, np.zeros(t.shape), np.zeros(t.shape),
+                               np.zeros(t.shape), [], A.num, A.den.shift(j),
+                               A.num.is_zero or t.size == 0))
+    while True:
+        for st in states:
+            if not st.done and (st.a + st.k * tau > tmax or (L0.num.is_zero and st.k > 0)):
+                st.done = True
+        pending = [st for st in states if not st.done]
+        if not pending:
+            break
+        shift = min(st.a + st.k * tau for st in pending)
+        group = [st for st in pending
+                 if abs(st.a + st.k * tau - shift) <= 8 * _EPS * max(shift, tau)]
         live = t >= shift
         tk = t[live] - shift
-        if L0.num.is_zero and k > 0:
-            break
-        rel = den.degree - num.degree
-        if rel < 0:
-            raise ImproperSystemError(
-                f"the term {k} of the series, A L0^{k}/s^{j}, is improper (relative degree "
-                f"{rel}): the response would contain derivatives of impulses; filter the "
-                f"derivative action")
-        d = _leading_ratio(num, den) if rel == 0 else 0.0
-        if d:
-            impulses.append((shift, sign * d))
-        fk, ek = _term(A, L0, k, j, d, num, den, tk, centres, mult)
-        y[live] += sign * fk
-        err[live] += ek
-        mag[live] += np.abs(fk)
-        num, den = num * N0, den * D0
-        k += 1
-    err += (k + 1) * _EPS * mag
-    return SeriesResponse(y, err, mag, tuple(impulses), k)
+        jobs = []
+        for st in group:
+            k = st.k
+            if k >= MAX_TERMS:
+                raise ValueError(
+                    f"t: the series in exp(-s tau) needs more than {MAX_TERMS} terms at t = "
+                    f"{tmax:.6g} (tau = {tau:.6g}); its cancellation has lost double precision "
+                    f"long before")
+            rel = st.den.degree - st.num.degree
+            if rel < 0:
+                raise ImproperSystemError(
+                    f"the term {k} of the series, A L0^{k}/s^{j}, is improper (relative degree "
+                    f"{rel}): the response would contain derivatives of impulses; filter the "
+                    f"derivative action")
+            d = _leading_ratio(st.num, st.den) if rel == 0 else 0.0
+            sign = -1.0 if k % 2 else 1.0
+            if d:
+                st.impulses.append((shift, sign * d))
+            jobs.append(_setup(st.A, L0, k, j, d, st.num, st.den, st.centres, st.mult))
+        terms = _invert_terms(jobs, tk)
+        for st, (fk, ek) in zip(group, terms):
+            sign = -1.0 if st.k % 2 else 1.0
+            st.y[live] += sign * fk
+            st.err[live] += ek
+            st.mag[live] += np.abs(fk)
+            st.num, st.den = st.num * N0, st.den * D0
+            st.k += 1
+    out = []
+    for st in states:
+        err = st.err + (st.k + 1) * _EPS * st.mag
+        out.append(SeriesResponse(st.y, err, st.mag, tuple(st.impulses), st.k))
+    return out
 
 
-def _term(A, L0, k, j, d, num, den, tk, centres, mult):
-    """``f_k`` (minus its impulse ``d delta``) at ``tk >= 0`` and its error estimate."""
-    fk = np.zeros(tk.shape)
-    ek = np.zeros(tk.shape)
-    zero = tk == 0
-    if np.any(zero):
-        fk[zero] = _initial(num, den, d)
-    pos = ~zero
-    if not np.any(pos):
-        return fk, ek
+@dataclass
+class _Channel:
+    """The running state of one output of :func:`series_responses` (mutable, private)."""
+
+    A: FracTF
+    a: float
+    centres: np.ndarray
+    mult: np.ndarray
+    y: np.ndarray
+    err: np.ndarray
+    mag: np.ndarray
+    impulses: list
+    num: FracPoly
+    den: FracPoly
+    done: bool
+    k: int = 0
+
+
+@dataclass(frozen=True)
+class _TermJob:
+    """One term's principal parts, values at the nodes, node count and initial value."""
+
+    parts: object
+    values: object
+    n: int
+    initial: float
+
+
+def _setup(A, L0, k, j, d, num, den, centres, mult) -> _TermJob:
+    """The pieces of ``f_k`` (minus its impulse ``d delta``) for :func:`_invert_terms`."""
     N0, D0 = L0.num, L0.den
     An, Ad = A.num, A.den
+    parts = series_parts(An, Ad, N0, D0, k, j, centres, mult[0], mult[1])
 
     def values(s):
         with np.errstate(all="ignore"):
@@ -210,11 +259,33 @@ def _term(A, L0, k, j, d, num, den, tk, centres, mult):
             if d:
                 c = c * np.abs(f) / np.maximum(np.abs(f - d), 1e-300)
                 f = f - d
-        return evaluate(lambda _s: f, s)[None, :], c[None, :]
+            # the round-off of subtracting the principal parts (often far larger than F on
+            # the contour), as a condition number of F: the inversion adds 2 eps cond |F|
+            c = c + 0.5 * evaluation_noise(parts, s) / np.maximum(np.abs(f), 1e-300)
+        return evaluate(lambda _s: f, s), c
 
-    parts = series_parts(An, Ad, N0, D0, k, j, centres, mult[0], mult[1])
     order = float(den.lowest - num.lowest)  # pole order at the origin
     n = max(16, 12 + 4 * math.ceil(order)) if order > 0 else 16
-    inv = invert_shared(values, tk[pos], [parts], n, leave_depth=math.inf)[0]
-    fk[pos], ek[pos] = inv.y, inv.error_estimate
-    return fk, ek
+    return _TermJob(parts, values, n, _initial(num, den, d))
+
+
+def _invert_terms(jobs, tk):
+    """``(f_k, error)`` at ``tk >= 0`` of each job, inverted on shared contours."""
+    zero = tk == 0
+    pos = ~zero
+    out = [(np.zeros(tk.shape), np.zeros(tk.shape)) for _ in jobs]
+    for (fk, _), job in zip(out, jobs):
+        fk[zero] = job.initial
+    if not np.any(pos):
+        return out
+
+    def values(s):
+        got = [job.values(s) for job in jobs]
+        return np.array([f for f, _ in got]), np.array([c for _, c in got])
+
+    n = max(job.n for job in jobs)
+    invs = invert_shared(values, tk[pos], [job.parts for job in jobs], n,
+                         leave_depth=math.inf)
+    for (fk, ek), inv in zip(out, invs):
+        fk[pos], ek[pos] = inv.y, inv.error_estimate
+    return out
