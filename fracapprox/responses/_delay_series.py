@@ -262,6 +262,10 @@ def _setup(A, L0, k, j, d, num, den, centres, mult) -> _TermJob:
             # the round-off of subtracting the principal parts (often far larger than F on
             # the contour), as a condition number of F: the inversion adds 2 eps cond |F|
             c = c + 0.5 * evaluation_noise(parts, s) / np.maximum(np.abs(f), 1e-300)
+            # far left on the contour (|F| ~ 1e-259 against parts ~ 1e49 at t ~ 14 s) the
+            # ratio overflows; there the node's weight exp(t Re s) underflows to 0, and an
+            # infinite condition number would make 0 * inf = nan of the whole estimate
+            c = np.where(np.isfinite(c), np.minimum(c, 1e300), 1e300)
         return evaluate(lambda _s: f, s), c
 
     order = float(den.lowest - num.lowest)  # pole order at the origin
