@@ -185,7 +185,10 @@ def quasi_roots(loop: DelayLoop, count: int = 10, extra_starts=()) -> tuple[np.n
     keep: list[complex] = []
     rk: list[float] = []
     for zi, ri in zip(z, res):
-        if not any(abs(zi - k) <= 1e-8 * max(abs(k), 1e-300) for k in keep):
+        # Newton from a grid start can stop ~1e-8 short of a root (an ill-conditioned one:
+        # six copies of -0.657 + 0.385j, 1e-8 apart, of a fitted canceller's loop made the
+        # root box's count fail); distinct roots are much further apart than 1e-6 |p|
+        if not any(abs(zi - k) <= 1e-6 * max(abs(k), 1e-300) for k in keep):
             keep.append(complex(zi))
             rk.append(float(ri))
     p = np.array(keep, dtype=complex)
