@@ -28,12 +28,20 @@ NUMERIC_MODULES = frozenset({
     "test_loop_fit.py", "test_time_polish.py", "test_realize.py", "test_scale_defaults.py",
     "test_input_limits.py", "test_polish_jacobian.py", "test_fit_accuracy_warning.py",
     "test_pole_residue_accuracy.py", "test_offset_grid.py",
+    # dead time: the certified bounds, the series/root-residue hand-over and root counts
+    "test_delay_fit.py", "test_delay_handover.py", "test_delay_compare.py",
+    "test_delay_cut_poles.py",
 })
 
 #: Modules by their CPU time, largest first (seconds on one core, measured on the 2-core
 #: development machine); modules not listed take under 10 s and follow in the usual order.
 COSTLIEST_FIRST = (
     "test_loop_fit.py",  # 78
+    # dead time: 1-2 min each in wall time of a -n 2 run on the loaded machine (not timed
+    # alone on one core; placed here so that neither worker is left with them at the end)
+    "test_delay_design.py",
+    "test_delay_fit.py",
+    "test_delay_compare.py",
     "test_time_polish.py",  # 72
     "test_cli.py",  # 57 (the demo: 48)
     "test_notebooks.py",  # 51

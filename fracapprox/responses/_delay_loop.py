@@ -30,6 +30,7 @@ from ..exact._fractf import FracTF
 from ..exceptions import UnstableSystemError
 from ._dc import dc_gain
 from ._delay_series import series_responses
+from ._poles import principal_poles
 from ._response_data import ClosedLoopResponse
 
 __all__ = ["loop_stability", "delayed_step", "open_loop_poles", "check_delayed_stable",
@@ -44,8 +45,6 @@ OVERLAP = 3
 
 def open_loop_poles(*systems: FracTF) -> np.ndarray:
     """Principal-sheet zeros of the denominators (each found on its own, then joined)."""
-    from ._timeresp import principal_poles  # _timeresp imports this module
-
     out = [principal_poles(H.den)[0] for H in systems]
     return np.concatenate(out) if out else np.zeros(0, dtype=complex)
 

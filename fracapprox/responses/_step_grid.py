@@ -30,7 +30,8 @@ from ..exact._fractf import FracTF, frac
 from ._bandwidth import bandwidth
 from ._dc import dc_gain
 from ._interpolated import fraction_keys
-from ._timeresp import _clear_negative, principal_poles, step
+from ._poles import principal_poles
+from ._timeresp import _clear_negative, step
 
 __all__ = ["as_system", "fine_step", "dc_gain", "settling_time", "GRID_FRACTION",
            "MAX_POINTS"]

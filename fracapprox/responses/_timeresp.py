@@ -41,7 +41,6 @@ import numpy as np
 
 from .._shared.checks import check_times
 from ..exact._delay import LoopTransfer
-from ..exact._fracpoly import FracPoly
 from ..exact._fractf import FracTF, frac
 from ..exceptions import ImproperSystemError, UnstableSystemError
 from . import _contours as contours
@@ -49,6 +48,7 @@ from . import _pole_subtraction as pole_subtraction
 from ._common_den import invert_over_den
 from ._dc import dc_gain
 from ._integer_order import simulate
+from ._poles import principal_poles
 from ._response_data import TimeResponse
 
 __all__ = ["TimeResponse", "step", "impulse", "response", "METHODS", "nodes_for", "shifted"]
@@ -81,23 +81,6 @@ def _check_proper(F: FracTF, what: str) -> None:
             f"vanish as s -> inf), so the response contains impulses; add a filter (e.g. "
             f"a derivative filter tau in pid(..., tau=...)) to make it strictly proper"
         )
-
-
-def principal_poles(den: FracPoly) -> tuple[np.ndarray, bool]:
-    """Poles (principal sheet) of ``1/den`` and whether ``den`` has a branch cut."""
-    if den.is_integer_order:
-        from ..exact._cancellation import polynomial_roots
-
-        low = int(den.lowest)
-        d = den.shift(-low)
-        coefs = np.zeros(int(d.degree) + 1)
-        for c, e in d.terms():
-            coefs[int(d.degree) - int(e)] = c
-        roots = polynomial_roots(coefs) if coefs.size > 1 else np.zeros(0, dtype=complex)
-        return np.concatenate([roots, np.zeros(max(low, 0), dtype=complex)]), False
-    from ..exact._matignon import stability
-
-    return np.asarray(stability(FracTF(1.0, den)).poles, dtype=complex), True
 
 
 def _raise_unstable(poles: np.ndarray, what: str, allow: bool, strict: bool) -> None:

@@ -222,7 +222,8 @@ class _StepY:
     def __call__(self, t):
         from ..exact._fractf import FracTF
         from ..responses._loop import ClosedLoopResponse
-        from ..responses._timeresp import invert_fractf, principal_poles, step
+        from ..responses._poles import principal_poles
+        from ..responses._timeresp import invert_fractf, step
 
         zero = np.zeros(t.shape)
         if self.cl.delay_loop is not None:  # T = L0 exp(-tau s)/(1 + L0 exp(-tau s)), exact
