@@ -135,3 +135,19 @@ def series_reference(A: Rational, L0: Rational, a, tau, times, j: int = 1):
                 acc += (-1) ** k * term_value(parts[k], tk)
             out.append(float(acc))
         return out
+
+
+def pi_y(t):
+    """``y`` of ``exp(-s)/(s + 1)`` under ``C = 1 + 1/s`` (so ``L0 = 1/s``), in closed form:
+    ``sum_{1 <= k <= t} (-1)**(k+1) (t - k)**k / k!``."""
+    t = mp.mpf(t)
+    return sum((-1) ** (k + 1) * (t - k) ** k / mp.factorial(k)
+               for k in range(1, int(mp.floor(t)) + 1))
+
+
+def pi_u(t):
+    """``u = e + int e`` of the same loop, ``e = 1 - y``."""
+    t = mp.mpf(t)
+    iy = sum((-1) ** (k + 1) * (t - k) ** (k + 1) / mp.factorial(k + 1)
+             for k in range(1, int(mp.floor(t)) + 1))
+    return (1 - pi_y(t)) + (t - iy)

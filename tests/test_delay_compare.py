@@ -22,6 +22,8 @@ import numpy as np
 import pytest
 import scipy.io
 import scipy.linalg
+from delay_ref import pi_u as _pi_u
+from delay_ref import pi_y as _pi_y
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -30,20 +32,6 @@ from fracapprox.approx._improper_factors import approximant_ss
 
 s = fa.s
 STATIC_ONE = ct.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[1.0]])
-
-
-def _pi_y(t):
-    t = mpm.mpf(t)
-    return sum((-1) ** (k + 1) * (t - k) ** k / mpm.factorial(k)
-               for k in range(1, int(mpm.floor(t)) + 1))
-
-
-def _pi_u(t):
-    """u = e + int e, e = 1 - y."""
-    t = mpm.mpf(t)
-    iy = sum((-1) ** (k + 1) * (t - k) ** (k + 1) / mpm.factorial(k + 1)
-             for k in range(1, int(mpm.floor(t)) + 1))
-    return (1 - _pi_y(t)) + (t - iy)
 
 
 def _pd_y(t, c=0.5):

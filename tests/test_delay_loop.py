@@ -9,6 +9,8 @@ from fractions import Fraction
 import mpmath as mpm
 import numpy as np
 import pytest
+from delay_ref import pi_u as _pi_u
+from delay_ref import pi_y as _pi_y
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -16,21 +18,6 @@ import fracapprox as fa
 
 s = fa.s
 mpm.mp.dps = 60
-
-
-def _pi_y(t):
-    """y of exp(-s)/(s+1) under C = 1 + 1/s: sum_{k<=t} (-1)^(k+1) (t-k)^k / k!."""
-    t = mpm.mpf(t)
-    return sum((-1) ** (k + 1) * (t - k) ** k / mpm.factorial(k)
-               for k in range(1, int(mpm.floor(t)) + 1))
-
-
-def _pi_u(t):
-    """u = e + int e, e = 1 - y (C = 1 + 1/s)."""
-    t = mpm.mpf(t)
-    iy = sum((-1) ** (k + 1) * (t - k) ** (k + 1) / mpm.factorial(k + 1)
-             for k in range(1, int(mpm.floor(t)) + 1))
-    return (1 - _pi_y(t)) + (t - iy)
 
 
 @pytest.fixture(scope="module")
