@@ -281,9 +281,11 @@ rows = fa.robustness(d, zero_errors=(-0.1, -0.05, 0.05, 0.1))   # mis-known zero
 ```
 
 Metrics (`fracapprox.tuning._objectives`): reference `r = 1`, horizon 60 s (Example 1) / 10 s
-(Example 2),
+(Example 2; other plants: three times the starting loop's 2 % settling time, and the plant
+may have a dead time, see [dead-time.md](dead-time.md)),
 1200 uniform steps plus 120 log-spaced points on [0.01, 1] s; ITAE = int t|1 - y| dt and
-IAE = int |1 - y| dt by the trapezoid rule (Richardson error estimate recorded); undershoot and
+IAE = int |1 - y| dt by the trapezoid rule with the zeros of `1 - y` as extra nodes (error bound
+`|I_h - I_2h|` recorded); undershoot and
 overshoot as fractions of the reference, refined between samples (`refine_extrema`: a sampled
 minimum missed 0.0009 percentage point of Example 2's undershoot); 2 % settling time;
 **peak u = max |u(t)| over t >= H/6000** (0.01 s on Example 1's 60 s horizon, 1.67 ms on Example
