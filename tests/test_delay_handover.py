@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import warnings
 
+import delay_ref
 import numpy as np
 from delay_ref import rational, series_reference
 from hypothesis import HealthCheck, Phase, assume, example, given, settings
@@ -58,12 +59,34 @@ def _check(loop, L0, Cr, L, t):
     with warnings.catch_warnings():
         warnings.simplefilter("error", AccuracyWarning)
         r = loop.step(t)
-    y_ref = np.array(series_reference(L0, L0, L, L, t))
-    u_ref = np.array(series_reference(Cr, L0, 0.0, L, t))
-    for v, e, ref in ((r.outputs["y"], r.error_y, y_ref), (r.outputs["u"], r.error_u, u_ref)):
+    y_ref, y_ref_err = _reference(L0, L0, L, L, t)
+    u_ref, u_ref_err = _reference(Cr, L0, 0.0, L, t)
+    for v, e, ref, ref_err in ((r.outputs["y"], r.error_y, y_ref, y_ref_err),
+                               (r.outputs["u"], r.error_u, u_ref, u_ref_err)):
         err = np.abs(v - ref)
-        assert np.all(err <= e + 2 * EPS * np.abs(ref) + REF_ERR), t[np.argmax(err - e)]
+        assert np.all(ref_err < 1e-13)  # the reference is good enough to judge the estimate
+        assert np.all(err <= e + 2 * EPS * np.abs(ref) + ref_err + REF_ERR), \
+            t[np.argmax(err - e)]
     return r, y_ref, u_ref
+
+
+#: Digits of the reference. Its terms cancel like exp(sigma t): on a lag loop with L = 3.5,
+#: sum |f_k| reached about 1e44 at t = 10 L, so 50 digits left the reference 3e-3 off there.
+REF_DPS = 100
+
+
+def _reference(A, L0, a, tau, t):
+    """The series reference at ``REF_DPS`` digits, with its own error: its change from
+    ``REF_DPS - 30`` digits (the cancellation of its terms, measured, not assumed)."""
+    old = delay_ref.DPS
+    try:
+        delay_ref.DPS = REF_DPS
+        hi = np.array([float(x) for x in series_reference(A, L0, a, tau, t)])
+        delay_ref.DPS = REF_DPS - 30
+        lo = np.array([float(x) for x in series_reference(A, L0, a, tau, t)])
+    finally:
+        delay_ref.DPS = old
+    return hi, np.abs(hi - lo)
 
 
 def _times(L, n=4000, every=10):
