@@ -20,6 +20,7 @@ import numpy as np
 from .._version import __version__
 from ..exceptions import AccuracyWarning
 from ._discrete_error import (
+    FREQ_POINTS,
     PrecisionError,
     error_band,
     rel_error,
@@ -78,14 +79,15 @@ def precision_error(sos: np.ndarray, sys_d=None, precision: str = "double", band
     step_abs, step_rel = step_error(y_p, y_ref)
     poles_s = np.log(np.asarray(poles_z, dtype=complex)[poles_z != 0]) / dt  # real z < 0 too
     wb, wh = error_band(band, poles_s, dt)
-    w = np.geomspace(wb, wh, 400)
+    w = np.geomspace(wb, wh, FREQ_POINTS)
     z = np.exp(1j * w * dt)
     _, h_p = scipy.signal.sosfreqz(sos_p.astype(float), worN=w * dt)
     h_ref = (ss_freq(A, B, C, D, z) if sys_d is not None
              else scipy.signal.sosfreqz(sos, worN=w * dt)[1])
     q, w_q = rel_error(h_p, h_ref, w)
-    return PrecisionError(precision, step_abs, step_rel, (n - 1) * dt, q, w_q, (wb, wh),
-                          fit_error)
+    return PrecisionError(precision, step_max_abs=step_abs, step_rel=step_rel,
+                          t_end=(n - 1) * dt, freq_max_rel=q, w_rel=w_q, band=(wb, wh),
+                          fit_error=fit_error)
 
 
 def export_c(sys_d, path, name: str = "canceller", *, precision: str = "double",

@@ -35,8 +35,27 @@ STEP_SAMPLES = 20_000
 FREQ_POINTS = 400
 
 
+@dataclass(frozen=True, kw_only=True)
+class _ResponseErrors:
+    """The measurements both errors share (module docstring); the subclasses say against
+    what, and add what identifies the discrete model."""
+
+    step_max_abs: float
+    step_rel: float
+    t_end: float
+    freq_max_rel: float
+    w_rel: float
+    band: tuple
+    fit_error: float | None = None
+
+    @property
+    def max_rel(self) -> float:
+        """The larger relative error, step or frequency response."""
+        return max(self.step_rel, self.freq_max_rel)
+
+
 @dataclass(frozen=True)
-class DiscretizationError:
+class DiscretizationError(_ResponseErrors):
     """Error of a discrete model against the continuous model it was sampled from.
 
     Attributes
@@ -64,22 +83,10 @@ class DiscretizationError:
 
     method: str
     dt: float
-    step_max_abs: float
-    step_rel: float
-    t_end: float
-    freq_max_rel: float
-    w_rel: float
-    band: tuple
-    fit_error: float | None = None
-
-    @property
-    def max_rel(self) -> float:
-        """The larger relative error, step or frequency response."""
-        return max(self.step_rel, self.freq_max_rel)
 
 
 @dataclass(frozen=True)
-class PrecisionError:
+class PrecisionError(_ResponseErrors):
     """Error of second-order sections run in ``precision`` against the double model.
 
     Attributes
@@ -105,18 +112,6 @@ class PrecisionError:
     """
 
     precision: str
-    step_max_abs: float
-    step_rel: float
-    t_end: float
-    freq_max_rel: float
-    w_rel: float
-    band: tuple
-    fit_error: float | None = None
-
-    @property
-    def max_rel(self) -> float:
-        """The larger relative error, step or frequency response."""
-        return max(self.step_rel, self.freq_max_rel)
 
 
 def step_window(poles_z: np.ndarray, dt: float) -> int:

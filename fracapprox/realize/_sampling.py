@@ -34,6 +34,7 @@ import numpy as np
 from ..exact._fractf import FracTF
 from ._controller import approximant_ss, to_ss
 from ._discrete_error import (
+    FREQ_POINTS,
     DiscretizationError,
     error_band,
     rel_error,
@@ -224,9 +225,10 @@ def discretization_error(css, sys_d, method: str, band=None,
     step_abs, step_rel = step_error(ss_step(Ad, Bd, Cd, Dd, n), ss_step(Az, Bz, Cz, Dz, n))
     poles = np.linalg.eigvals(np.asarray(css.A, dtype=float)) if css.nstates else np.zeros(0)
     wb, wh = error_band(band, poles, dt)
-    w = np.geomspace(wb, wh, 400)
+    w = np.geomspace(wb, wh, FREQ_POINTS)
     hd = ss_freq(Ad, Bd, Cd, Dd, np.exp(1j * w * dt))
     hc = ss_freq(css.A, css.B, css.C, css.D, 1j * w)
     q, w_q = rel_error(hd, hc, w)
-    return DiscretizationError(method, dt, step_abs, step_rel, (n - 1) * dt, q, w_q,
-                               (wb, wh), fit_error)
+    return DiscretizationError(method, dt, step_max_abs=step_abs, step_rel=step_rel,
+                               t_end=(n - 1) * dt, freq_max_rel=q, w_rel=w_q, band=(wb, wh),
+                               fit_error=fit_error)
