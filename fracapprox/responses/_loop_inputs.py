@@ -31,6 +31,7 @@ from control import TimeResponseData
 from .._shared.checks import check_real, check_times
 from ..exact._fractf import FracTF, frac
 from ..exceptions import ImproperSystemError, UnstableSystemError
+from ._response_data import SignalItems
 from ._timeresp import TimeResponse
 
 __all__ = ["LoopResponse", "gang_of_four", "loop_response", "D_AT"]
@@ -39,7 +40,7 @@ __all__ = ["LoopResponse", "gang_of_four", "loop_response", "D_AT"]
 D_AT = ("input", "output")
 
 
-class LoopResponse(TimeResponseData):
+class LoopResponse(SignalItems, TimeResponseData):
     """Forced response of the loop to ``r``, ``d`` and ``n`` (a ``control.TimeResponseData``).
 
     Stored as ``control.forced_response`` stores the response of the system
@@ -72,6 +73,9 @@ class LoopResponse(TimeResponseData):
     True
     """
 
+    ITEMS = ("t", "y", "u", "e")
+    WHAT = "a loop response"
+
     def __init__(self, t, y, u, e, error_y, error_u, error_e, method: str, d_at: str, *,
                  r=None, d=None, n=None, title: str | None = None):
         t = np.asarray(t, dtype=float)
@@ -88,21 +92,6 @@ class LoopResponse(TimeResponseData):
         self.error_e = np.asarray(error_e, dtype=float)
         self.method = str(method)
         self.d_at = str(d_at)
-
-    def __iter__(self):
-        return iter((self.t, *self._signals))
-
-    def __getitem__(self, index):
-        items = (self.t, *self._signals)
-        if isinstance(index, slice):
-            return items[index]
-        if index in (0, 1, 2, 3):
-            return items[index]
-        raise IndexError(f"index: a loop response has items 0 (t), 1 (y), 2 (u), 3 (e); "
-                         f"got {index!r}")
-
-    def __len__(self) -> int:
-        return 4
 
     def __repr__(self) -> str:
         return (f"LoopResponse(n={self.t.size}, t=[{self.t[0]:g}, {self.t[-1]:g}], "

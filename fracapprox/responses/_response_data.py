@@ -38,7 +38,7 @@ from __future__ import annotations
 import numpy as np
 from control import TimeResponseData
 
-__all__ = ["TimeResponse", "ClosedLoopResponse", "KINDS"]
+__all__ = ["TimeResponse", "ClosedLoopResponse", "KINDS", "SignalItems"]
 
 #: Kinds of :class:`TimeResponse`: python-control's ``trace_types`` (``None``: an inverse
 #: transform, no input).
@@ -168,7 +168,30 @@ _TITLES = {"step": "Exact step response", "impulse": "Exact impulse response",
            "forced": "Exact forced response", None: "Exact time response"}
 
 
-class ClosedLoopResponse(TimeResponseData):
+class SignalItems:
+    """``t, y, u, ... = r`` and ``r[i]`` of a response whose 1-D signals are ``_signals``:
+    the items ``(t, *_signals)``, named in ``ITEMS`` (for the error message) after ``WHAT``."""
+
+    ITEMS: tuple = ()
+    WHAT: str = "a response"
+
+    def __iter__(self):
+        return iter((self.t, *self._signals))
+
+    def __getitem__(self, index):
+        items = (self.t, *self._signals)
+        if isinstance(index, slice):
+            return items[index]
+        if index in range(len(self.ITEMS)):
+            return items[index]
+        names = ", ".join(f"{i} ({n})" for i, n in enumerate(self.ITEMS))
+        raise IndexError(f"index: {self.WHAT} has items {names}; got {index!r}")
+
+    def __len__(self) -> int:
+        return len(self.ITEMS)
+
+
+class ClosedLoopResponse(SignalItems, TimeResponseData):
     """Step response of a closed loop: output and control effort (a ``control.TimeResponseData``).
 
     Stored as ``control.step_response(sys, squeeze=True)`` stores the step response of
@@ -217,6 +240,9 @@ class ClosedLoopResponse(TimeResponseData):
     ['time', 'trace', 'r', 'y', 'u']
     """
 
+    ITEMS = ("t", "y", "u")
+    WHAT = "a closed-loop response"
+
     def __init__(self, t, y, u, impulse_u, error_y, error_u, method: str, *,
                  title: str | None = None, final_value: float = float("nan")):
         t = np.asarray(t, dtype=float)
@@ -246,21 +272,6 @@ class ClosedLoopResponse(TimeResponseData):
             input_labels=self.input_labels, issiso=False, squeeze=True, title=self.title,
             trace_labels=self.trace_labels, trace_types=self.trace_types,
             plot_inputs=False).plot(*args, **kwargs)
-
-    def __iter__(self):
-        return iter((self.t, *self._signals))
-
-    def __getitem__(self, index):
-        items = (self.t, *self._signals)
-        if isinstance(index, slice):
-            return items[index]
-        if index in (0, 1, 2):
-            return items[index]
-        raise IndexError(f"index: a closed-loop response has items 0 (t), 1 (y), 2 (u); "
-                         f"got {index!r}")
-
-    def __len__(self) -> int:
-        return 3
 
     def __repr__(self) -> str:
         return (f"ClosedLoopResponse(n={self.t.size}, t=[{self.t[0]:g}, {self.t[-1]:g}], "
