@@ -180,7 +180,8 @@ def test_page_loop_in_octave_matches_python_control_and_the_exact_loop(octave, p
 def test_print_results_table(octave, versions):
     # after the parametrised runs (same module, collected in order): the page's table
     if len(RESULTS) < len(CONTROLLERS):
-        pytest.skip("run the whole module for the table")
+        pytest.skip("the table needs every controller's run first: run "
+                    "pytest -s tests/test_octave.py (the whole module) to print it")
     print(f"\nOctave {versions['octave']}, control {versions['control']}\n"
           "| C2 | loop | vs python-control | tolerance | vs exact | certified bound |\n"
           "|---|---|---|---|---|---|")
@@ -193,7 +194,8 @@ def test_print_results_table(octave, versions):
 @pytest.mark.parametrize("loop", ["C2 * C1a * G", "ss(C2) * ss(C1a) * G"])
 def test_the_descriptor_forms_fail_as_the_page_says(octave, versions, page, loop):
     if not versions["control"].startswith("3.4."):
-        pytest.skip(f"the page's failure is that of control 3.4; this is {versions['control']}")
+        pytest.skip(f"docs/matlab.md documents this failure for Octave's control 3.4; "
+                    f"installed: control {versions['control']}, where it is not checked")
     script = page_loop(CONTROLLERS["ideal PD"][0], f"L = {loop};")
     r = run_octave(script, page["dir"])
     assert r.returncode != 0
@@ -292,7 +294,8 @@ def test_the_matlab_only_delay_block_stops_in_octave_as_the_page_says(octave, ve
     back = fa.load(page["dir"] / "g.mat")
     assert back.delay == 0.5
     if not versions["control"].startswith("3.4."):
-        pytest.skip(f"the page's failure is that of control 3.4; this is {versions['control']}")
+        pytest.skip(f"docs/matlab.md documents this failure for Octave's control 3.4; "
+                    f"installed: control {versions['control']}, where it is not checked")
     block = page_block("matlab matlab-only")
     assert "'InputDelay', InputDelay" in block
     r = run_octave("pkg load control;\n" + block, page["dir"])
